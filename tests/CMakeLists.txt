@@ -10,6 +10,7 @@ add_executable(core_tests
   core/scenario_generator_test.cpp
   core/nominal_planner_test.cpp
   core/ipopt_qp_solver_test.cpp
+  core/dual_newton_qp_solver_test.cpp
   core/report_test.cpp
   core/barrier_constraints_test.cpp
   core/safety_filter_test.cpp

@@ -14,6 +14,9 @@ add_library(fleet_core STATIC
   src/scenario/scenario_generator.cpp
   src/scenario/mini_games.cpp
   src/qp/ipopt_qp_solver.cpp
+  src/qp/dual_newton_qp_solver.cpp
+  src/qp/kkt_certificate.cpp
+  src/qp/coupling_components.cpp
   src/qp/safety_filter.cpp
   src/barrier/barrier_constraints.cpp
   src/control/nominal_controller.cpp

@@ -244,7 +244,7 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k) {
   std::vector<AgentState> states;
   states.reserve(slots_.size());
   for (const Slot& s : slots_) states.push_back(s.state);
-  const FleetTick t = controller_.tick(static_cast<double>(k) * scenario_.controller.dt, states);
+  const FleetTick& t = controller_.tick(static_cast<double>(k) * scenario_.controller.dt, states);
   for (const auto& [i, e] : t.new_pseudo_goals)
     spdlog::info("agent '{}' deadlocked at {}: pseudo-goal {}", controller_.spec(i).id, fmt_point(e.from),
                  fmt_point(e.pseudo_goal));

@@ -21,8 +21,14 @@ void for_each_field(RunMetrics& m, F&& f) {
   f("collisions", m.collisions);
   f("deadlocks", m.deadlocks);
   f("perturbations", m.perturbations);
+  f("qp_solver", m.qp_solver);
   f("qp_solves", m.qp_solves);
   f("qp_solves_per_tick", m.qp_solves_per_tick);
+  f("fast_solves", m.fast_solves);
+  f("fast_rejected", m.fast_rejected);
+  f("ipopt_components", m.ipopt_components);
+  f("ipopt_calls", m.ipopt_calls);
+  f("largest_component", m.largest_component);
   f("filter_ms_per_tick", m.filter_ms_per_tick);
   f("filter_cpu_ms_per_tick", m.filter_cpu_ms_per_tick);
   f("fallbacks", m.fallbacks);

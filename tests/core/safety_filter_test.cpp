@@ -5,15 +5,50 @@
 #include <random>
 
 #include "fleet/control/nominal_controller.hpp"
+#include "fleet/scenario/scenario_generator.hpp"
+#include "fleet/scenario/scenario_loader.hpp"
+#include "fleet/sim/simulator.hpp"
 
 using namespace fleet;
 
 namespace {
 
-SafetyFilterParams params() {
+SafetyFilterParams params(QpSolverKind solver = QpSolverKind::Auto) {
   SafetyFilterParams p;
   p.barrier = {1.0, 0.05, 1e-4};
+  p.solver = solver;
   return p;
+}
+
+double max_difference(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  double d = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) d = std::max(d, (a[k] - b[k]).norm());
+  return d;
+}
+
+/// 40 agents in a 9 m square around a block, full-strength nominals in random
+/// directions; every `obstacle_every`-th agent cannot move (alpha = 0, u_hat = 0).
+void random_crowd(std::mt19937& rng, const WallMap& walls, int obstacle_every,
+                  std::vector<BarrierAgent>& agents, std::vector<Vec2>& u_hat) {
+  std::uniform_real_distribution<double> pos(0, 9), vel(-0.2, 0.2), ang(0, 2 * M_PI);
+  agents.clear();
+  u_hat.clear();
+  while (agents.size() < 40) {
+    BarrierAgent a{{Vec2(pos(rng), pos(rng)), Vec2(vel(rng), vel(rng))}, 0.2, 1.0, 0.5};
+    if (walls.clearance(a.state.position, 1.0) < 0.3) continue;
+    bool ok = true;
+    for (const auto& b : agents) ok &= (a.state.position - b.state.position).norm() > 0.7;
+    if (!ok) continue;
+    const double th = ang(rng);
+    if (obstacle_every > 0 && agents.size() % static_cast<std::size_t>(obstacle_every) == 0) {
+      a.max_accel = 0.0;
+      a.state.velocity = Vec2::Zero();
+      u_hat.push_back(Vec2::Zero());
+    } else {
+      u_hat.push_back(Vec2(std::cos(th), std::sin(th)));
+    }
+    agents.push_back(a);
+  }
 }
 
 double worst_violation(const std::vector<LinearRow>& rows, const std::vector<Vec2>& u) {
@@ -61,7 +96,7 @@ TEST(SafetyFilter, DecomposedSolveEqualsMonolithicOnRandomInstances) {
     ASSERT_EQ(dec.stats.fallbacks, 0);
     EXPECT_LE(worst_violation(b.last_rows(), dec.u), 1e-6);
     for (std::size_t i = 0; i < agents.size(); ++i)
-      EXPECT_NEAR((dec.u[i] - mono.u[i]).norm(), 0.0, 2e-4) << "instance " << inst << " agent " << i;
+      EXPECT_NEAR((dec.u[i] - mono.u[i]).norm(), 0.0, 1e-6) << "instance " << inst << " agent " << i;
     with_solves += dec.stats.qp_solves > 0;
     EXPECT_LE(dec.stats.agents_in_qp, static_cast<int>(agents.size()));
     ++compared;
@@ -116,4 +151,139 @@ TEST(SafetyFilter, InfeasibleSolveGivesTheBrakingFallbackNotNaN) {
     EXPECT_TRUE(is_finite(out.u[i]));
     EXPECT_TRUE(out.u[i].isApprox(braking_acceleration(agents[i].state.velocity, 0.05, 0.05)));
   }
+}
+
+TEST(SafetyFilter, AutoEqualsIpoptOnRandomCrowdsWithWallsAndObstacles) {
+  // Both paths on the same inputs: the same optimum within 1e-6 m/s^2, and the
+  // fast path takes the components (the certificate accepts them).
+  const WallMap walls(std::vector<Polygon>{Polygon({{3, 3}, {5, 3}, {5, 5}, {3, 5}})});
+  std::mt19937 rng(12);
+  SafetyFilter fast(walls, params(QpSolverKind::Auto)), ipopt(walls, params(QpSolverKind::Ipopt));
+  int components = 0, certified = 0, disc_active = 0;
+  std::vector<BarrierAgent> agents;
+  std::vector<Vec2> u_hat;
+  for (int inst = 0; inst < 30; ++inst) {
+    SCOPED_TRACE(inst);
+    random_crowd(rng, walls, inst % 3 == 0 ? 0 : 5, agents, u_hat);
+    const FilterOutput a = fast.filter(agents, u_hat);
+    const FilterOutput b = ipopt.filter(agents, u_hat);
+    ASSERT_EQ(a.stats.fallbacks, 0);
+    ASSERT_EQ(b.stats.fallbacks, 0);
+    EXPECT_LE(max_difference(a.u, b.u), 1e-6);
+    EXPECT_EQ(a.stats.qp_solves, b.stats.qp_solves);
+    EXPECT_EQ(a.stats.fast_solves + a.stats.ipopt_components, a.stats.qp_solves);
+    EXPECT_EQ(b.stats.ipopt_components, b.stats.qp_solves);
+    EXPECT_EQ(b.stats.fast_solves, 0);
+    EXPECT_LE(b.stats.ipopt_calls, 1);  // one batched call per tick
+    components += a.stats.qp_solves;
+    certified += a.stats.fast_solves;
+    for (std::size_t i = 0; i < agents.size(); ++i) {
+      if (agents[i].max_accel == 0.0) EXPECT_EQ(a.u[i], Vec2::Zero());
+      disc_active += a.u[i] != u_hat[i] && std::abs(a.u[i].norm() - agents[i].max_accel) < 1e-9;
+    }
+  }
+  EXPECT_GT(components, 60);
+  EXPECT_EQ(certified, components);
+  EXPECT_GT(disc_active, 3);  // optima with the norm bound active are among them
+}
+
+TEST(SafetyFilter, AutoEqualsIpoptOnEveryTickOfARecordedRun) {
+  // The filter's inputs of every tick of the 8-agent doorway under SPGP (queues at a
+  // gap, braking at walls, pseudo-goal perturbations): Ipopt on the same inputs.
+  const Scenario s = load_scenario(std::string(FLEET_SCENARIO_DIR) + "/doorway_8.yaml");
+  SimulatorOptions o;
+  o.seed = 3;
+  Simulator sim(s, o);
+  const WallMap walls = s.world.wall_map();
+  SafetyFilterParams p = params(QpSolverKind::Ipopt);
+  p.barrier.gamma = s.controller.barrier_gain;
+  p.barrier.dt = s.controller.dt;
+  SafetyFilter ipopt(walls, p);
+  int solving_ticks = 0;
+  double worst = 0.0;
+  for (int k = 0; k < 300 && !sim.done(); ++k) {
+    sim.step();
+    const TickStats& st = sim.record().stats.back();
+    if (st.qp_solves == 0) continue;
+    ++solving_ticks;
+    EXPECT_EQ(st.fast_rejected, 0) << "tick " << k;
+    const FilterOutput ref = ipopt.filter(sim.controller().last_barrier_agents(), sim.controller().last_nominal());
+    ASSERT_EQ(ref.stats.fallbacks, 0) << "tick " << k;
+    for (std::size_t i = 0; i < sim.record().agents.size(); ++i)
+      worst = std::max(worst, (ref.u[i] - sim.record().agents[i].control.back()).norm());
+  }
+  EXPECT_GT(solving_ticks, 50);
+  EXPECT_LE(worst, 1e-6);
+}
+
+TEST(SafetyFilter, AStaticObstacleCouplesNobody) {
+  // a -> O <- b at rest, pushed at O: each mover's row against O binds (gap 0.1 m,
+  // authority 1 m/s^2), while a and b, 0.6 m apart with 2 m/s^2 between them, are
+  // held apart by their discs alone (their row is implied and dropped): two
+  // independent one-agent components.
+  const WallMap walls(std::vector<Polygon>{});
+  SafetyFilter filter(walls, params());
+  std::vector<BarrierAgent> agents{{{Vec2(-0.5, 0), Vec2(0, 0)}, 0.2, 1, 0.5},
+                                   {{Vec2(0, 0), Vec2(0, 0)}, 0.2, 0, 0.5},
+                                   {{Vec2(0.5, 0), Vec2(0, 0)}, 0.2, 1, 0.5}};
+  const std::vector<Vec2> u_hat{Vec2(1, 0), Vec2(0, 0), Vec2(-1, 0)};
+  const FilterOutput out = filter.filter(agents, u_hat);
+  ASSERT_EQ(out.stats.fallbacks, 0);
+  EXPECT_EQ(out.stats.qp_solves, 2);
+  EXPECT_EQ(out.stats.largest_component, 1);
+  // At rest the row against O reads u_x <= gamma h^3, h = sqrt(2 alpha gap).
+  EXPECT_NEAR(out.u[0].x(), std::pow(std::sqrt(2.0 * 1.0 * 0.1), 3), 1e-9);
+  EXPECT_NEAR(out.u[0].x(), -out.u[2].x(), 1e-12);  // mirror images
+  EXPECT_EQ(out.u[1], Vec2::Zero());
+  SafetyFilter ipopt(walls, params(QpSolverKind::Ipopt));
+  EXPECT_LE(max_difference(out.u, ipopt.filter(agents, u_hat).u), 1e-6);
+}
+
+TEST(SafetyFilter, LargeComponentsGoToIpopt) {
+  const WallMap walls(std::vector<Polygon>{Polygon({{3, 3}, {5, 3}, {5, 5}, {3, 5}})});
+  std::mt19937 rng(12);
+  std::vector<BarrierAgent> agents;
+  std::vector<Vec2> u_hat;
+  random_crowd(rng, walls, 0, agents, u_hat);
+  SafetyFilterParams p = params();
+  p.max_fast_agents = 0;
+  SafetyFilter filter(walls, p);
+  const FilterOutput out = filter.filter(agents, u_hat);
+  ASSERT_GT(out.stats.qp_solves, 1);
+  EXPECT_EQ(out.stats.ipopt_components, out.stats.qp_solves);
+  EXPECT_EQ(out.stats.ipopt_calls, 1);
+  EXPECT_EQ(out.stats.fast_solves + out.stats.ipopt_components, out.stats.qp_solves);
+}
+
+TEST(CouplingComponents, GroupsAgentsByPairRowsAndSkipsAgentsThatCannotMove) {
+  // Pairs 0-3, 3-5, 1-4; agent 2 cannot move and joins nobody; a single row on 6.
+  auto row = [](std::int32_t i, std::int32_t j) {
+    LinearRow r;
+    r.i = i;
+    r.j = j;
+    return r;
+  };
+  const std::vector<LinearRow> rows{row(3, 5), row(1, 4), row(0, 3), row(2, 4), row(6, kNoAgent), row(0, 2)};
+  const std::vector<char> movable{1, 1, 0, 1, 1, 1, 1, 1};
+  CouplingComponents c;
+  c.build(8, rows, movable);
+  ASSERT_EQ(c.size(), 3u);
+  auto agents_of = [&](std::size_t k) {
+    std::vector<std::size_t> v;
+    for (std::size_t a = c.agent_begin(k); a < c.agent_end(k); ++a) v.push_back(c.agent(a));
+    return v;
+  };
+  auto rows_of = [&](std::size_t k) {
+    std::vector<std::size_t> v;
+    for (std::size_t a = c.row_begin(k); a < c.row_end(k); ++a) v.push_back(c.row(a));
+    return v;
+  };
+  EXPECT_EQ(agents_of(0), (std::vector<std::size_t>{0, 3, 5}));
+  EXPECT_EQ(rows_of(0), (std::vector<std::size_t>{0, 2, 5}));
+  EXPECT_EQ(agents_of(1), (std::vector<std::size_t>{1, 4}));
+  EXPECT_EQ(rows_of(1), (std::vector<std::size_t>{1, 3}));
+  EXPECT_EQ(agents_of(2), (std::vector<std::size_t>{6}));
+  EXPECT_EQ(c.component_of(2), SIZE_MAX);
+  EXPECT_EQ(c.component_of(7), SIZE_MAX);
+  EXPECT_EQ(c.component_of(5), 0u);
 }

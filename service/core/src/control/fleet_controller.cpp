@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "fleet/metrics/stopwatch.hpp"
 #include "fleet/random/derive_seed.hpp"
 #include "fleet/sim/avoidance_factory.hpp"
 
@@ -55,6 +56,7 @@ FleetController::FleetController(const WorldSpec& world, const ControllerParams&
   SafetyFilterParams fp;
   fp.barrier.gamma = params.barrier_gain;
   fp.barrier.dt = params.dt;
+  fp.solver = options_.qp_solver;
   avoidance_ = make_avoidance(options_.controller, walls_, fp);
 }
 
@@ -168,14 +170,18 @@ void FleetController::start_perturbation(std::size_t i, const std::vector<AgentS
   out.new_pseudo_goals.push_back({i, {now, p, *pg}});
 }
 
-FleetTick FleetController::tick(double now, const std::vector<AgentState>& states) {
+const FleetTick& FleetController::tick(double now, const std::vector<AgentState>& states) {
   if (states.size() != agents_.size())
     throw std::invalid_argument("FleetController::tick: " + std::to_string(states.size()) +
                                 " states for " + std::to_string(agents_.size()) + " agents");
   const std::size_t n = agents_.size();
   replan_around_obstacles(states);
-  std::vector<BarrierAgent> barrier(n);
-  std::vector<Vec2> u_hat(n, Vec2::Zero()), v_pref(n, Vec2::Zero());
+  std::vector<BarrierAgent>& barrier = last_barrier_;
+  std::vector<Vec2>& u_hat = last_u_hat_;
+  std::vector<Vec2>& v_pref = v_pref_;
+  barrier.resize(n);
+  u_hat.assign(n, Vec2::Zero());
+  v_pref.assign(n, Vec2::Zero());
   for (std::size_t i = 0; i < n; ++i) {
     Agent& a = agents_[i];
     const AgentState& s = states[i];
@@ -204,10 +210,16 @@ FleetTick FleetController::tick(double now, const std::vector<AgentState>& state
     barrier[i] = {s, a.spec.radius + margin, a.spec.max_accel, a.spec.max_speed};
   }
 
-  AvoidanceOutput res = avoidance_->compute(barrier, u_hat, v_pref);
-  FleetTick out;
+  AvoidanceOutput& res = avoidance_out_;
+  const Stopwatch watch;
+  avoidance_->compute(barrier, u_hat, v_pref, res);
+  res.stats.filter_cpu_s = watch.cpu_s();
+  res.stats.filter_wall_s = watch.wall_s();
+  FleetTick& out = tick_;
   out.stats = res.stats;
   out.agents.resize(n);
+  out.new_pseudo_goals.clear();
+  out.deadlocks = 0;
   for (std::size_t i = 0; i < n; ++i) {
     Agent& a = agents_[i];
     if (a.obstacle) res.u[i] = Vec2::Zero();
@@ -219,8 +231,6 @@ FleetTick FleetController::tick(double now, const std::vector<AgentState>& state
     out.agents[i] = {res.u[i], u_hat[i], res.fallback[i] ? AgentMode::Braking : a.mode,
                      static_cast<bool>(res.fallback[i])};
   }
-  last_barrier_ = std::move(barrier);
-  last_u_hat_ = std::move(u_hat);
   return out;
 }
 

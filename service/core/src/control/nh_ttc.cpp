@@ -279,12 +279,14 @@ NhTtcAvoidance::~NhTtcAvoidance() = default;
 
 const NhTtcParams& NhTtcAvoidance::params() const { return impl_->p; }
 
-AvoidanceOutput NhTtcAvoidance::compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
-                                        const std::vector<Vec2>& v_pref) {
+void NhTtcAvoidance::compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+                             const std::vector<Vec2>& v_pref, AvoidanceOutput& out) {
   Impl& m = *impl_;
   const NhTtcParams& p = m.p;
   const std::size_t n = agents.size();
-  AvoidanceOutput out{std::vector<Vec2>(n, Vec2::Zero()), std::vector<bool>(n, false), {}};
+  out.u.assign(n, Vec2::Zero());
+  out.fallback.assign(n, false);
+  out.stats = {};
 
   m.positions.resize(n);
   for (std::size_t i = 0; i < n; ++i) m.positions[i] = agents[i].state.position;
@@ -330,7 +332,6 @@ AvoidanceOutput NhTtcAvoidance::compute(const std::vector<BarrierAgent>& agents,
     if (!is_finite(u)) u = braking_acceleration(m.vel, alpha, m.dt);
     out.u[i] = clamp_to(u, alpha);
   }
-  return out;
 }
 
 }  // namespace fleet

@@ -375,11 +375,13 @@ OrcaAvoidance::OrcaAvoidance(const WallMap& walls, double dt, OrcaParams params)
 
 OrcaAvoidance::~OrcaAvoidance() = default;
 
-AvoidanceOutput OrcaAvoidance::compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>&,
-                                       const std::vector<Vec2>& v_pref) {
+void OrcaAvoidance::compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>&,
+                            const std::vector<Vec2>& v_pref, AvoidanceOutput& out) {
   Impl& m = *impl_;
   const std::size_t n = agents.size();
-  AvoidanceOutput out{std::vector<Vec2>(n, Vec2::Zero()), std::vector<bool>(n, false), {}};
+  out.u.assign(n, Vec2::Zero());
+  out.fallback.assign(n, false);
+  out.stats = {};
   m.positions.resize(n);
   for (std::size_t i = 0; i < n; ++i) m.positions[i] = agents[i].state.position;
   m.grid.build(m.positions, m.params.neighbour_dist);
@@ -422,7 +424,6 @@ AvoidanceOutput OrcaAvoidance::compute(const std::vector<BarrierAgent>& agents, 
     if (!is_finite(u)) u = Vec2::Zero();
     out.u[i] = u;
   }
-  return out;
 }
 
 }  // namespace fleet

@@ -32,6 +32,7 @@ RunMetrics compute_metrics(const Scenario& s, const RunRecord& r,
                            const std::vector<std::vector<Vec2>>& nominal, double collision_tol) {
   RunMetrics m;
   m.agents = static_cast<int>(r.agents.size());
+  m.qp_solver = r.qp_solver;
   m.deadlocks = r.deadlocks_detected;
   m.sim_time = r.ticks * r.dt;
 
@@ -98,6 +99,11 @@ RunMetrics compute_metrics(const Scenario& s, const RunRecord& r,
   double wall_s = 0.0, cpu_s = 0.0;
   for (const TickStats& st : r.stats) {
     m.qp_solves += st.qp_solves;
+    m.fast_solves += st.fast_solves;
+    m.fast_rejected += st.fast_rejected;
+    m.ipopt_components += st.ipopt_components;
+    m.ipopt_calls += st.ipopt_calls;
+    m.largest_component = std::max(m.largest_component, st.largest_component);
     m.fallbacks += st.fallbacks;
     wall_s += st.filter_wall_s;
     cpu_s += st.filter_cpu_s;

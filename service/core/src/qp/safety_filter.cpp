@@ -1,179 +1,197 @@
 #include "fleet/qp/safety_filter.hpp"
 
-#include <chrono>
-#include <ctime>
 #include <algorithm>
-#include <numeric>
+
+#include "fleet/control/nominal_controller.hpp"
 
 namespace fleet {
 
 namespace {
 
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-// Union-find over agents, for the components of the coupling graph.
-struct Components {
-  explicit Components(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  std::size_t find(std::size_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void join(std::size_t a, std::size_t b) { parent[find(a)] = find(b); }
-  std::vector<std::size_t> parent;
-};
-
-void add_components(Components& comp, std::vector<char>& in_set, const std::vector<char>& seeds) {
-  std::vector<char> root_marked(in_set.size(), 0);
-  for (std::size_t i = 0; i < seeds.size(); ++i)
-    if (seeds[i]) root_marked[comp.find(i)] = 1;
-  for (std::size_t i = 0; i < in_set.size(); ++i)
-    if (root_marked[comp.find(i)]) in_set[i] = 1;
+/// True when no admissible input can violate the row: |a_i.u_i| <= |a_i| alpha_i.
+bool implied_by_discs(const LinearRow& r, const std::vector<BarrierAgent>& agents) {
+  double reach = r.ai.norm() * agents[static_cast<std::size_t>(r.i)].max_accel;
+  if (r.j != kNoAgent) reach += r.aj.norm() * agents[static_cast<std::size_t>(r.j)].max_accel;
+  return r.b >= reach;
 }
 
 }  // namespace
 
 SafetyFilter::SafetyFilter(const WallMap& walls, SafetyFilterParams params, IpoptQpOptions qp)
-    : builder_(walls, params.barrier), params_(params), solver_(qp) {}
+    : builder_(walls, params.barrier), params_(params), ipopt_(qp), fast_(params.fast) {}
 
-void SafetyFilter::brake(const std::vector<BarrierAgent>& agents, const std::vector<char>& in_set,
-                         FilterOutput& out) const {
-  for (std::size_t i = 0; i < agents.size(); ++i) {
-    if (!in_set[i]) continue;
+void SafetyFilter::filter(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+                          FilterOutput& out) {
+  const std::size_t n = agents.size();
+  out.u.resize(n);
+  out.fallback.assign(n, false);
+  out.stats = {};
+  movable_.resize(n);
+  local_.resize(n);
+  // Without a binding row an agent's optimum is its nominal projected into its disc.
+  for (std::size_t i = 0; i < n; ++i) {
+    const double alpha = std::max(agents[i].max_accel, 0.0);
+    movable_[i] = alpha > 0.0;
+    out.u[i] = clamp_norm(u_hat[i], alpha);
+  }
+  builder_.build(agents, rows_);
+  rows_.erase(std::remove_if(rows_.begin(), rows_.end(),
+                             [&](const LinearRow& r) { return implied_by_discs(r, agents); }),
+              rows_.end());
+  out.stats.rows = static_cast<int>(rows_.size());
+  if (std::none_of(rows_.begin(), rows_.end(), [&](const LinearRow& r) { return r.slack(out.u) < 0.0; }))
+    return;
+
+  components_.build(n, rows_, movable_);
+  to_ipopt_.clear();
+  for (std::size_t c = 0; c < components_.size(); ++c) {
+    bool violated = false;
+    for (std::size_t k = components_.row_begin(c); k < components_.row_end(c) && !violated; ++k)
+      violated = rows_[components_.row(k)].slack(out.u) < 0.0;
+    if (!violated) continue;  // u_hat is this component's optimum
+    const auto size = static_cast<int>(components_.agent_count(c));
+    ++out.stats.qp_solves;
+    out.stats.agents_in_qp += size;
+    out.stats.largest_component = std::max(out.stats.largest_component, size);
+    if (params_.solver == QpSolverKind::Ipopt || components_.agent_count(c) > params_.max_fast_agents) {
+      to_ipopt_.push_back(c);
+    } else if (solve_fast(agents, u_hat, c, out)) {
+      ++out.stats.fast_solves;
+    } else {
+      ++out.stats.fast_rejected;
+      to_ipopt_.push_back(c);
+    }
+  }
+  if (!to_ipopt_.empty()) solve_with_ipopt(agents, u_hat, out);
+}
+
+void SafetyFilter::extract(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+                           std::size_t c, QpProblem& qp) {
+  qp.u_hat.clear();
+  qp.alpha.clear();
+  qp.rows.clear();
+  for (std::size_t k = components_.agent_begin(c); k < components_.agent_end(c); ++k) {
+    const std::size_t i = components_.agent(k);
+    local_[i] = static_cast<std::int32_t>(qp.u_hat.size());
+    qp.u_hat.push_back(u_hat[i]);
+    qp.alpha.push_back(agents[i].max_accel);
+  }
+  for (std::size_t k = components_.row_begin(c); k < components_.row_end(c); ++k) {
+    const LinearRow& r = rows_[components_.row(k)];
+    const bool i_moves = movable_[static_cast<std::size_t>(r.i)] != 0;
+    const bool j_moves = r.j != kNoAgent && movable_[static_cast<std::size_t>(r.j)] != 0;
+    LinearRow lr;
+    lr.b = r.b;  // an agent that cannot move has u = 0: its term vanishes
+    if (i_moves) {
+      lr.i = local_[static_cast<std::size_t>(r.i)];
+      lr.ai = r.ai;
+      if (j_moves) {
+        lr.j = local_[static_cast<std::size_t>(r.j)];
+        lr.aj = r.aj;
+      }
+    } else {
+      lr.i = local_[static_cast<std::size_t>(r.j)];
+      lr.ai = r.aj;
+    }
+    qp.rows.push_back(lr);
+  }
+}
+
+bool SafetyFilter::solve_fast(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+                              std::size_t c, FilterOutput& out) {
+  extract(agents, u_hat, c, component_qp_);
+  fast_lambda_.clear();  // cold start
+  if (fast_.solve(component_qp_, fast_u_, fast_lambda_) != DualNewtonStatus::Converged) return false;
+  if (!check_kkt(component_qp_, fast_u_, fast_lambda_).certified(params_.certificate)) return false;
+  write_back(c, fast_u_, 0, out);
+  return true;
+}
+
+void SafetyFilter::solve_with_ipopt(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+                                    FilterOutput& out) {
+  // The components are independent, so one call over their union returns each
+  // one's optimum and pays Ipopt's per-solve set-up once.
+  batch_qp_.u_hat.clear();
+  batch_qp_.alpha.clear();
+  batch_qp_.rows.clear();
+  batch_offset_.clear();
+  for (const std::size_t c : to_ipopt_) {
+    extract(agents, u_hat, c, component_qp_);
+    const auto offset = static_cast<std::int32_t>(batch_qp_.u_hat.size());
+    batch_offset_.push_back(static_cast<std::size_t>(offset));
+    batch_qp_.u_hat.insert(batch_qp_.u_hat.end(), component_qp_.u_hat.begin(), component_qp_.u_hat.end());
+    batch_qp_.alpha.insert(batch_qp_.alpha.end(), component_qp_.alpha.begin(), component_qp_.alpha.end());
+    for (LinearRow r : component_qp_.rows) {
+      r.i += offset;
+      if (r.j != kNoAgent) r.j += offset;
+      batch_qp_.rows.push_back(r);
+    }
+  }
+  out.stats.ipopt_components += static_cast<int>(to_ipopt_.size());
+  ++out.stats.ipopt_calls;
+  const QpResult all = ipopt_.solve(batch_qp_);
+  if (all.success) {
+    for (std::size_t k = 0; k < to_ipopt_.size(); ++k) write_back(to_ipopt_[k], all.u, batch_offset_[k], out);
+    return;
+  }
+  // One infeasible component fails the union: solve them one by one, so that
+  // only the components without a solution brake.
+  for (const std::size_t c : to_ipopt_) {
+    if (to_ipopt_.size() > 1) {
+      extract(agents, u_hat, c, component_qp_);
+      ++out.stats.ipopt_calls;
+      const QpResult one = ipopt_.solve(component_qp_);
+      if (one.success) {
+        write_back(c, one.u, 0, out);
+        continue;
+      }
+    }
+    brake_component(agents, c, out);
+  }
+}
+
+void SafetyFilter::write_back(std::size_t c, const std::vector<Vec2>& u, std::size_t offset,
+                              FilterOutput& out) const {
+  for (std::size_t k = components_.agent_begin(c); k < components_.agent_end(c); ++k)
+    out.u[components_.agent(k)] = u[offset + k - components_.agent_begin(c)];
+}
+
+void SafetyFilter::brake_component(const std::vector<BarrierAgent>& agents, std::size_t c,
+                                   FilterOutput& out) const {
+  for (std::size_t k = components_.agent_begin(c); k < components_.agent_end(c); ++k) {
+    const std::size_t i = components_.agent(k);
     out.u[i] = braking_acceleration(agents[i].state.velocity, agents[i].max_accel, params_.barrier.dt);
     out.fallback[i] = true;
     ++out.stats.fallbacks;
   }
 }
 
-bool SafetyFilter::solve_subset(const std::vector<BarrierAgent>& agents,
-                                const std::vector<Vec2>& u_hat, const std::vector<char>& in_set,
-                                FilterOutput& out) {
-  std::vector<std::int32_t> local(agents.size(), kNoAgent);
-  QpProblem qp;
-  for (std::size_t i = 0; i < agents.size(); ++i) {
-    if (!in_set[i]) continue;
-    local[i] = static_cast<std::int32_t>(qp.u_hat.size());
-    qp.u_hat.push_back(u_hat[i]);
-    qp.alpha.push_back(agents[i].max_accel);
-  }
-  for (const LinearRow& r : rows_) {
-    const bool has_i = in_set[static_cast<std::size_t>(r.i)];
-    const bool has_j = r.j != kNoAgent && in_set[static_cast<std::size_t>(r.j)];
-    if (!has_i && !has_j) continue;
-    LinearRow lr;
-    if (has_i && (r.j == kNoAgent || has_j)) {
-      lr = r;
-      lr.i = local[static_cast<std::size_t>(r.i)];
-      if (r.j != kNoAgent) lr.j = local[static_cast<std::size_t>(r.j)];
-    } else {
-      // One side is outside the set and keeps its nominal control.
-      const bool inside_is_i = has_i;
-      const std::int32_t inside = inside_is_i ? r.i : r.j;
-      const std::int32_t outside = inside_is_i ? r.j : r.i;
-      lr.i = local[static_cast<std::size_t>(inside)];
-      lr.ai = inside_is_i ? r.ai : r.aj;
-      lr.b = r.b - (inside_is_i ? r.aj : r.ai).dot(u_hat[static_cast<std::size_t>(outside)]);
-    }
-    qp.rows.push_back(lr);
-  }
-  ++out.stats.qp_solves;
-  out.stats.agents_in_qp = static_cast<int>(qp.u_hat.size());
-  const QpResult res = solver_.solve(qp);
-  if (!res.success) return false;
-  for (std::size_t i = 0; i < agents.size(); ++i)
-    if (in_set[i]) out.u[i] = res.u[static_cast<std::size_t>(local[i])];
-  return true;
-}
-
-FilterOutput SafetyFilter::filter(const std::vector<BarrierAgent>& agents,
-                                  const std::vector<Vec2>& u_hat) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const double cpu0 = cpu_seconds();
-  const std::size_t n = agents.size();
-  FilterOutput out{u_hat, std::vector<bool>(n, false), {}};
-  builder_.build(agents, rows_);
-  out.stats.rows = static_cast<int>(rows_.size());
-
-  std::vector<char> seeds(n, 0);
-  Components comp(n);
-  bool any = false;
-  for (const LinearRow& r : rows_) {
-    const double slack = r.slack(u_hat);
-    if (slack < 0.0) {
-      seeds[static_cast<std::size_t>(r.i)] = 1;
-      if (r.j != kNoAgent) seeds[static_cast<std::size_t>(r.j)] = 1;
-      any = true;
-    }
-    if (r.j != kNoAgent && slack < params_.near_active)
-      comp.join(static_cast<std::size_t>(r.i), static_cast<std::size_t>(r.j));
-  }
-  if (any) {
-    std::vector<char> in_set(n, 0);
-    add_components(comp, in_set, seeds);
-    bool solved = false;
-    for (int round = 0; round <= params_.max_expansions; ++round) {
-      if (round == params_.max_expansions) std::fill(in_set.begin(), in_set.end(), 1);
-      if (!solve_subset(agents, u_hat, in_set, out)) {
-        // Fixing the outside agents at u_hat can make the subset infeasible where
-        // the whole problem is not: take in every agent sharing a row, and retry.
-        const bool everyone = std::all_of(in_set.begin(), in_set.end(), [](char c) { return c != 0; });
-        if (everyone) break;
-        std::vector<char> grow(n, 0);
-        for (const LinearRow& r : rows_) {
-          if (r.j == kNoAgent) continue;
-          const auto i = static_cast<std::size_t>(r.i), j = static_cast<std::size_t>(r.j);
-          if (in_set[i] != in_set[j]) grow[in_set[i] ? j : i] = 1;
-        }
-        const bool grew = std::any_of(grow.begin(), grow.end(), [](char c) { return c != 0; });
-        if (!grew || round + 1 >= params_.max_expansions) {
-          std::fill(in_set.begin(), in_set.end(), 1);
-        } else {
-          for (std::size_t k = 0; k < n; ++k) in_set[k] |= grow[k];
-        }
-        continue;
-      }
-      // Rows leaving the set were evaluated with the outside at u_hat: if one now
-      // binds, its outside agent must join and the solve repeats.
-      std::vector<char> grow(n, 0);
-      bool grew = false;
-      for (const LinearRow& r : rows_) {
-        if (r.j == kNoAgent) continue;
-        const auto i = static_cast<std::size_t>(r.i), j = static_cast<std::size_t>(r.j);
-        if (in_set[i] == in_set[j] || r.slack(out.u) >= params_.active_tol) continue;
-        grow[in_set[i] ? j : i] = 1;
-        grew = true;
-      }
-      if (!grew) {
-        solved = true;
-        break;
-      }
-      add_components(comp, in_set, grow);
-    }
-    if (!solved) brake(agents, in_set, out);
-  }
-  out.stats.filter_cpu_s = cpu_seconds() - cpu0;
-  out.stats.filter_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return out;
-}
-
 FilterOutput SafetyFilter::filter_monolithic(const std::vector<BarrierAgent>& agents,
                                              const std::vector<Vec2>& u_hat, bool all_pairs) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const double cpu0 = cpu_seconds();
-  FilterOutput out{u_hat, std::vector<bool>(agents.size(), false), {}};
+  const std::size_t n = agents.size();
+  FilterOutput out{u_hat, std::vector<bool>(n, false), {}};
   if (all_pairs)
     builder_.build_all_pairs(agents, rows_);
   else
     builder_.build(agents, rows_);
   out.stats.rows = static_cast<int>(rows_.size());
-  const std::vector<char> all(agents.size(), 1);
-  if (!solve_subset(agents, u_hat, all, out)) brake(agents, all, out);
-  out.stats.filter_cpu_s = cpu_seconds() - cpu0;
-  out.stats.filter_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  QpProblem qp;
+  qp.u_hat = u_hat;
+  for (const BarrierAgent& a : agents) qp.alpha.push_back(a.max_accel);
+  qp.rows = rows_;
+  out.stats.qp_solves = 1;
+  out.stats.agents_in_qp = out.stats.largest_component = static_cast<int>(n);
+  out.stats.ipopt_calls = out.stats.ipopt_components = 1;
+  const QpResult res = ipopt_.solve(qp);
+  if (res.success) {
+    out.u = res.u;
+    return out;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    out.u[i] = braking_acceleration(agents[i].state.velocity, agents[i].max_accel, params_.barrier.dt);
+    out.fallback[i] = true;
+    ++out.stats.fallbacks;
+  }
   return out;
 }
 

@@ -9,6 +9,8 @@ Simulator::Simulator(const Scenario& scenario, SimulatorOptions options)
       controller_(std::make_unique<FleetController>(scenario.world, scenario.controller, options)) {
   record_.scenario = scenario_.name;
   record_.controller = to_string(options.controller);
+  if (options.controller == ControllerKind::Sbc || options.controller == ControllerKind::Spgp)
+    record_.qp_solver = to_string(options.qp_solver);
   record_.seed = options.seed;
   record_.dt = scenario_.controller.dt;
   for (const AgentSpec& spec : scenario_.agents) {
@@ -32,7 +34,7 @@ Simulator::~Simulator() = default;
 void Simulator::step() {
   if (finished_) return;
   const double dt = scenario_.controller.dt;
-  const FleetTick t = controller_->tick(tick_ * dt, states_);
+  const FleetTick& t = controller_->tick(tick_ * dt, states_);
   record_.deadlocks_detected += t.deadlocks;
   for (const auto& [i, event] : t.new_pseudo_goals) record_.agents[i].pseudo_goals.push_back(event);
   bool all_arrived = true;

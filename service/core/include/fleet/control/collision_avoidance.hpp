@@ -21,9 +21,17 @@ class CollisionAvoidance {
 
   /// One control tick. agents[i]: state and limits; u_hat[i]: nominal acceleration
   /// (m/s^2, within alpha); v_pref[i]: preferred velocity (m/s, within v_max).
-  virtual AvoidanceOutput compute(const std::vector<BarrierAgent>& agents,
-                                  const std::vector<Vec2>& u_hat,
-                                  const std::vector<Vec2>& v_pref) = 0;
+  /// Writes into `out`, reusing its storage.
+  virtual void compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+                       const std::vector<Vec2>& v_pref, AvoidanceOutput& out) = 0;
+
+  /// The same into a fresh output.
+  AvoidanceOutput compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+                          const std::vector<Vec2>& v_pref) {
+    AvoidanceOutput out;
+    compute(agents, u_hat, v_pref, out);
+    return out;
+  }
 };
 
 }  // namespace fleet

@@ -13,6 +13,7 @@
 #include "fleet/control/collision_avoidance.hpp"
 #include "fleet/control/nominal_controller.hpp"
 #include "fleet/planning/nominal_planner.hpp"
+#include "fleet/qp/qp_solver_kind.hpp"
 #include "fleet/scenario/scenario.hpp"
 #include "fleet/spgp/deadlock_detector.hpp"
 #include "fleet/spgp/pseudo_goal.hpp"
@@ -27,6 +28,7 @@ ControllerKind parse_controller(const std::string& name);
 
 struct FleetControllerOptions {
   ControllerKind controller = ControllerKind::Spgp;
+  QpSolverKind qp_solver = QpSolverKind::Auto;  ///< SBC and SPGP: how the filter's QP is solved
   std::uint64_t seed = 1;
   NominalControllerParams nominal;
   int pseudo_goal_candidates = 64;
@@ -77,7 +79,8 @@ class FleetController {
   bool arrived(std::size_t i, const AgentState& s) const;
 
   /// One control tick at time `now` (s); states[i] is agent i's measured state.
-  FleetTick tick(double now, const std::vector<AgentState>& states);
+  /// The result lives in the controller until the next tick (its storage is reused).
+  const FleetTick& tick(double now, const std::vector<AgentState>& states);
 
   /// The safety filter's inputs at the last tick (benchmarks, diagnostics).
   const std::vector<BarrierAgent>& last_barrier_agents() const { return last_barrier_; }
@@ -99,8 +102,11 @@ class FleetController {
   std::vector<std::pair<std::size_t, Vec2>> planned_obstacles_;  ///< what planner_ knows
   std::unique_ptr<CollisionAvoidance> avoidance_;
   std::vector<Agent> agents_;
+  // Per-tick buffers, reused: the filter's inputs of the last tick and its output.
   std::vector<BarrierAgent> last_barrier_;
-  std::vector<Vec2> last_u_hat_;
+  std::vector<Vec2> last_u_hat_, v_pref_;
+  AvoidanceOutput avoidance_out_;
+  FleetTick tick_;
 };
 
 }  // namespace fleet

@@ -83,8 +83,9 @@ class NhTtcAvoidance : public CollisionAvoidance {
 
   const NhTtcParams& params() const;
 
-  AvoidanceOutput compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
-                          const std::vector<Vec2>& v_pref) override;
+  using CollisionAvoidance::compute;
+  void compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+               const std::vector<Vec2>& v_pref, AvoidanceOutput& out) override;
 
  private:
   struct Impl;

@@ -96,8 +96,9 @@ class OrcaAvoidance : public CollisionAvoidance {
 
   /// u_hat is not used: ORCA works on v_pref. Output `fallback` is all false;
   /// stats.rows counts the half-planes built.
-  AvoidanceOutput compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
-                          const std::vector<Vec2>& v_pref) override;
+  using CollisionAvoidance::compute;
+  void compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+               const std::vector<Vec2>& v_pref, AvoidanceOutput& out) override;
 
  private:
   struct Impl;

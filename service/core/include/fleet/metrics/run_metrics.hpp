@@ -1,6 +1,7 @@
 #pragma once
 // The paper's metrics (definitions from its authors' SMGLib, docs/metrics.md)
 // plus safety and cost figures, computed from a RunRecord.
+#include <string>
 #include <vector>
 
 #include "fleet/geometry/vec2.hpp"
@@ -23,8 +24,14 @@ struct RunMetrics {
   int collisions = 0;               ///< pairs (agent-agent or agent-wall) that ever overlapped
   int deadlocks = 0;
   int perturbations = 0;
-  int qp_solves = 0;
+  std::string qp_solver;            ///< "auto" or "ipopt" (SBC and SPGP), else empty
+  int qp_solves = 0;                ///< QP components solved, by either path (TickStats)
   double qp_solves_per_tick = 0.0;
+  int fast_solves = 0;              ///< components certified on the fast path
+  int fast_rejected = 0;            ///< fast-path answers the certificate refused (Ipopt took them)
+  int ipopt_components = 0;         ///< components Ipopt solved
+  int ipopt_calls = 0;              ///< Ipopt solves
+  int largest_component = 0;        ///< agents, over the run
   double filter_ms_per_tick = 0.0;  ///< mean wall-clock safety-filter time per tick
   double filter_cpu_ms_per_tick = 0.0;
   int fallbacks = 0;

@@ -9,8 +9,8 @@
 namespace fleet {
 
 struct IpoptQpOptions {
-  double tolerance = 1e-8;            ///< Ipopt "tol"
-  double constraint_tolerance = 1e-9; ///< Ipopt "constr_viol_tol"
+  double tolerance = 1e-12;           ///< Ipopt "tol" (looser left optima 1e-6 off; docs/math.md)
+  double constraint_tolerance = 1e-10;///< Ipopt "constr_viol_tol"
   int max_iterations = 200;
   double feasibility_check = 1e-6;    ///< a result violating rows by more is a failure
 };

@@ -1,23 +1,33 @@
 #pragma once
-// The centralized SBC safety filter (paper eq. 11), solved only where needed:
-// when u_hat satisfies every barrier row, u = u_hat with no solve; otherwise the
-// agents coupled to a violated row (through violated or near-active pair rows)
-// enter ONE Ipopt solve, and the result is checked against every row leaving that
-// set, growing it until none binds, so the answer is the centralized optimum.
+// The centralized SBC safety filter (paper eq. 11), solved per component of its
+// coupling graph: when u_hat satisfies every barrier row, u = u_hat with no solve;
+// otherwise each component (agents joined by pair rows) that holds a violated row
+// is an independent QP. With QpSolverKind::Auto a component goes to the certified
+// fast path (dual Newton, then the KKT certificate) and to Ipopt when it is larger
+// than max_fast_agents or the certificate fails; with Ipopt every component does.
+// The Ipopt-bound components of a tick share one Ipopt call. docs/math.md.
 #include <vector>
 
 #include "fleet/barrier/barrier_constraints.hpp"
 #include "fleet/control/collision_avoidance.hpp"
+#include "fleet/qp/coupling_components.hpp"
+#include "fleet/qp/dual_newton_qp_solver.hpp"
 #include "fleet/qp/ipopt_qp_solver.hpp"
+#include "fleet/qp/kkt_certificate.hpp"
+#include "fleet/qp/qp_solver_kind.hpp"
 #include "fleet/sim/run_record.hpp"
 
 namespace fleet {
 
 struct SafetyFilterParams {
   BarrierParams barrier;
-  double near_active = 0.05;  ///< pair rows with slack below this (at u_hat) couple their agents
-  double active_tol = 1e-7;   ///< a row leaving the solved set binds below this slack
-  int max_expansions = 8;     ///< then fall back to solving every agent at once
+  QpSolverKind solver = QpSolverKind::Auto;
+  /// Auto: components with more agents go to Ipopt (chosen from measurements,
+  /// docs/performance.md).
+  std::size_t max_fast_agents = 400;
+  DualNewtonOptions fast;
+  /// The fast path's answer is used only within these (|u - u*| <= 1e-6 m/s^2).
+  KktTolerances certificate{1e-9, 1e-12, 1e-6};
 };
 
 using FilterOutput = AvoidanceOutput;
@@ -26,32 +36,56 @@ class SafetyFilter : public CollisionAvoidance {
  public:
   SafetyFilter(const WallMap& walls, SafetyFilterParams params, IpoptQpOptions qp = {});
 
-  /// u_hat[i] is agent i's nominal acceleration (already within its alpha).
-  FilterOutput filter(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat);
+  /// u_hat[i] is agent i's nominal acceleration (m/s^2). Writes into `out`, reusing
+  /// its storage: in steady state a tick allocates nothing unless Ipopt runs.
+  void filter(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, FilterOutput& out);
+  FilterOutput filter(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat) {
+    FilterOutput out;
+    filter(agents, u_hat, out);
+    return out;
+  }
 
-  /// Reference: every agent in one solve, with every pair row (`all_pairs`) or
-  /// with the rows within the cutoff only (the same QP, docs/math.md).
+  /// Reference: every agent in one Ipopt solve, with every pair row (`all_pairs`)
+  /// or with the rows within the cutoff only (the same QP, docs/math.md).
   FilterOutput filter_monolithic(const std::vector<BarrierAgent>& agents,
                                  const std::vector<Vec2>& u_hat, bool all_pairs = true);
 
   /// CollisionAvoidance: the SBC filter needs only the nominal accelerations.
-  AvoidanceOutput compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
-                          const std::vector<Vec2>& /*v_pref*/) override {
-    return filter(agents, u_hat);
+  using CollisionAvoidance::compute;
+  void compute(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+               const std::vector<Vec2>& /*v_pref*/, AvoidanceOutput& out) override {
+    filter(agents, u_hat, out);
   }
 
+  const SafetyFilterParams& params() const { return params_; }
+  /// The rows of the last tick that can bind (barrier rows implied by the discs dropped).
   const std::vector<LinearRow>& last_rows() const { return rows_; }
+  /// The coupling components of the last tick (over last_rows()).
+  const CouplingComponents& last_components() const { return components_; }
 
  private:
-  bool solve_subset(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
-                    const std::vector<char>& in_set, FilterOutput& out);
-  void brake(const std::vector<BarrierAgent>& agents, const std::vector<char>& in_set,
-             FilterOutput& out) const;
+  void extract(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+               std::size_t c, QpProblem& qp);
+  bool solve_fast(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, std::size_t c,
+                  FilterOutput& out);
+  void solve_with_ipopt(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+                        FilterOutput& out);
+  void brake_component(const std::vector<BarrierAgent>& agents, std::size_t c, FilterOutput& out) const;
+  void write_back(std::size_t c, const std::vector<Vec2>& u, std::size_t offset, FilterOutput& out) const;
 
   BarrierBuilder builder_;
   SafetyFilterParams params_;
-  IpoptQpSolver solver_;
+  IpoptQpSolver ipopt_;
+  DualNewtonQpSolver fast_;
+  CouplingComponents components_;
   std::vector<LinearRow> rows_;
+  std::vector<char> movable_, violated_;
+  std::vector<std::int32_t> local_;          ///< agent -> index in its component's problem
+  std::vector<std::size_t> to_ipopt_;        ///< components for this tick's Ipopt call
+  std::vector<std::size_t> batch_offset_;    ///< their first agent in batch_qp_
+  QpProblem component_qp_, batch_qp_;
+  std::vector<Vec2> fast_u_;
+  std::vector<double> fast_lambda_;
 };
 
 }  // namespace fleet

@@ -32,17 +32,25 @@ struct AgentTrack {
 };
 
 struct TickStats {
-  int qp_solves = 0;          ///< Ipopt calls this tick
-  int agents_in_qp = 0;       ///< agents that entered the solve
-  int rows = 0;               ///< barrier rows built
-  double filter_wall_s = 0.0; ///< wall-clock time of the safety filter, s
-  double filter_cpu_s = 0.0;  ///< process CPU time of the safety filter, s
+  // The safety filter's QP, per tick (docs/math.md): a "component" is a set of agents
+  // coupled by pair rows that holds a violated row and so needs a solve.
+  int qp_solves = 0;          ///< components solved, by either path
+  int fast_solves = 0;        ///< components whose fast-path answer was certified
+  int fast_rejected = 0;      ///< fast-path answers that failed the certificate (then Ipopt)
+  int ipopt_components = 0;   ///< components solved by Ipopt (forced, too large, or rejected)
+  int ipopt_calls = 0;        ///< Ipopt solves (a tick's Ipopt components share one)
+  int agents_in_qp = 0;       ///< agents in the solved components
+  int largest_component = 0;  ///< agents in the largest solved component
+  int rows = 0;               ///< barrier rows (or ORCA half-planes, NH-TTC terms) built
+  double filter_wall_s = 0.0; ///< wall-clock time of the collision-avoidance step, s
+  double filter_cpu_s = 0.0;  ///< CPU time of the calling thread in that step, s
   int fallbacks = 0;          ///< agents given the braking fallback
 };
 
 struct RunRecord {
   std::string scenario;
-  std::string controller;  ///< "sbc" or "spgp"
+  std::string controller;  ///< "sbc", "spgp", "orca" or "nhttc"
+  std::string qp_solver;   ///< "auto" or "ipopt" for sbc and spgp, else empty
   std::uint64_t seed = 0;
   double dt = 0.0;
   int ticks = 0;           ///< control ticks executed (K)

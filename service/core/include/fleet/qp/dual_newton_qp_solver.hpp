@@ -1,0 +1,67 @@
+#pragma once
+// The fast exact path for the safety-filter QP (qp_problem.hpp): projected Newton
+// on the dual of the linear rows, with the norm discs kept in the inner problem.
+// For multipliers lambda >= 0 the Lagrangian's minimiser over the discs is an exact
+// projection, u_i(lambda) = P_{|u| <= alpha_i}(u_hat_i - (A^T lambda)_i), and the
+// dual's gradient is the row slack s(lambda) = b - A u(lambda); the method solves
+// the bound-constrained dual (Bertsekas 1982) and returns u(lambda). Derivation,
+// convergence and the certificate that decides whether the answer is used:
+// docs/math.md. Allocation-free once its buffers have grown to a problem's size.
+#include <vector>
+
+#include "fleet/qp/qp_problem.hpp"
+
+namespace fleet {
+
+struct DualNewtonOptions {
+  int max_iterations = 60;
+  double tolerance = 1e-14;      ///< projected dual gradient: |s_r| (or violation) / (1 + |b_r|)
+  double armijo = 1e-4;          ///< sufficient-decrease fraction of the line search
+  int max_backtracks = 50;
+  double ridge = 1e-12;          ///< relative ridge on the Newton matrix (dependent rows)
+  double bound_band = 1e-3;      ///< Bertsekas' epsilon: multipliers this small may be held at 0
+  double max_multiplier = 1e8;   ///< beyond it the rows are taken to be infeasible
+};
+
+enum class DualNewtonStatus { Converged, IterationLimit, LineSearchFailed, Unbounded, Singular, Invalid };
+const char* to_string(DualNewtonStatus s);
+
+class DualNewtonQpSolver {
+ public:
+  explicit DualNewtonQpSolver(DualNewtonOptions options = {});
+
+  /// Solves `p`. `lambda` holds a warm start when its size equals the number of
+  /// rows (negative entries count as 0), else the solve starts from 0; on return it
+  /// holds the multipliers and `u` the minimiser u(lambda). Converged only says the
+  /// dual stopped; whether u is the optimum is for check_kkt (kkt_certificate.hpp).
+  /// Invalid (u empty) for mismatched sizes, indices out of range or non-finite data.
+  DualNewtonStatus solve(const QpProblem& p, std::vector<Vec2>& u, std::vector<double>& lambda);
+  int iterations() const { return iterations_; }
+
+ private:
+  struct Incidence {
+    std::int32_t row;
+    bool second;  ///< the row's j side
+  };
+  double evaluate(const QpProblem& p, const std::vector<double>& lambda, std::vector<Vec2>& u,
+                  std::vector<double>& slack);
+  void build_incidence(const QpProblem& p);
+  bool newton_direction(const QpProblem& p);
+
+  DualNewtonOptions o_;
+  int iterations_ = 0;
+  // Per agent: w = u_hat - A^T lambda and the Jacobian of the disc projection at w,
+  // kept as scale * (I - e e^T * projected): inside the disc I, outside it
+  // (alpha/|w|)(I - e e^T) with e = w/|w|.
+  std::vector<Vec2> w_, e_;
+  std::vector<double> scale_;
+  std::vector<char> projected_;
+  std::vector<double> slack_, trial_lambda_, trial_slack_, direction_;
+  std::vector<Vec2> trial_u_;
+  std::vector<std::int32_t> free_, position_;  ///< free rows; row -> position in free_ or -1
+  std::vector<std::int32_t> agent_start_;
+  std::vector<Incidence> incidence_;           ///< rows touching each agent (CSR)
+  std::vector<double> hessian_, rhs_;          ///< the free rows' Newton system, dense
+};
+
+}  // namespace fleet
