@@ -25,6 +25,11 @@ target_link_libraries(core_tests PRIVATE fleet_core GTest::gtest_main)
 target_compile_definitions(core_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}")
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
+# Replaces the global operator new to count allocations: its own executable.
+add_executable(core_allocation_tests alloc/filter_allocation_test.cpp)
+target_link_libraries(core_allocation_tests PRIVATE fleet_core GTest::gtest_main)
+gtest_discover_tests(core_allocation_tests DISCOVERY_TIMEOUT 60)
+
 add_subdirectory(tools)
 add_subdirectory(idl)
 add_subdirectory(dds)

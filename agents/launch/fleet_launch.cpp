@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
   app.add_option("scenario", o.scenario_file, "Scenario YAML")->required();
   app.add_option("--controller", o.controller, "sbc, spgp, orca or nhttc")
       ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc"}));
+  app.add_option("--qp-solver", o.qp_solver, "The daemon's safety-filter QP: auto or ipopt")
+      ->check(CLI::IsMember({"auto", "ipopt"}));
   app.add_option("--seed", o.seed, "Random seed");
   app.add_option("--domain", o.domain, "DDS domain id (0-232)")->check(CLI::Range(0, 232));
   app.add_flag("--realtime", realtime, "Real-time mode instead of lockstep");
@@ -74,6 +76,7 @@ int main(int argc, char** argv) {
   for (fleet::AgentTrack& t : rec.agents) t.arrival_time = fleet::arrival_time(t, rec.dt, s.controller.goal_tolerance);
   fleet::SimulatorOptions so;
   so.controller = fleet::parse_controller(o.controller);
+  so.qp_solver = fleet::parse_qp_solver(o.qp_solver);
   so.seed = o.seed;
   const auto solo = fleet::solo_trajectories(s, so);
   const fleet::RunMetrics m = fleet::compute_metrics(s, rec, solo);

@@ -32,7 +32,7 @@ FleetRun::~FleetRun() { shutdown(); }
 void FleetRun::start_daemon() {
   std::vector<std::string> argv{o_.bin_dir + "/fleet_daemon", o_.scenario_file,
                                 "--domain", std::to_string(o_.domain), "--controller", o_.controller,
-                                "--seed", std::to_string(o_.seed)};
+                                "--qp-solver", o_.qp_solver, "--seed", std::to_string(o_.seed)};
   if (o_.lockstep) argv.push_back("--lockstep");
   argv.insert(argv.end(), o_.daemon_args.begin(), o_.daemon_args.end());
   daemon_ = procs_.spawn(argv, o_.log_dir.empty() ? "" : o_.log_dir + "/daemon.log");

@@ -18,6 +18,7 @@ namespace fleet {
 struct FleetRunOptions {
   std::string scenario_file;
   std::string controller = "spgp";
+  std::string qp_solver = "auto";  ///< the daemon's --qp-solver
   std::uint64_t seed = 1;
   int domain = 0;
   bool lockstep = true;

@@ -1,6 +1,9 @@
 # Benchmarks: commands that print figures (docs/performance.md), not timed tests.
 add_executable(fleet_bench_filter fleet_bench_filter.cpp)
-target_link_libraries(fleet_bench_filter PRIVATE fleet_core CLI11::CLI11)
+target_link_libraries(fleet_bench_filter PRIVATE fleet_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(fleet_bench_dds fleet_bench_dds.cpp)
 target_link_libraries(fleet_bench_dds PRIVATE fleet_launch_lib CLI11::CLI11)
+
+add_executable(fleet_bench_qp fleet_bench_qp.cpp)
+target_link_libraries(fleet_bench_qp PRIVATE fleet_core benchmark::benchmark)

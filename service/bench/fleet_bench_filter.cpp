@@ -1,93 +1,197 @@
-// fleet_bench_filter: safety-filter cost per tick against fleet size, on generated
-// warehouse and open-field scenarios run under SPGP. Prints median and p99 of wall
-// and CPU time per tick, Ipopt solves per tick, and, on sampled ticks, the same
-// tick solved as one monolithic QP (time, and the largest difference in u).
-//   fleet_bench_filter [--agents 10,100,1000] [--ticks 200] [--seed 1]
+// fleet_bench_filter: the cost of one collision-avoidance tick against fleet size,
+// on generated warehouse and open-field scenarios driven by SPGP. Every tick the
+// safety filter runs twice on the same inputs: `auto` (the run's own filter: the
+// certified fast path, Ipopt where it cannot certify) and `ipopt` (Ipopt for every
+// component); their answers are compared. ORCA and NH-TTC runs of the same
+// scenario and ticks follow, so that safety and the velocity-obstacle peers are one
+// line apart. Medians and p99 are over ticks of one run; CPU is the thread's.
+//   fleet_bench_filter [--agents 10,100,1000] [--ticks 60] [--worlds warehouse,open_field]
+//                      [--baselines orca,nhttc] [--no-ipopt] [--json FILE]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
-#include "fleet/scenario/scenario_generator.hpp"
+#include "fleet/metrics/stopwatch.hpp"
 #include "fleet/qp/safety_filter.hpp"
+#include "fleet/scenario/scenario_generator.hpp"
 #include "fleet/sim/simulator.hpp"
 
 namespace {
 
 using namespace fleet;
+using nlohmann::json;
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
   return v[k];
 }
 
-void bench(GeneratedKind kind, std::size_t n, int ticks, std::uint64_t seed, int mono_every) {
-  GeneratorParams gp;
-  gp.kind = kind;
-  gp.agents = n;
-  gp.seed = seed;
-  const Scenario s = generate_scenario(gp);
+struct Series {
+  std::vector<double> wall_ms, cpu_ms;
+  void add(double wall_s, double cpu_s) {
+    wall_ms.push_back(1e3 * wall_s);
+    cpu_ms.push_back(1e3 * cpu_s);
+  }
+};
+
+struct Line {
+  std::string world, solver;
+  std::size_t agents = 0;
+  Series t;
+  double max_du = -1.0;  ///< against the other path; -1: not compared
+  long components = 0, fast = 0, ipopt = 0, rejected = 0, ipopt_calls = 0, largest = 0;
+};
+
+void print(const Line& l, double ratio) {
+  const double c = static_cast<double>(std::max(1L, l.components));
+  char ratio_s[16] = "-", du_s[16] = "-";
+  if (ratio > 0) std::snprintf(ratio_s, sizeof ratio_s, "%.1fx", ratio);
+  if (l.max_du >= 0) std::snprintf(du_s, sizeof du_s, "%.2e", l.max_du);
+  std::printf("%-10s %5zu %-6s %5zu %9.3f %9.3f %9.3f %9.3f %8s %10s %8ld %6.1f%% %6.1f%% %5ld %5ld\n",
+              l.world.c_str(), l.agents, l.solver.c_str(), l.t.cpu_ms.size(), percentile(l.t.wall_ms, 0.5),
+              percentile(l.t.wall_ms, 0.99), percentile(l.t.cpu_ms, 0.5), percentile(l.t.cpu_ms, 0.99), ratio_s,
+              du_s, l.components, 100.0 * static_cast<double>(l.fast) / c,
+              100.0 * static_cast<double>(l.ipopt) / c, l.ipopt_calls, l.largest);
+  std::fflush(stdout);
+}
+
+json to_json(const Line& l) {
+  return {{"world", l.world},
+          {"agents", l.agents},
+          {"solver", l.solver},
+          {"ticks", l.t.cpu_ms.size()},
+          {"cpu_median_ms", percentile(l.t.cpu_ms, 0.5)},
+          {"cpu_p99_ms", percentile(l.t.cpu_ms, 0.99)},
+          {"wall_median_ms", percentile(l.t.wall_ms, 0.5)},
+          {"wall_p99_ms", percentile(l.t.wall_ms, 0.99)},
+          {"max_abs_du", l.max_du},
+          {"components", l.components},
+          {"fast_components", l.fast},
+          {"ipopt_components", l.ipopt},
+          {"fast_rejected", l.rejected},
+          {"ipopt_calls", l.ipopt_calls},
+          {"largest_component", l.largest}};
+}
+
+void count(Line& l, const TickStats& st) {
+  l.components += st.qp_solves;
+  l.fast += st.fast_solves;
+  l.ipopt += st.ipopt_components;
+  l.rejected += st.fast_rejected;
+  l.ipopt_calls += st.ipopt_calls;
+  l.largest = std::max<long>(l.largest, st.largest_component);
+}
+
+/// SPGP with `auto` drives the run; the Ipopt filter sees every tick's same inputs.
+std::vector<Line> bench_filter(const Scenario& s, const std::string& world, int ticks, std::uint64_t seed,
+                               bool with_ipopt) {
   SimulatorOptions o;
   o.controller = ControllerKind::Spgp;
+  o.qp_solver = QpSolverKind::Auto;
   o.seed = seed;
   Simulator sim(s, o);
   const WallMap walls = s.world.wall_map();
   SafetyFilterParams fp;
   fp.barrier.gamma = s.controller.barrier_gain;
   fp.barrier.dt = s.controller.dt;
+  fp.solver = QpSolverKind::Ipopt;
   SafetyFilter reference(walls, fp);
-
-  std::vector<double> wall_ms, cpu_ms, mono_ms;
-  double solves = 0, in_qp = 0, max_diff = 0;
-  int mono_ticks = 0, active_ticks = 0, mono_failed = 0;
+  FilterOutput ref;
+  Line fast{world, "auto", s.agents.size(), {}, 0.0}, ipopt{world, "ipopt", s.agents.size(), {}, 0.0};
   for (int k = 0; k < ticks && !sim.done(); ++k) {
     sim.step();
     const TickStats& st = sim.record().stats.back();
-    wall_ms.push_back(1e3 * st.filter_wall_s);
-    cpu_ms.push_back(1e3 * st.filter_cpu_s);
-    solves += st.qp_solves;
-    in_qp += st.agents_in_qp;
-    active_ticks += st.qp_solves > 0;
-    if (mono_every > 0 && st.qp_solves > 0 && mono_ticks * mono_every <= active_ticks) {
-      const FilterOutput mono =
-          reference.filter_monolithic(sim.controller().last_barrier_agents(), sim.controller().last_nominal(), /*all_pairs=*/false);
-      mono_ms.push_back(1e3 * mono.stats.filter_wall_s);
-      if (mono.stats.fallbacks > 0) {  // a failed reference solve says nothing about agreement
-        ++mono_failed;
-        ++mono_ticks;
-        continue;
-      }
-      for (std::size_t i = 0; i < n; ++i)
-        max_diff = std::max(max_diff, (mono.u[i] - sim.record().agents[i].control.back()).norm());
-      ++mono_ticks;
-    }
+    fast.t.add(st.filter_wall_s, st.filter_cpu_s);
+    if (std::getenv("FLEET_BENCH_TRACE")) std::fprintf(stderr, "tick %d cpu %.1f us comps %d rows %d\n", k, 1e6 * st.filter_cpu_s, st.qp_solves, st.rows);
+    count(fast, st);
+    if (!with_ipopt) continue;
+    const Stopwatch watch;
+    reference.filter(sim.controller().last_barrier_agents(), sim.controller().last_nominal(), ref);
+    ipopt.t.add(watch.wall_s(), watch.cpu_s());
+    count(ipopt, ref.stats);
+    if (ref.stats.fallbacks > 0) continue;  // no reference answer to compare with
+    for (std::size_t i = 0; i < s.agents.size(); ++i)
+      fast.max_du = std::max(fast.max_du, (ref.u[i] - sim.record().agents[i].control.back()).norm());
   }
-  const double t = static_cast<double>(wall_ms.size());
-  std::printf("%-10s %5zu %6zu %9.3f %9.3f %9.3f %9.3f %7.2f %8.1f %6d %10.1f %10.2e %6d\n",
-              kind == GeneratedKind::Warehouse ? "warehouse" : "open_field", n, wall_ms.size(),
-              percentile(wall_ms, 0.5), percentile(wall_ms, 0.99), percentile(cpu_ms, 0.5),
-              percentile(cpu_ms, 0.99), solves / t, in_qp / std::max(1, active_ticks), mono_ticks,
-              percentile(mono_ms, 0.5), max_diff, mono_failed);
-  std::fflush(stdout);
+  ipopt.max_du = fast.max_du;
+  if (!with_ipopt) return {fast};
+  return {fast, ipopt};
+}
+
+Line bench_baseline(const Scenario& s, const std::string& world, ControllerKind kind, int ticks,
+                    std::uint64_t seed) {
+  SimulatorOptions o;
+  o.controller = kind;
+  o.seed = seed;
+  Simulator sim(s, o);
+  Line l{world, to_string(kind), s.agents.size(), {}, -1.0};
+  for (int k = 0; k < ticks && !sim.done(); ++k) {
+    sim.step();
+    const TickStats& st = sim.record().stats.back();
+    l.t.add(st.filter_wall_s, st.filter_cpu_s);
+  }
+  return l;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Safety-filter time per tick against fleet size"};
+  CLI::App app{"Collision-avoidance cost per tick against fleet size: auto and Ipopt safety filter, ORCA, NH-TTC"};
   std::vector<std::size_t> sizes{10, 100, 1000};
-  int ticks = 200, mono_every = 10;
+  std::vector<std::string> worlds{"warehouse", "open_field"}, baselines{"orca", "nhttc"};
+  int ticks = 60;
   std::uint64_t seed = 1;
+  bool no_ipopt = false;
+  std::string json_out;
   app.add_option("--agents", sizes, "Fleet sizes")->delimiter(',');
-  app.add_option("--ticks", ticks, "Ticks per run")->check(CLI::PositiveNumber);
+  app.add_option("--ticks", ticks, "Ticks per run (from the start, all agents at rest)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "Scenario and controller seed");
-  app.add_option("--mono-every", mono_every, "Compare with the monolithic QP every Nth solving tick (0: never)");
+  app.add_option("--worlds", worlds, "warehouse, open_field")->delimiter(',')
+      ->check(CLI::IsMember({"warehouse", "open_field"}));
+  app.add_option("--baselines", baselines, "orca, nhttc (none: empty)")->delimiter(',')
+      ->check(CLI::IsMember({"orca", "nhttc", "none"}));
+  app.add_flag("--no-ipopt", no_ipopt, "Skip the Ipopt reference (no ratio, no max |du|)");
+  app.add_option("--json", json_out, "Also write one object per world, N and solver to FILE");
   CLI11_PARSE(app, argc, argv);
-  std::printf("%-10s %5s %6s %9s %9s %9s %9s %7s %8s %6s %10s %10s %6s\n", "world", "N", "ticks",
-              "wall_med", "wall_p99", "cpu_med", "cpu_p99", "solves", "in_qp", "mono_n", "mono_med",
-              "max|du|", "mono_fail");
-  for (const auto kind : {GeneratedKind::Warehouse, GeneratedKind::OpenField})
-    for (std::size_t n : sizes) bench(kind, n, ticks, seed, mono_every);
+
+  std::printf("%-10s %5s %-6s %5s %9s %9s %9s %9s %8s %10s %8s %7s %7s %5s %5s\n", "world", "N", "solver", "ticks",
+              "wall_med", "wall_p99", "cpu_med", "cpu_p99", "ipopt/x", "max|du|", "comps", "fast", "ipopt",
+              "calls", "big");
+  json all = json::array();
+  for (const std::string& w : worlds) {
+    for (const std::size_t n : sizes) {
+      GeneratorParams gp;
+      gp.kind = w == "warehouse" ? GeneratedKind::Warehouse : GeneratedKind::OpenField;
+      gp.agents = n;
+      gp.seed = seed;
+      const Scenario s = generate_scenario(gp);
+      std::vector<Line> lines = bench_filter(s, w, ticks, seed, !no_ipopt);
+      const double auto_cpu = percentile(lines[0].t.cpu_ms, 0.5);
+      const double ipopt_cpu = lines.size() > 1 ? percentile(lines[1].t.cpu_ms, 0.5) : 0.0;
+      for (const std::string& b : baselines)
+        if (b != "none") lines.push_back(bench_baseline(s, w, parse_controller(b), ticks, seed));
+      for (Line& l : lines) {
+        const double med = percentile(l.t.cpu_ms, 0.5);
+        // ratio: Ipopt's median CPU over this line's (1x for Ipopt itself)
+        print(l, ipopt_cpu > 0 && med > 0 ? ipopt_cpu / med : 0.0);
+        json j = to_json(l);
+        if (ipopt_cpu > 0 && auto_cpu > 0 && l.solver == "auto") j["ipopt_over_auto_cpu_median"] = ipopt_cpu / auto_cpu;
+        all.push_back(j);
+      }
+    }
+  }
+  if (!json_out.empty()) {
+    std::ofstream out(json_out);
+    out << all.dump(2) << "\n";
+    if (!out) {
+      std::fprintf(stderr, "fleet_bench_filter: cannot write %s\n", json_out.c_str());
+      return 1;
+    }
+  }
   return 0;
 }

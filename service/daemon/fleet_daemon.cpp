@@ -18,7 +18,7 @@ void on_signal(int) { g_stop.store(true); }
 
 int main(int argc, char** argv) {
   CLI::App app{"Fleet-manager daemon: SBC safety filter + SPGP deadlock resolution over Fast DDS"};
-  std::string scenario_file, controller = "spgp", log_level = "info";
+  std::string scenario_file, controller = "spgp", qp_solver = "auto", log_level = "info";
   fleet::DaemonOptions o;
   bool no_agents = false;
   app.add_option("scenario", scenario_file, "Scenario YAML (world, and the agents to expect)")->required();
@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   app.add_flag("--lockstep", o.lockstep, "Tick k waits for every agent's state of tick k (reproducible)");
   app.add_option("--controller", controller, "sbc, spgp, orca or nhttc")
       ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc"}));
+  app.add_option("--qp-solver", qp_solver, "SBC/SPGP safety-filter QP: auto (certified fast path) or ipopt")
+      ->check(CLI::IsMember({"auto", "ipopt"}));
   app.add_option("--seed", o.controller.seed, "Random seed (pseudo-goals, planning)");
   app.add_option("--stale-after", o.stale_after, "Seconds without a state before an agent is stale");
   app.add_option("--lockstep-timeout", o.lockstep_timeout, "Seconds a lockstep tick waits for a state");
@@ -43,6 +45,7 @@ int main(int argc, char** argv) {
   try {
     scenario = fleet::load_scenario(scenario_file);
     o.controller.controller = fleet::parse_controller(controller);
+    o.controller.qp_solver = fleet::parse_qp_solver(qp_solver);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -38,6 +38,7 @@ struct Settings {
   int max_agents = 20;
   int seeds = 10;
   int jobs = 2;
+  QpSolverKind qp_solver = QpSolverKind::Auto;  ///< SBC and SPGP's safety-filter QP
 };
 
 /// The paper's Table I (../shared/REFERENCE.md): SR %, avg dV, path deviation.
@@ -79,19 +80,21 @@ void add_seeds(std::vector<Run>& runs, const Scenario& s, const std::string& con
 
 /// Runs every spec in worker processes; metrics in spec order. Each run's metrics,
 /// merged with its tags, are appended to `raw`.
-std::vector<RunMetrics> run_all(const std::vector<Run>& runs, int workers, const std::string& what,
+std::vector<RunMetrics> run_all(const std::vector<Run>& runs, const Settings& st, const std::string& what,
                                 json& raw) {
   std::vector<Job> jobs;
+  const QpSolverKind qp_solver = st.qp_solver;
   for (const Run& r : runs)
-    jobs.push_back([r] {
+    jobs.push_back([r, qp_solver] {
       SimulatorOptions o;
       o.controller = parse_controller(r.controller);
+      o.qp_solver = qp_solver;
       o.seed = r.seed;
       ExperimentOptions x;
       x.measure_path_deviation = r.path_deviation;
       return metrics_to_json(run_experiment(r.scenario, o, x).metrics).dump();
     });
-  const auto out = run_jobs(jobs, workers, [&](std::size_t done, std::size_t total) {
+  const auto out = run_jobs(jobs, st.jobs, [&](std::size_t done, std::size_t total) {
     std::fprintf(stderr, "\r%s: %zu/%zu runs", what.c_str(), done, total);
     if (done == total) std::fprintf(stderr, "\n");
   });
@@ -145,7 +148,8 @@ std::string read_file(const std::string& path) {
 }
 
 std::string settings_line(const Settings& st) {
-  return std::to_string(st.seeds) + " seeds (1-" + std::to_string(st.seeds) + ") per row, mean ± std.";
+  return std::to_string(st.seeds) + " seeds (1-" + std::to_string(st.seeds) +
+         ") per row, mean ± std; SBC/SPGP safety-filter QP solver: " + to_string(st.qp_solver) + ".";
 }
 
 std::string table_one(const Settings& st, json& raw) {
@@ -155,7 +159,7 @@ std::string table_one(const Settings& st, json& raw) {
     for (const std::string& c : st.controllers)
       add_seeds(runs, s, c, true, {{"scenario", g}, {"controller", c}}, st.seeds);
   }
-  const std::vector<RunMetrics> m = run_all(runs, st.jobs, "Table I", raw["table1"]);
+  const std::vector<RunMetrics> m = run_all(runs, st, "Table I", raw["table1"]);
   std::map<std::pair<std::string, std::string>, Group> groups;
   for (std::size_t k = 0; k < runs.size(); ++k)
     groups[{runs[k].tags["scenario"], runs[k].controller}].add(m[k]);
@@ -189,7 +193,7 @@ std::string delta_sweep(const Settings& st, const std::string& figures, json& ra
       add_seeds(runs, s, "spgp", false, {{"scenario", g}, {"delta", d}}, st.seeds);
     }
   }
-  const std::vector<RunMetrics> m = run_all(runs, st.jobs, "delta sweep", raw["delta_sweep"]);
+  const std::vector<RunMetrics> m = run_all(runs, st, "delta sweep", raw["delta_sweep"]);
   std::map<std::pair<std::string, double>, Group> groups;
   for (std::size_t k = 0; k < runs.size(); ++k)
     groups[{runs[k].tags["scenario"], runs[k].tags["delta"]}].add(m[k]);
@@ -249,7 +253,7 @@ std::string scalability(const Settings& st, const std::string& figures, json& ra
     std::string what = "scalability round " + std::to_string(round) + " (";
     for (const auto& [g, n] : asked) what += g + " " + std::to_string(n) + ", ";
     what.resize(what.size() - 2);
-    const std::vector<RunMetrics> m = run_all(runs, st.jobs, what + ")", raw["scalability"]);
+    const std::vector<RunMetrics> m = run_all(runs, st, what + ")", raw["scalability"]);
     std::map<std::string, Group> round_groups;
     for (std::size_t k = 0; k < runs.size(); ++k) round_groups[runs[k].tags["scenario"]].add(m[k]);
     for (const auto& [g, n] : asked) {
@@ -320,7 +324,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   app.add_option("--seeds", st.seeds, "Seeds per configuration")->check(CLI::Range(1, 1000));
   app.add_option("--jobs", st.jobs, "Worker processes")->check(CLI::Range(1, 256));
+  std::string qp_solver = "auto";
+  app.add_option("--qp-solver", qp_solver, "SBC/SPGP safety-filter QP: auto or ipopt (every component)")
+      ->check(CLI::IsMember({"auto", "ipopt"}));
   CLI11_PARSE(app, argc, argv);
+  st.qp_solver = parse_qp_solver(qp_solver);
 
   try {
     std::string text = read_file(doc);

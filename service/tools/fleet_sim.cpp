@@ -1,5 +1,5 @@
 // fleet_sim: the deterministic in-process simulator (no DDS).
-//   fleet_sim run SCENARIO [--controller sbc|spgp|orca|nhttc] [--seed N] [--out-dir DIR]
+//   fleet_sim run SCENARIO [--controller sbc|spgp|orca|nhttc] [--qp-solver auto|ipopt] [--seed N] [--out-dir DIR]
 //       writes DIR/<scenario>_<controller>_s<seed>.{csv,json,svg}, prints metrics
 //   fleet_sim batch SCENARIO... [--controllers sbc,spgp,...] [--json FILE] [--seeds 10] [--markdown]
 //       many scenarios x controllers x seeds; progress on stderr, summary table
@@ -36,6 +36,11 @@ void print_metrics(const std::string& label, const RunMetrics& m) {
               "%.2f ms CPU, fallbacks %d, simulated %.1f s\n",
               m.deadlocks, m.perturbations, m.qp_solves, m.qp_solves_per_tick, m.filter_ms_per_tick,
               m.filter_cpu_ms_per_tick, m.fallbacks, m.sim_time);
+  if (!m.qp_solver.empty())
+    std::printf("  QP solver %s: %d components, %d certified fast path, %d Ipopt (%d calls, %d fast answers "
+                "refused), largest %d agents\n",
+                m.qp_solver.c_str(), m.qp_solves, m.fast_solves, m.ipopt_components, m.ipopt_calls,
+                m.fast_rejected, m.largest_component);
 }
 
 Scenario load_or_exit(const std::string& file) {
@@ -47,11 +52,12 @@ Scenario load_or_exit(const std::string& file) {
   }
 }
 
-int run_one(const std::string& file, const std::string& controller, std::uint64_t seed,
-            const std::string& out_dir) {
+int run_one(const std::string& file, const std::string& controller, const std::string& qp_solver,
+            std::uint64_t seed, const std::string& out_dir) {
   const Scenario s = load_or_exit(file);
   SimulatorOptions o;
   o.controller = parse_controller(controller);
+  o.qp_solver = parse_qp_solver(qp_solver);
   o.seed = seed;
   const Experiment e = run_experiment(s, o);
   const std::string label = s.name + " " + controller + " seed " + std::to_string(seed);
@@ -79,7 +85,7 @@ struct Stat {
 };
 
 int batch(const std::vector<std::string>& files, const std::vector<std::string>& controllers,
-          int seeds, std::uint64_t first_seed, bool markdown, const std::string& json_out) {
+          const std::string& qp_solver, int seeds, std::uint64_t first_seed, bool markdown, const std::string& json_out) {
   json all = json::array();
   struct Row {
     std::string scenario, controller;
@@ -95,6 +101,7 @@ int batch(const std::vector<std::string>& files, const std::vector<std::string>&
       for (int k = 0; k < seeds; ++k) {
         SimulatorOptions o;
         o.controller = parse_controller(c);
+        o.qp_solver = parse_qp_solver(qp_solver);
         o.seed = first_seed + static_cast<std::uint64_t>(k);
         const Experiment e = run_experiment(s, o);
         const RunMetrics& m = e.metrics;
@@ -146,13 +153,19 @@ int main(int argc, char** argv) {
   CLI::App app{"Deterministic in-process fleet simulator (SBC, SPGP, ORCA, NH-TTC)"};
   app.require_subcommand(1);
 
-  std::string file, controller = "spgp", out_dir;
+  std::string file, controller = "spgp", out_dir, qp_solver = "auto";
+  const auto qp_solver_option = [&](CLI::App* cmd) {
+    cmd->add_option("--qp-solver", qp_solver,
+                    "SBC/SPGP safety-filter QP: auto (certified fast path, Ipopt where needed) or ipopt (every component)")
+        ->check(CLI::IsMember({"auto", "ipopt"}));
+  };
   std::uint64_t seed = 1;
   auto* run_cmd = app.add_subcommand("run", "Run one scenario; write CSV, JSON metrics and SVG");
   run_cmd->add_option("scenario", file, "Scenario YAML")->required();
   run_cmd->add_option("--controller", controller, "sbc, spgp, orca or nhttc")->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc"}));
   run_cmd->add_option("--seed", seed, "Random seed");
   run_cmd->add_option("--out-dir", out_dir, "Directory for the CSV, JSON and SVG files");
+  qp_solver_option(run_cmd);
 
   std::vector<std::string> files, controllers{"sbc", "spgp"};
   int seeds = 10;
@@ -167,11 +180,12 @@ int main(int argc, char** argv) {
   batch_cmd->add_option("--first-seed", first_seed, "First seed");
   batch_cmd->add_flag("--markdown", markdown, "Print the summary as a Markdown table");
   batch_cmd->add_option("--json", json_out, "Write every run's metrics to this file");
+  qp_solver_option(batch_cmd);
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run_cmd) return run_one(file, controller, seed, out_dir);
-    return batch(files, controllers, seeds, first_seed, markdown, json_out);
+    if (*run_cmd) return run_one(file, controller, qp_solver, seed, out_dir);
+    return batch(files, controllers, qp_solver, seeds, first_seed, markdown, json_out);
   } catch (const std::exception& e) {
     std::cerr << "fleet_sim: " << e.what() << "\n";
     return 1;

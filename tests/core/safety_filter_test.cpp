@@ -178,7 +178,9 @@ TEST(SafetyFilter, AutoEqualsIpoptOnRandomCrowdsWithWallsAndObstacles) {
     components += a.stats.qp_solves;
     certified += a.stats.fast_solves;
     for (std::size_t i = 0; i < agents.size(); ++i) {
-      if (agents[i].max_accel == 0.0) EXPECT_EQ(a.u[i], Vec2::Zero());
+      if (agents[i].max_accel == 0.0) {
+        EXPECT_EQ(a.u[i], Vec2::Zero());
+      }
       disc_active += a.u[i] != u_hat[i] && std::abs(a.u[i].norm() - agents[i].max_accel) < 1e-9;
     }
   }

@@ -29,7 +29,8 @@ void NeighbourGrid::build(const std::vector<Vec2>& points, double cell_size) {
   // Counting sort by cell keeps the build O(N) and the order deterministic.
   const std::size_t ncells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
   cell_start_.assign(ncells + 1, 0);
-  std::vector<std::uint32_t> cell_of(points.size());
+  cell_of_.resize(points.size());
+  std::vector<std::uint32_t>& cell_of = cell_of_;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const int cx = std::min(nx_ - 1, static_cast<int>((points[i].x() - lo.x()) / cell_));
     const int cy = std::min(ny_ - 1, static_cast<int>((points[i].y() - lo.y()) / cell_));
@@ -38,7 +39,8 @@ void NeighbourGrid::build(const std::vector<Vec2>& points, double cell_size) {
   }
   for (std::size_t c = 0; c < ncells; ++c) cell_start_[c + 1] += cell_start_[c];
   sorted_.resize(points.size());
-  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  std::vector<std::uint32_t>& fill = fill_;
   for (std::size_t i = 0; i < points.size(); ++i)
     sorted_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
 }

@@ -26,6 +26,7 @@ void SafetyFilter::filter(const std::vector<BarrierAgent>& agents, const std::ve
   out.u.resize(n);
   out.fallback.assign(n, false);
   out.stats = {};
+  if (rows_.capacity() < 16 * n) rows_.reserve(16 * n);  // grown once, not tick by tick
   movable_.resize(n);
   local_.resize(n);
   // Without a binding row an agent's optimum is its nominal projected into its disc.

@@ -25,6 +25,7 @@ class NeighbourGrid {
   int nx_ = 0, ny_ = 0;
   std::vector<std::uint32_t> cell_start_;  ///< prefix sums, size nx*ny+1
   std::vector<std::uint32_t> sorted_;      ///< point indices grouped by cell
+  std::vector<std::uint32_t> cell_of_, fill_;  ///< build scratch, kept to avoid reallocation
 };
 
 }  // namespace fleet

@@ -62,10 +62,12 @@ class SafetyFilter : public CollisionAvoidance {
   const std::vector<LinearRow>& last_rows() const { return rows_; }
   /// The coupling components of the last tick (over last_rows()).
   const CouplingComponents& last_components() const { return components_; }
-
- private:
+  /// The QP of component c of the last tick, in its own agent indices (the inputs
+  /// must be that tick's). For benchmarks and tests.
   void extract(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
                std::size_t c, QpProblem& qp);
+
+ private:
   bool solve_fast(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, std::size_t c,
                   FilterOutput& out);
   void solve_with_ipopt(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,

@@ -1,0 +1,98 @@
+// fleet_bench_qp (Google Benchmark): one component QP of the safety filter, solved
+// by the fast path (dual Newton + certificate) and by Ipopt. The components are
+// recorded from a generated 100-agent warehouse under SPGP (every component that
+// held a violated row during the first 200 ticks), so the mix is the real one.
+#include <benchmark/benchmark.h>
+
+#include "fleet/qp/dual_newton_qp_solver.hpp"
+#include "fleet/qp/ipopt_qp_solver.hpp"
+#include "fleet/qp/kkt_certificate.hpp"
+#include "fleet/qp/safety_filter.hpp"
+#include "fleet/scenario/scenario_generator.hpp"
+#include "fleet/sim/simulator.hpp"
+
+namespace {
+
+using namespace fleet;
+
+const std::vector<QpProblem>& recorded() {
+  static const std::vector<QpProblem> problems = [] {
+    GeneratorParams gp;
+    gp.kind = GeneratedKind::Warehouse;
+    gp.agents = 100;
+    const Scenario s = generate_scenario(gp);
+    SimulatorOptions o;
+    Simulator sim(s, o);
+    const WallMap walls = s.world.wall_map();
+    SafetyFilterParams fp;
+    fp.barrier.gamma = s.controller.barrier_gain;
+    fp.barrier.dt = s.controller.dt;
+    SafetyFilter filter(walls, fp);
+    std::vector<QpProblem> out;
+    for (int k = 0; k < 200 && !sim.done(); ++k) {
+      sim.step();
+      const auto& agents = sim.controller().last_barrier_agents();
+      const auto& u_hat = sim.controller().last_nominal();
+      const FilterOutput f = filter.filter(agents, u_hat);
+      if (f.stats.qp_solves == 0) continue;
+      for (std::size_t c = 0; c < filter.last_components().size(); ++c) {
+        QpProblem qp;
+        filter.extract(agents, u_hat, c, qp);
+        bool violated = false;
+        for (const LinearRow& r : qp.rows) violated |= r.slack(qp.u_hat) < 0.0;
+        if (violated) out.push_back(std::move(qp));
+      }
+    }
+    return out;
+  }();
+  return problems;
+}
+
+void BM_DualNewton(benchmark::State& state) {
+  const auto& ps = recorded();
+  DualNewtonQpSolver solver;
+  std::vector<Vec2> u;
+  std::vector<double> lambda;
+  std::size_t k = 0;
+  long iterations = 0;
+  for (auto _ : state) {
+    lambda.clear();
+    solver.solve(ps[k], u, lambda);
+    iterations += solver.iterations();
+    benchmark::DoNotOptimize(u.data());
+    k = (k + 1) % ps.size();
+  }
+  state.counters["components"] = static_cast<double>(ps.size());
+  state.counters["iterations"] = benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_DualNewton);
+
+void BM_DualNewtonAndCertificate(benchmark::State& state) {
+  const auto& ps = recorded();
+  DualNewtonQpSolver solver;
+  std::vector<Vec2> u;
+  std::vector<double> lambda;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    lambda.clear();
+    solver.solve(ps[k], u, lambda);
+    benchmark::DoNotOptimize(check_kkt(ps[k], u, lambda).distance_bound);
+    k = (k + 1) % ps.size();
+  }
+}
+BENCHMARK(BM_DualNewtonAndCertificate);
+
+void BM_Ipopt(benchmark::State& state) {
+  const auto& ps = recorded();
+  IpoptQpSolver solver;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(solver.solve(ps[k]).u.data());
+    k = (k + 1) % ps.size();
+  }
+}
+BENCHMARK(BM_Ipopt)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
