@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/metrics/run_metrics.hpp"
 #include "fleet/report/svg_picture.hpp"
 #include "fleet/report/trajectory_csv.hpp"
@@ -23,6 +24,7 @@ void on_signal(int) { g_stop.store(true); }
 }  // namespace
 
 int main(int argc, char** argv) {
+  fleet::configure_allocator();
   CLI::App app{"Run a scenario as a fleet of processes over Fast DDS and report its metrics"};
   fleet::FleetRunOptions o;
   std::string out_dir = "out";

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/metrics/stopwatch.hpp"
 #include "fleet/qp/safety_filter.hpp"
 #include "fleet/scenario/scenario_generator.hpp"
@@ -141,6 +142,7 @@ Line bench_baseline(const Scenario& s, const std::string& world, ControllerKind 
 }  // namespace
 
 int main(int argc, char** argv) {
+  fleet::configure_allocator();
   CLI::App app{"Collision-avoidance cost per tick against fleet size: auto and Ipopt safety filter, ORCA, NH-TTC"};
   std::vector<std::size_t> sizes{10, 100, 1000};
   std::vector<std::string> worlds{"warehouse", "open_field"}, baselines{"orca", "nhttc"};

@@ -8,6 +8,7 @@
 #include "fleet/qp/ipopt_qp_solver.hpp"
 #include "fleet/qp/kkt_certificate.hpp"
 #include "fleet/qp/safety_filter.hpp"
+#include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/scenario/scenario_generator.hpp"
 #include "fleet/sim/simulator.hpp"
 
@@ -95,4 +96,11 @@ BENCHMARK(BM_Ipopt)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  fleet::configure_allocator();  // as the shipped programs do
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -17,6 +17,7 @@ add_library(fleet_core STATIC
   src/qp/dual_newton_qp_solver.cpp
   src/qp/kkt_certificate.cpp
   src/qp/coupling_components.cpp
+  src/runtime/allocator_setup.cpp
   src/qp/safety_filter.cpp
   src/barrier/barrier_constraints.cpp
   src/control/nominal_controller.cpp

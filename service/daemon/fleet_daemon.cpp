@@ -9,6 +9,7 @@
 #include <csignal>
 
 #include "coordinator_node.hpp"
+#include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 
 namespace {
@@ -17,6 +18,7 @@ void on_signal(int) { g_stop.store(true); }
 }  // namespace
 
 int main(int argc, char** argv) {
+  fleet::configure_allocator();
   CLI::App app{"Fleet-manager daemon: SBC safety filter + SPGP deadlock resolution over Fast DDS"};
   std::string scenario_file, controller = "spgp", qp_solver = "auto", log_level = "info";
   fleet::DaemonOptions o;

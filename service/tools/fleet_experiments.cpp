@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/report/line_plot.hpp"
 #include "fleet/report/markdown_sections.hpp"
 #include "fleet/scenario/mini_games.hpp"
@@ -304,6 +305,7 @@ std::string scalability(const Settings& st, const std::string& figures, json& ra
 }  // namespace
 
 int main(int argc, char** argv) {
+  fleet::configure_allocator();
   CLI::App app{"The paper's experiments: Table I, the delta sweep and the scalability search"};
   Settings st;
   std::string doc = "docs/results.md", figures = "docs/figures", json_out;

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/report/svg_picture.hpp"
 #include "fleet/report/trajectory_csv.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
@@ -150,6 +151,7 @@ int batch(const std::vector<std::string>& files, const std::vector<std::string>&
 }  // namespace
 
 int main(int argc, char** argv) {
+  fleet::configure_allocator();
   CLI::App app{"Deterministic in-process fleet simulator (SBC, SPGP, ORCA, NH-TTC)"};
   app.require_subcommand(1);
 
