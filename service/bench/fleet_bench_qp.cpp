@@ -2,7 +2,13 @@
 // by the fast path (dual Newton + certificate) and by Ipopt. The components are
 // recorded from a generated 100-agent warehouse under SPGP (every component that
 // held a violated row during the first 200 ticks), so the mix is the real one.
+// The *Random/N pair is the worst case that sets SafetyFilterParams::max_fast_agents:
+// random components of N agents and 2N rows with many rows and discs active
+// (tests/core/qp_test_support.hpp), where the dense Newton system grows with N^3.
 #include <benchmark/benchmark.h>
+
+#include <map>
+#include <random>
 
 #include "fleet/qp/dual_newton_qp_solver.hpp"
 #include "fleet/qp/ipopt_qp_solver.hpp"
@@ -11,6 +17,7 @@
 #include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/scenario/scenario_generator.hpp"
 #include "fleet/sim/simulator.hpp"
+#include "qp_test_support.hpp"  // tests/core: the random problems of the solver tests
 
 namespace {
 
@@ -93,6 +100,39 @@ void BM_Ipopt(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Ipopt)->Unit(benchmark::kMillisecond);
+
+const QpProblem& random_component(int agents) {
+  static std::map<int, QpProblem> cache;
+  auto it = cache.find(agents);
+  if (it == cache.end()) {
+    std::mt19937 rng(static_cast<unsigned>(agents));
+    it = cache.emplace(agents, test::random_problem(rng, agents, 2 * agents)).first;
+  }
+  return it->second;
+}
+
+void BM_DualNewtonRandom(benchmark::State& state) {
+  const QpProblem& p = random_component(static_cast<int>(state.range(0)));
+  DualNewtonQpSolver solver;
+  std::vector<Vec2> u;
+  std::vector<double> lambda;
+  bool certified = true;
+  for (auto _ : state) {
+    lambda.clear();
+    certified &= solver.solve(p, u, lambda) == DualNewtonStatus::Converged &&
+                 check_kkt(p, u, lambda).certified(SafetyFilterParams{}.certificate);
+  }
+  state.counters["iterations"] = solver.iterations();
+  state.counters["certified"] = certified;
+}
+BENCHMARK(BM_DualNewtonRandom)->Arg(10)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMillisecond);
+
+void BM_IpoptRandom(benchmark::State& state) {
+  const QpProblem& p = random_component(static_cast<int>(state.range(0)));
+  IpoptQpSolver solver;
+  for (auto _ : state) benchmark::DoNotOptimize(solver.solve(p).u.data());
+}
+BENCHMARK(BM_IpoptRandom)->Arg(10)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
