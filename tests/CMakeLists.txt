@@ -11,6 +11,7 @@ add_executable(core_tests
   core/nominal_planner_test.cpp
   core/ipopt_qp_solver_test.cpp
   core/dual_newton_qp_solver_test.cpp
+  core/realtime_test.cpp
   core/report_test.cpp
   core/barrier_constraints_test.cpp
   core/safety_filter_test.cpp

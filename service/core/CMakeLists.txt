@@ -5,6 +5,8 @@ add_library(fleet_core STATIC
   src/geometry/spatial_grid.cpp
   src/geometry/wall_map.cpp
   src/geometry/neighbour_grid.cpp
+  src/geometry/disc_projection.cpp
+  src/dynamics/double_integrator.cpp
   src/planning/nominal_planner.cpp
   src/scenario/scenario.cpp
   src/scenario/scenario_error.cpp
@@ -18,6 +20,9 @@ add_library(fleet_core STATIC
   src/qp/kkt_certificate.cpp
   src/qp/coupling_components.cpp
   src/runtime/allocator_setup.cpp
+  src/realtime/tick_schedule.cpp
+  src/realtime/sample_phase_lock.cpp
+  src/realtime/command_validity.cpp
   src/qp/safety_filter.cpp
   src/barrier/barrier_constraints.cpp
   src/control/nominal_controller.cpp

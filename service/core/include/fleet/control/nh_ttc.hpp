@@ -32,6 +32,7 @@
 #include <memory>
 
 #include "fleet/control/collision_avoidance.hpp"
+#include "fleet/geometry/disc_projection.hpp"
 #include "fleet/geometry/wall_map.hpp"
 
 namespace fleet {
@@ -70,9 +71,6 @@ double disc_time_to_collision(const Vec2& d, const Vec2& w, double radius);
 double segment_time_to_collision(const Vec2& p, const Vec2& w, double radius, const Vec2& a,
                                  const Vec2& b);
 
-/// The point of {|u| <= alpha} ∩ {|u - c| <= rho} nearest to x. When the two discs
-/// are disjoint, the point of the first nearest to the second.
-Vec2 project_two_discs(const Vec2& x, double alpha, const Vec2& c, double rho);
 
 class NhTtcAvoidance : public CollisionAvoidance {
  public:

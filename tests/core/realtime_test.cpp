@@ -1,0 +1,123 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "fleet/dynamics/double_integrator.hpp"
+#include "fleet/realtime/command_validity.hpp"
+#include "fleet/realtime/sample_phase_lock.hpp"
+#include "fleet/realtime/tick_schedule.hpp"
+
+namespace fleet {
+namespace {
+
+constexpr double kDt = 0.05;
+
+TEST(TickSchedule, OnTimeTicksFollowTheNominalClock) {
+  TickSchedule s(kDt, 0.01);
+  s.start(10.0);
+  for (int k = 0; k < 5; ++k) {
+    const double t = s.scheduled();
+    EXPECT_NEAR(t, 10.0 + k * kDt, 1e-12);
+    EXPECT_FALSE(s.due(t - 0.02, true));   // before the early window
+    EXPECT_FALSE(s.due(t - 0.005, false));  // early only when every state is in
+    EXPECT_TRUE(s.due(t - 0.005, true));
+    ASSERT_TRUE(s.due(t, false));
+    const TickTiming tt = s.finish(t, t + 0.002);
+    EXPECT_EQ(tt.tick, static_cast<std::uint64_t>(k));
+    EXPECT_NEAR(tt.late_s, 0.0, 1e-12);
+    EXPECT_FALSE(tt.overran);
+  }
+  EXPECT_EQ(s.ticks(), 5u);
+  EXPECT_EQ(s.overruns(), 0u);
+  EXPECT_EQ(s.on_time_ratio(), 1.0);
+}
+
+TEST(TickSchedule, AnOverrunSkipsWholePeriodsInsteadOfBursting) {
+  TickSchedule s(kDt, 0.01);
+  s.start(0.0);
+  s.finish(0.0, 0.001);                       // tick 0 on time
+  const TickTiming slow = s.finish(0.05, 0.23);  // tick 1 ends 0.18 s later
+  EXPECT_TRUE(slow.overran);
+  // Periods 2 (0.10-0.15) and 3 (0.15-0.20) passed entirely: dropped; tick 4 is due now.
+  EXPECT_EQ(slow.skipped, 2);
+  EXPECT_EQ(s.next_tick(), 4u);
+  EXPECT_NEAR(s.scheduled(), 0.20, 1e-12);
+  EXPECT_TRUE(s.due(0.23, false));
+  const TickTiming late = s.finish(0.23, 0.232);  // late by 0.03 s but done in its period
+  EXPECT_NEAR(late.late_s, 0.03, 1e-12);
+  EXPECT_FALSE(late.overran);
+  EXPECT_EQ(s.ticks(), 3u);
+  EXPECT_EQ(s.overruns(), 3u);                   // tick 1 and the two dropped periods
+  EXPECT_NEAR(s.on_time_ratio(), 2.0 / 5.0, 1e-12);
+}
+
+TEST(SamplePhaseLock, StatesSettleJustBeforeTheTick) {
+  // Coordinator ticks at k dt; the agent starts at a random phase; transport 0.7 ms.
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> phase(0.0, kDt);
+  for (int trial = 0; trial < 20; ++trial) {
+    SamplePhaseLock lock(kDt, 0.001);
+    double sample = phase(rng);
+    double wait = 0.0;
+    for (int k = 0; k < 60; ++k) {
+      const double arrival = sample + 0.0007;
+      const double tick = std::ceil(arrival / kDt) * kDt;  // the first tick after arrival
+      wait = tick - arrival;
+      lock.observe_wait(wait);
+      sample = lock.next_sample(sample);
+    }
+    EXPECT_NEAR(wait, 0.001, 1e-4) << "trial " << trial;
+  }
+}
+
+TEST(SamplePhaseLock, ShiftsAtMostAQuarterPeriodAndOnlyOnce) {
+  SamplePhaseLock lock(kDt, 0.001);
+  lock.observe_wait(0.049);
+  EXPECT_NEAR(lock.next_sample(1.0), 1.0 + kDt + 0.25 * kDt, 1e-12);
+  EXPECT_NEAR(lock.next_sample(2.0), 2.0 + kDt, 1e-12);  // no new wait: plain period
+  lock.observe_wait(std::nan(""));
+  EXPECT_NEAR(lock.next_sample(3.0), 3.0 + kDt, 1e-12);
+}
+
+TEST(CommandValidity, FollowsTheWorstRecentLagWithinItsBounds) {
+  CommandValidityParams p;
+  p.window = 5;
+  CommandValidity v(p);
+  EXPECT_EQ(v.steps(), 2);  // nothing reported: ride through one late command
+  for (int k = 0; k < 5; ++k) v.report(0);
+  EXPECT_EQ(v.steps(), 2);
+  EXPECT_NEAR(v.margin(0.5, kDt), 0.5 * kDt, 1e-15);
+  v.report(2);  // a command two steps old drove a step: L = 1 + 2 + 1
+  EXPECT_EQ(v.steps(), 4);
+  v.report(kNoCommandLag);
+  EXPECT_EQ(v.steps(), 4);  // bounded
+  for (int k = 0; k < 5; ++k) v.report(0);
+  EXPECT_EQ(v.steps(), 2);  // forgotten after the window
+  EXPECT_NEAR(v.margin(0.5, kDt), 0.025, 1e-15);
+}
+
+TEST(WithinLimits, NeverExceedsAccelerationOrSpeedAndKeepsAdmissibleCommands) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> any(-5.0, 5.0), ang(0.0, 2 * M_PI), frac(0.0, 1.0);
+  const double alpha = 1.0, v_max = 0.5;
+  for (int k = 0; k < 5000; ++k) {
+    const double th = ang(rng);
+    const Vec2 v = v_max * frac(rng) * Vec2(std::cos(th), std::sin(th));
+    const Vec2 u(any(rng), any(rng));
+    const Vec2 w = within_limits(v, u, alpha, v_max, kDt);
+    ASSERT_LE(w.norm(), alpha * (1 + 1e-12));
+    ASSERT_LE((v + w * kDt).norm(), v_max);
+    if (u.norm() <= alpha && (v + u * kDt).norm() <= v_max * (1 - 1e-9)) ASSERT_LE((w - u).norm(), 1e-12);
+  }
+  // A forged command of 40 m/s^2 straight ahead at full speed: the speed stays at 0.5.
+  const Vec2 w = within_limits(Vec2(0.5, 0.0), Vec2(40.0, 0.0), alpha, v_max, kDt);
+  EXPECT_LE((Vec2(0.5, 0.0) + w * kDt).norm(), v_max);
+  // Already too fast (a restarted agent, a bad start): slowed as fast as alpha allows.
+  const Vec2 slow = within_limits(Vec2(0.9, 0.0), Vec2(1.0, 0.0), alpha, v_max, kDt);
+  EXPECT_NEAR(slow.x(), -alpha, 1e-12);
+  EXPECT_TRUE(is_finite(within_limits(Vec2(0.1, 0.0), Vec2(std::nan(""), 0.0), alpha, v_max, kDt)));
+}
+
+}  // namespace
+}  // namespace fleet
