@@ -2,13 +2,17 @@
 # The main job: installs what is missing, builds, and runs the built-in default
 # scenario (the 2-agent doorway) as a fleet over Fast DDS: the fleet_daemon and one
 # fleet_agent process per agent, in lockstep, then prints the doorway metrics and
-# writes CSV, SVG and process logs under ./out/.
+# writes CSV, SVG and process logs under ./out/. Fast DDS traffic stays on this host
+# (deploy/fastdds/local_host.xml) unless FASTRTPS_DEFAULT_PROFILES_FILE is set.
 #   deploy/run-demo.sh [SCENARIO] [extra fleet_launch options, e.g. --realtime]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 scenario="${1:-$root/service/scenarios/doorway.yaml}"
 shift || true
 "$root/deploy/build.sh"
+# Keep the demo on this host (shared memory, UDP on 127.0.0.1; no multicast on the
+# LAN) unless the caller chose a Fast DDS profile.
+export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$root/deploy/fastdds/local_host.xml}"
 "$root/build/bin/fleet_scenario" check "$scenario"
 exec "$root/build/bin/fleet_launch" "$scenario" --controller spgp --seed 1 --domain "${FLEET_DOMAIN:-42}" \
   --out-dir "$root/out" "$@"

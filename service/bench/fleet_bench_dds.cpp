@@ -16,6 +16,7 @@
 #include <sstream>
 #include <thread>
 
+#include "fleet/dds/profiles.hpp"
 #include "fleet/scenario/scenario_generator.hpp"
 #include "fleet/scenario/scenario_writer.hpp"
 #include "process_group.hpp"
@@ -120,6 +121,9 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "Seconds per run");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);
+  // Keep the benchmark's traffic on this host (children inherit the variable).
+  const std::string profile = fleet::dds::use_profile_unless_set(fleet::dds::local_host_profile());
+  std::printf("Fast DDS profile: %s\n", profile.c_str());
   const std::string bin = executable_dir();
   const std::string dir = std::filesystem::temp_directory_path().string() + "/fleet_bench_dds";
   std::filesystem::create_directories(dir);

@@ -8,10 +8,17 @@
 #include <fstream>
 #include <string>
 
+#include "fleet/dds/profiles.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 #include "fleet_run.hpp"
 
 namespace fleet::test {
+
+/// Every DDS test process (and, by inheritance, the daemon and agents it starts)
+/// keeps its traffic on this host: shared memory and UDP on 127.0.0.1, no
+/// multicast on the LAN. Set at static initialisation, before any participant;
+/// a profile the user chose with FASTRTPS_DEFAULT_PROFILES_FILE wins.
+inline const std::string kTestProfile = dds::use_profile_unless_set(dds::local_host_profile());
 
 inline std::string scenario_path(const std::string& name) {
   return std::string(FLEET_SCENARIO_DIR) + "/" + name + ".yaml";
