@@ -641,3 +641,37 @@ TEST(ReportSvg, WritesFileAndReportsFailure) {
   EXPECT_FALSE(fleet::write_svg_file(s, r, {}, "/nonexistent-dir-xyz/p.svg", &error));
   EXPECT_FALSE(error.empty());
 }
+
+// Recordings over DDS can be incomplete: tracks of different lengths, shorter
+// than ticks + 1, velocities shorter than positions, an agent with no sample.
+// The writers must neither read past a track nor drop a row.
+RunRecord incomplete_record() {
+  RunRecord r = small_record();
+  r.agents[0].position.resize(2);
+  r.agents[0].velocity.resize(1);
+  r.agents[0].control.resize(1);
+  r.agents[0].mode.clear();
+  r.agents[1].position.clear();
+  r.agents[1].velocity.clear();
+  return r;
+}
+
+TEST(ReportCsv, IncompleteTracksGiveEmptyCellsNotFewerRows) {
+  const RunRecord r = incomplete_record();
+  const std::vector<std::string> lines = lines_of(csv_of(r));
+  ASSERT_EQ(lines.size(), static_cast<std::size_t>((r.ticks + 1) * 2 + 1));
+  for (std::size_t i = 0; i < lines.size(); ++i) EXPECT_EQ(csv_fields(lines[i]).size(), 11u) << lines[i];
+  EXPECT_EQ(lines[1], "0,a1,0,0,0,0,8,16,8,16,");           // mode lacks tick 0
+  EXPECT_EQ(lines[3], "0.25,a1,0.5,1,,,,,1,0.125,");       // no velocity, control at tick 1
+  EXPECT_EQ(lines[5], "0.5,a1,,,,,,,-8,-16,");             // past the end of its positions
+  EXPECT_EQ(lines[2], "0,\"a<&\"\"b\",,,,,-4,-8,-4,-8,navigating");  // b: no state, its control
+}
+
+TEST(ReportSvg, IncompleteTracksStillDrawWellFormed) {
+  const std::string svg = fleet::render_svg(small_scenario(), incomplete_record(), {});
+  std::string why;
+  EXPECT_TRUE(well_formed_xml(svg, &why)) << why;
+  EXPECT_EQ(tags_with_class(svg, "polyline", "trajectory").size(), 1u);  // b has no samples
+  EXPECT_EQ(tags_with_class(svg, "circle", "final").size(), 1u);
+  EXPECT_EQ(tags_with_class(svg, "path", "goal").size(), 2u);            // both goals are known
+}

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "fleet/metrics/run_metrics.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 #include "fleet/sim/experiment.hpp"
@@ -113,4 +115,69 @@ TEST(Metrics, CountsCollisionsAndArrivals) {
   EXPECT_EQ(m.arrived, 1);
   EXPECT_FALSE(m.success);
   EXPECT_NEAR(m.avg_delta_velocity, 0.5, 1e-12);  // |1-0| and |1-1| per agent
+}
+
+namespace {
+// The recording fleet_launch crashed on (issue 10): tracks of different lengths,
+// both shorter than the record's ticks + 1, as a DDS recorder leaves them when
+// the last samples of some agents did not arrive.
+RunRecord unequal_recording() {
+  RunRecord r;
+  r.dt = 0.5;
+  r.ticks = 5;
+  AgentTrack a, b, c;
+  a.id = "a";
+  b.id = "b";
+  c.id = "c";
+  a.radius = b.radius = c.radius = 0.2;
+  a.position = {{0, 0}, {0.5, 0}, {1, 0}, {1, 0}, {1, 0}, {1, 0}};  // complete
+  b.position = {{2, 0}, {1.9, 0}, {1.8, 0}};                        // ends early
+  c.position = {{0, 2}, {0.5, 2}, {1, 2}, {1.5, 2}};
+  a.velocity = {{0, 0}, {1, 0}, {1, 0}, {0, 0}, {0, 0}, {0, 0}};
+  b.velocity = {{0, 0}, {-0.2, 0}};  // shorter still than its positions
+  c.velocity = {{0, 0}, {1, 0}, {1, 0}, {1, 0}};
+  a.goal = {1, 0};
+  b.goal = {1.8, 0};
+  c.goal = {3, 2};
+  r.agents = {a, b, c};
+  return r;
+}
+}  // namespace
+
+TEST(Metrics, UnequalTrackLengthsUseTheAlignedPartAndReportTheGap) {
+  Scenario s;
+  s.world.bounds = {Vec2(-5, -5), Vec2(5, 5)};
+  RunRecord r = unequal_recording();
+  for (AgentTrack& t : r.agents) t.arrival_time = arrival_time(t, r.dt, 0.1);
+  const RunMetrics m = compute_metrics(s, r, {{{0, 0}, {1, 0}}, {{2, 0}}, {{0, 2}, {3, 2}}});
+  EXPECT_EQ(m.aligned_samples, 3);           // b has 3 positions
+  EXPECT_EQ(m.missing_samples, 0 + 3 + 2);   // of 6 each
+  EXPECT_FALSE(m.success) << "an incomplete recording cannot prove the run safe";
+  // Ticks 0-2 only: the closest pair is a-b at tick 2 (0.8 apart, radii 0.4).
+  EXPECT_NEAR(m.min_separation, 0.8 - 0.4, 1e-12);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_EQ(m.arrived, 2);  // a and b are at their goals where their tracks end
+}
+
+TEST(Metrics, AnAgentWithoutSamplesLeavesNothingToCompare) {
+  Scenario s;
+  s.world.bounds = {Vec2(-5, -5), Vec2(5, 5)};
+  RunRecord r = unequal_recording();
+  r.agents[1].position.clear();
+  r.agents[1].velocity.clear();
+  const RunMetrics m = compute_metrics(s, r, {});
+  EXPECT_EQ(m.aligned_samples, 0);
+  EXPECT_EQ(m.missing_samples, 0 + 6 + 2);
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_TRUE(std::isinf(m.min_separation));  // no pair compared
+  EXPECT_FALSE(m.success);
+}
+
+TEST(Metrics, CompleteRecordingHasNoGap) {
+  const Scenario s = load_scenario(scenario_path("hallway"));
+  Simulator sim(s, options(ControllerKind::Spgp, 1));
+  const RunRecord& r = sim.run();
+  const RunMetrics m = compute_metrics(s, r, {});
+  EXPECT_EQ(m.aligned_samples, r.ticks + 1);
+  EXPECT_EQ(m.missing_samples, 0);
 }

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "fleet/metrics/run_metrics.hpp"
 #include "fleet/sim/experiment.hpp"
 #include "job_pool.hpp"
 #include "metrics_json.hpp"
@@ -92,6 +93,31 @@ TEST(MetricsJson, ARealOneAgentRunRoundTrips) {
   EXPECT_TRUE(std::isinf(back.min_separation));
   EXPECT_TRUE(back.success);
   EXPECT_DOUBLE_EQ(back.makespan, m.makespan);
+}
+
+TEST(MetricsJson, MetricsOfAnIncompleteRecordingRoundTrip) {
+  // A DDS recording whose second agent has no sample at all: nothing to compare,
+  // so separation and clearance stay infinite (null in JSON); no field may be
+  // NaN, which JSON could not carry either.
+  Scenario s;
+  s.world.bounds = {Vec2(-3, -3), Vec2(3, 3)};
+  RunRecord r;
+  r.dt = 0.1;
+  r.ticks = 3;
+  AgentTrack a, b;
+  a.position = {{0, 0}, {0.1, 0}};
+  a.velocity = {{0, 0}, {1, 0}};
+  a.radius = b.radius = 0.2;
+  r.agents = {a, b};
+  const RunMetrics m = compute_metrics(s, r, {{{0, 0}}, {}});
+  ASSERT_EQ(m.aligned_samples, 0);
+  const nlohmann::json j = nlohmann::json::parse(metrics_to_json(m).dump());
+  for (const auto& [name, value] : j.items())
+    if (value.is_number_float()) EXPECT_TRUE(std::isfinite(value.get<double>())) << name;
+  const RunMetrics back = metrics_from_json(j);
+  EXPECT_TRUE(std::isinf(back.min_separation));
+  EXPECT_FALSE(back.success);
+  EXPECT_EQ(metrics_to_json(back), metrics_to_json(m));
 }
 
 }  // namespace

@@ -34,6 +34,15 @@ RunMetrics compute_metrics(const Scenario& s, const RunRecord& r,
   m.agents = static_cast<int>(r.agents.size());
   m.deadlocks = r.deadlocks_detected;
   m.sim_time = r.ticks * r.dt;
+  // Pairwise metrics compare agents at the same tick, so they stop where the
+  // shortest track ends (reading past it crashed fleet_launch once).
+  const std::size_t expected = r.ticks >= 0 ? static_cast<std::size_t>(r.ticks) + 1 : 0;
+  std::size_t aligned = r.agents.empty() ? 0 : expected;
+  for (const AgentTrack& t : r.agents) {
+    aligned = std::min(aligned, t.position.size());
+    m.missing_samples += static_cast<int>(expected - std::min(expected, t.position.size()));
+  }
+  m.aligned_samples = static_cast<int>(aligned);
 
   double first = std::numeric_limits<double>::infinity(), last = 0.0;
   double dv_sum = 0.0, pd_sum = 0.0, arrival_sum = 0.0;
@@ -73,8 +82,8 @@ RunMetrics compute_metrics(const Scenario& s, const RunRecord& r,
   std::vector<std::size_t> near;
   std::vector<WallContact> contacts;
   const double reach = 2.0 * max_radius + 1.0;
-  for (int k = 0; k <= r.ticks; ++k) {
-    for (std::size_t i = 0; i < r.agents.size(); ++i) pos[i] = r.agents[i].position[static_cast<std::size_t>(k)];
+  for (std::size_t k = 0; k < aligned; ++k) {
+    for (std::size_t i = 0; i < r.agents.size(); ++i) pos[i] = r.agents[i].position[k];
     grid.build(pos, reach);
     for (std::size_t i = 0; i < pos.size(); ++i) {
       const double ri = r.agents[i].radius;
@@ -108,7 +117,7 @@ RunMetrics compute_metrics(const Scenario& s, const RunRecord& r,
     m.filter_ms_per_tick = 1e3 * wall_s / n;
     m.filter_cpu_ms_per_tick = 1e3 * cpu_s / n;
   }
-  m.success = m.arrived == m.agents && m.collisions == 0 && !r.timed_out;
+  m.success = m.arrived == m.agents && m.collisions == 0 && !r.timed_out && m.missing_samples == 0;
   return m;
 }
 

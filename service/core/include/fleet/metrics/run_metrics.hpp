@@ -29,6 +29,14 @@ struct RunMetrics {
   double filter_cpu_ms_per_tick = 0.0;
   int fallbacks = 0;
   double sim_time = 0.0;            ///< simulated seconds
+  /// Samples per agent that every agent has (ticks 0..aligned_samples-1): the
+  /// part the pairwise metrics (separation, collisions, clearance) cover. Equals
+  /// ticks + 1 for a complete recording.
+  int aligned_samples = 0;
+  /// Agent samples the recording lacks: over agents, ticks + 1 minus the
+  /// samples of its track (a track cut short by a lost or late sample). A run
+  /// with missing samples is not a success: its safety is unverified there.
+  int missing_samples = 0;
 };
 
 /// Symmetric discrete Hausdorff distance between two polylines' samples, m.
@@ -36,6 +44,9 @@ double hausdorff(const std::vector<Vec2>& a, const std::vector<Vec2>& b);
 
 /// `nominal[i]` is agent i's trajectory when alone in the world (empty: skip
 /// path deviation). Overlaps count as collisions beyond `collision_tol` metres.
+/// Tracks may be shorter than r.ticks + 1 or differ in length (a recording over
+/// DDS with gaps): per-agent figures use each track as it is, pairwise ones the
+/// aligned common part, and the gap is reported in missing_samples.
 RunMetrics compute_metrics(const Scenario& s, const RunRecord& r,
                            const std::vector<std::vector<Vec2>>& nominal,
                            double collision_tol = 1e-6);
