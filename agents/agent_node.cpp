@@ -17,7 +17,7 @@ double wall_clock() {
 }  // namespace
 
 AgentNode::AgentNode(AgentNodeOptions options)
-    : o_(std::move(options)), participant_(o_.domain, "fleet_agent_" + o_.id) {
+    : o_(std::move(options)), participant_(o_.domain, "fleet_agent_" + o_.id, o_.capacity) {
   info_writer_ = participant_.info_writer();
   state_writer_ = participant_.state_writer();
   command_reader_ = participant_.command_reader_for(o_.id);

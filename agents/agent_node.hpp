@@ -15,6 +15,7 @@ namespace fleet {
 struct AgentNodeOptions {
   std::string id;
   int domain = 0;
+  int capacity = dds::kDefaultCapacity;  ///< fleet size the DDS limits are sized for (agents)
   Vec2 start{0.0, 0.0};      ///< m
   double radius = 0.2;       ///< m
   double max_accel = 1.0;    ///< m/s^2

@@ -25,6 +25,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-speed", o.max_speed, "Speed limit, m/s")->check(CLI::PositiveNumber);
   app.add_option("--dt", o.dt, "Control period, s")->check(CLI::PositiveNumber);
   app.add_option("--domain", o.domain, "DDS domain id (0-232)")->check(CLI::Range(0, 232));
+  app.add_option("--capacity", o.capacity, "Fleet size (agents) the DDS resource limits are sized for")
+      ->check(CLI::Range(1, fleet::dds::kMaxCapacity))
+      ->capture_default_str();
   app.add_flag("--lockstep", o.lockstep, "Step once per command of the current tick");
   app.add_option("--watchdog", o.watchdog, "Seconds without a command before braking")->check(CLI::PositiveNumber);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");

@@ -35,12 +35,22 @@ int main(int argc, char** argv) {
   std::string file;
   std::size_t from = 0, to = SIZE_MAX;
   int domain = 0;
+  int capacity = fleet::dds::kDefaultCapacity;
   double watchdog = 0.5;
+  std::string log_level = "info";
   app.add_option("scenario", file, "Scenario YAML")->required();
   app.add_option("--from", from, "First agent index");
   app.add_option("--to", to, "One past the last agent index");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--capacity", capacity, "Fleet size (agents) the DDS resource limits are sized for")
+      ->check(CLI::Range(1, fleet::dds::kMaxCapacity))
+      ->capture_default_str();
+  app.add_option("--watchdog", watchdog, "Seconds without a command before an agent brakes")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
   fleet::Scenario s;
   try {
     s = fleet::parse_scenario([&] {
@@ -54,15 +64,24 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const double dt = s.controller.dt;
-  fleet::dds::FleetParticipant p(domain, "fleet_agent_swarm");
+  to = std::min(to, s.agents.size());
+  if (from >= to) {
+    spdlog::error("no agents in [{}, {}) of {} ({} agents)", from, to, file, s.agents.size());
+    return 1;
+  }
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e [swarm " + std::to_string(from) + "-" + std::to_string(to - 1) +
+                      "] %l %v");
+  fleet::dds::FleetParticipant p(domain, "fleet_agent_swarm", capacity);
   auto info = p.info_writer();
   auto state = p.state_writer();
-  auto commands = p.command_reader();
+  std::vector<std::string> ids;
+  for (std::size_t i = from; i < to; ++i) ids.push_back(s.agents[i].id);
+  // Only our agents' commands: the daemon's writer filters before sending.
+  auto commands = p.command_reader_for(ids);
   std::map<std::string, Sim> sims;
-  const double start = wall_clock();
-  for (std::size_t i = from; i < std::min(to, s.agents.size()); ++i) {
+  for (std::size_t i = from; i < to; ++i) {
     const fleet::AgentSpec& a = s.agents[i];
-    sims[a.id] = {a, {a.start, fleet::Vec2::Zero()}, fleet::Vec2::Zero(), start};
+    sims[a.id] = {a, {a.start, fleet::Vec2::Zero()}, fleet::Vec2::Zero(), 0.0};
     fleet::msg::AgentInfo m;
     m.agent_id(a.id);
     m.radius(a.radius);
@@ -70,7 +89,16 @@ int main(int argc, char** argv) {
     m.max_speed(a.max_speed);
     info.write(m);
   }
+  // Speak once a coordinator can answer (as fleet_agent does): commands are
+  // volatile, so one sent before our reader matched would be lost.
+  const double t0 = wall_clock();
+  while (!g_stop.load() && commands.matched() == 0 && wall_clock() - t0 < 30.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const double start = wall_clock();
+  for (auto& [id, sim] : sims) sim.last_command = start;
+  spdlog::info("{} agents on domain {}, capacity {}", sims.size(), domain, capacity);
   std::uint64_t tick = 0;
+  std::size_t braking = 0;
   double next = start;
   fleet::msg::AgentCommand c;
   while (!g_stop.load()) {
@@ -88,10 +116,13 @@ int main(int argc, char** argv) {
       continue;
     }
     next += dt;
+    if (now > next + dt) next = now + dt;  // overrun: step once, do not burst
+    std::size_t braking_now = 0;
     for (auto& [id, sim] : sims) {
-      const fleet::Vec2 u = now - sim.last_command > watchdog
-                                ? fleet::braking_acceleration(sim.state.velocity, sim.spec.max_accel, dt)
-                                : sim.u;
+      const bool brake = now - sim.last_command > watchdog;
+      braking_now += brake;
+      const fleet::Vec2 u =
+          brake ? fleet::braking_acceleration(sim.state.velocity, sim.spec.max_accel, dt) : sim.u;
       sim.state = fleet::integrate(sim.state, u, dt);
       fleet::msg::AgentState m;
       m.agent_id(id);
@@ -101,6 +132,10 @@ int main(int argc, char** argv) {
       m.tick(tick);
       state.write(m);
     }
+    if (braking_now != braking)
+      spdlog::log(braking_now > braking ? spdlog::level::warn : spdlog::level::info,
+                  "{} of {} agents without a command for {} s, braking to rest", braking_now, sims.size(), watchdog);
+    braking = braking_now;
     ++tick;
   }
   return 0;

@@ -2,11 +2,14 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 #include <sstream>
 #include <thread>
 
+#include "FleetMsgsPubSubTypes.h"
 #include "fleet/dds/convert.hpp"
 
 namespace fleet {
@@ -44,13 +47,20 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
         if (!options.lockstep) c.barrier_margin_ticks = options.realtime_margin;
         return c;
       }()),
-      participant_(options.domain, "fleet_daemon") {
+      gate_(static_cast<std::size_t>(options.capacity)),
+      participant_(options.domain, "fleet_daemon", options.capacity) {
+  if (scenario_.agents.size() > gate_.capacity())
+    throw std::runtime_error("the scenario has " + std::to_string(scenario_.agents.size()) +
+                             " agents, more than --capacity " + std::to_string(options.capacity));
+  // The scenario's agents hold their slots from the start: an id outside the
+  // scenario can take only what is left.
+  for (const AgentSpec& a : scenario_.agents) gate_.admit(a.id);
   world_writer_ = participant_.world_writer();
   command_writer_ = participant_.command_writer();
   status_writer_ = participant_.status_writer();
-  info_reader_ = participant_.info_reader();
-  state_reader_ = participant_.state_reader();
-  goal_reader_ = participant_.goal_reader();
+  info_reader_ = participant_.info_reader(gate_, dds::GateMode::AdmitNew);
+  state_reader_ = participant_.state_reader(gate_);
+  goal_reader_ = participant_.goal_reader(gate_);
   for (const AgentSpec& a : scenario_.agents) {
     std::string error;
     const std::size_t i = controller_.add_agent(a, true, &error);
@@ -62,29 +72,87 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
     controller_.set_obstacle(i, true);  // until it shows up
   }
   world_writer_.write(dds::world_to_msg(scenario_.name, scenario_.world, scenario_.controller.dt));
-  spdlog::info("daemon up: domain {}, world '{}' ({} walls), {} expected agents, {} mode, controller {}",
+  spdlog::info("daemon up: domain {}, world '{}' ({} walls), {} expected agents, capacity {}, {} mode, controller {}",
                options_.domain, scenario_.name, scenario_.world.walls.size(), scenario_.agents.size(),
-               options_.lockstep ? "lockstep" : "real-time", to_string(options_.controller.controller));
+               options_.capacity, options_.lockstep ? "lockstep" : "real-time",
+               to_string(options_.controller.controller));
 }
 
 CoordinatorNode::~CoordinatorNode() = default;
 
+bool CoordinatorNode::rejection_slot_free() {
+  // Rejections of ids without a slot (unknown, or the fleet is full) hold status
+  // instances beyond the served agents' (kRejectedStatusSlots of them), so a
+  // late operator still sees the recent ones. When they are all taken, the
+  // oldest is unregistered: the writer forgets it once every reader has it.
+  auto forgotten = [&](const Rejection& r) {
+    return index_.count(r.status.agent_id()) > 0 ||  // served by now: its status is a served agent's
+           (r.unregistered && !status_writer_.holds_instance(r.status));
+  };
+  rejections_.erase(std::remove_if(rejections_.begin(), rejections_.end(), forgotten), rejections_.end());
+  const auto slots = static_cast<std::size_t>(dds::kRejectedStatusSlots);
+  if (rejections_.size() < slots) return true;
+  for (Rejection& r : rejections_) {
+    if (r.unregistered) continue;
+    status_writer_.unregister(r.status);
+    r.unregistered = true;
+    break;
+  }
+  rejections_.erase(std::remove_if(rejections_.begin(), rejections_.end(), forgotten), rejections_.end());
+  return rejections_.size() < slots;
+}
+
 void CoordinatorNode::reject_unknown(const std::string& id, const std::string& reason) {
+  if (id.empty() || id.size() > dds::kMaxAgentIdLength) {  // no status: it cannot be keyed
+    spdlog::warn("agent id of {} bytes rejected: {}", id.size(), reason);
+    return;
+  }
   if (rejected_unknown_[id] == reason) return;  // say it once
+  if (rejected_unknown_.size() > 4096) rejected_unknown_.clear();  // bounded memory; may repeat itself
   rejected_unknown_[id] = reason;
   spdlog::warn("agent '{}' rejected: {}", id, reason);
   msg::AgentStatus st;
   st.agent_id(id);
   st.mode(msg::MODE_REJECTED);
   st.reason(reason);
-  status_writer_.write(st);
+  if (!rejection_slot_free()) {
+    if (rejections_unpublished_++ % 100 == 0)
+      spdlog::warn("{} rejections logged but not published: {} rejection statuses are still being delivered",
+                   rejections_unpublished_, rejections_.size());
+    return;
+  }
+  if (status_writer_.write(st)) rejections_.push_back({st, false});
+}
+
+void CoordinatorNode::report_refused() {
+  for (dds::IdGate::Refused& r : gate_.take_refused()) {
+    if (r.why == dds::IdGate::Refusal::Invalid) {
+      reject_unknown(r.id, "agent id must be 1-" + std::to_string(dds::kMaxAgentIdLength) + " characters");
+    } else if (r.why == dds::IdGate::Refusal::Full) {
+      reject_unknown(r.id, "fleet at capacity: " + std::to_string(gate_.capacity()) +
+                               " agents already served (fleet_daemon --capacity " +
+                               std::to_string(options_.capacity) + "); announcement ignored");
+    } else if (r.topic == dds::topic_name(dds::TopicId::GoalRequest)) {
+      // Quote the request id, as for the requests of known agents.
+      msg::GoalRequest g;
+      eprosima::fastrtps::rtps::SerializedPayload_t p(static_cast<uint32_t>(r.payload.size()));
+      std::copy(r.payload.begin(), r.payload.end(), p.data);
+      p.length = static_cast<uint32_t>(r.payload.size());
+      const bool ok = msg::GoalRequestPubSubType().deserialize(&p, &g);
+      reject_unknown(r.id, "goal request " + (ok ? std::to_string(g.request_id()) + " " : std::string()) +
+                               "rejected: unknown agent id");
+    } else {
+      reject_unknown(r.id, "unknown agent id: publish AgentInfo first");
+    }
+  }
 }
 
 void CoordinatorNode::handle_info(const msg::AgentInfo& m, const eprosima::fastdds::dds::SampleInfo& info,
                                   double wall_now) {
   const std::string& id = m.agent_id();
   const GuidPrefix who = info.sample_identity.writer_guid().guidPrefix;
-  if (id.empty() || id.size() > 200) return reject_unknown(id, "agent id must be 1-200 characters");
+  if (id.empty() || id.size() > dds::kMaxAgentIdLength)
+    return reject_unknown(id, "agent id must be 1-" + std::to_string(dds::kMaxAgentIdLength) + " characters");
   if (!(std::isfinite(m.radius()) && m.radius() > 0 && std::isfinite(m.max_accel()) && m.max_accel() > 0 &&
         std::isfinite(m.max_speed()) && m.max_speed() > 0))
     return reject_unknown(id, "radius, max_accel and max_speed must be finite and > 0");
@@ -101,28 +169,57 @@ void CoordinatorNode::handle_info(const msg::AgentInfo& m, const eprosima::fastd
     s.connected = true;
     return;
   }
+  // A new agent holds its slot (the gate admitted it) but enters the world only
+  // with its first state: until then its position is unknown, and an obstacle
+  // at a made-up place would push the others around.
   AgentSpec spec;
   spec.id = id;
   spec.radius = m.radius();
   spec.max_accel = m.max_accel();
   spec.max_speed = m.max_speed();
+  const bool first = pending_joins_.count(id) == 0;
+  pending_joins_[id] = {spec, who};
+  if (!first) return;
+  spdlog::info("agent '{}' announced (radius {} m, alpha {} m/s^2, v_max {} m/s); it joins with its first state", id,
+               spec.radius, spec.max_accel, spec.max_speed);
+  msg::AgentStatus st;
+  st.agent_id(id);
+  st.mode(msg::MODE_IDLE);
+  st.reason("announced: joins the fleet with its first state");
+  status_writer_.write(st);
+}
+
+std::size_t CoordinatorNode::join(const std::string& id, const Vec2& at, double wall_now) {
+  auto pj = pending_joins_.find(id);
+  AgentSpec spec = pj->second.spec;
+  spec.start = at;
+  spec.goal = at;
   const std::size_t i = controller_.add_agent(spec, false, nullptr);
   index_[id] = i;
   Slot s;
   s.connected = true;
-  s.owner = who;
+  s.owner = pj->second.owner;
   s.has_owner = true;
   s.last_seen = wall_now;
+  s.state = {at, Vec2::Zero()};
   slots_.push_back(s);
-  controller_.set_obstacle(i, true);  // until its first state
-  spdlog::info("agent '{}' joined (radius {} m, alpha {} m/s^2, v_max {} m/s)", id, spec.radius,
-               spec.max_accel, spec.max_speed);
+  controller_.set_obstacle(i, true);  // until the state is accepted
+  pending_joins_.erase(pj);
+  spdlog::info("agent '{}' joined at {}", id, fmt_point(at));
+  return i;
 }
 
 void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fastdds::dds::SampleInfo& info,
                                    double wall_now) {
   auto it = index_.find(m.agent_id());
-  if (it == index_.end()) return reject_unknown(m.agent_id(), "unknown agent id: publish AgentInfo first");
+  if (it == index_.end()) {
+    const Vec2 at = dds::from_msg(m.position());
+    if (!pending_joins_.count(m.agent_id()))
+      return reject_unknown(m.agent_id(), "unknown agent id: publish AgentInfo first");
+    if (!is_finite(at)) return reject_unknown(m.agent_id(), "first state rejected: non-finite position");
+    join(m.agent_id(), at, wall_now);
+    it = index_.find(m.agent_id());
+  }
   const std::size_t i = it->second;
   Slot& s = slots_[i];
   const GuidPrefix who = info.sample_identity.writer_guid().guidPrefix;
@@ -173,8 +270,9 @@ void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fas
 void CoordinatorNode::handle_goal(const msg::GoalRequest& m) {
   auto it = index_.find(m.agent_id());
   if (it == index_.end())
-    return reject_unknown(m.agent_id(), "goal request " + std::to_string(m.request_id()) +
-                                            " rejected: unknown agent id");
+    return reject_unknown(m.agent_id(), "goal request " + std::to_string(m.request_id()) + " rejected: " +
+                                            (pending_joins_.count(m.agent_id()) ? "the agent has sent no state yet"
+                                                                                : "unknown agent id"));
   const std::size_t i = it->second;
   Slot& s = slots_[i];
   const Vec2 goal = dds::from_msg(m.goal());
@@ -199,6 +297,7 @@ void CoordinatorNode::drain_inputs(double wall_now) {
   while (info_reader_.take(info, &si)) handle_info(info, si, wall_now);
   while (state_reader_.take(state, &si)) handle_state(state, si, wall_now);
   while (goal_reader_.take(goal)) handle_goal(goal);
+  report_refused();
 }
 
 void CoordinatorNode::update_staleness(double wall_now) {
@@ -249,7 +348,7 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k) {
     spdlog::info("agent '{}' deadlocked at {}: pseudo-goal {}", controller_.spec(i).id, fmt_point(e.from),
                  fmt_point(e.pseudo_goal));
   for (std::size_t i = 0; i < slots_.size(); ++i) {
-    const Slot& s = slots_[i];
+    Slot& s = slots_[i];
     if (s.have_state && !s.stale) {
       msg::AgentCommand c;
       c.agent_id(controller_.spec(i).id);
@@ -257,7 +356,8 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k) {
       c.tick(k);
       c.mode(dds::to_msg(t.agents[i].mode));
       c.state_tick(s.tick);
-      command_writer_.write(c);
+      if (!command_writer_.write(c))  // logged by the writer; the agent must hear why
+        s.reason = "command of tick " + std::to_string(k) + " not sent: the command writer refused it (see daemon log)";
     }
     if (s.connected || s.have_state) publish_status(i, k, t.agents[i].mode);
   }
@@ -323,7 +423,8 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
     }
     if (options_.max_time > 0 && static_cast<double>(k) * dt >= options_.max_time) break;
   }
-  spdlog::info("daemon stopping after {} ticks", k);
+  spdlog::info("daemon stopping after {} ticks; {} samples of ids without a slot were filtered out", k,
+               gate_.refused_samples());
   return 0;
 }
 

@@ -3,6 +3,7 @@
 // Agents announce themselves (AgentInfo), stream states, receive a command per
 // tick; goals arrive as GoalRequests; a status per agent says what it is doing.
 #include <atomic>
+#include <deque>
 #include <map>
 #include <string>
 #include <vector>
@@ -15,6 +16,8 @@ namespace fleet {
 
 struct DaemonOptions {
   int domain = 0;
+  int capacity = dds::kDefaultCapacity;  ///< agents served at most (scenario agents plus joiners);
+                                         ///< every DDS resource limit is sized from it
   bool lockstep = false;          ///< tick k waits for every agent's state of tick k
   double stale_after = 1.0;       ///< s without a state: the agent is stale (an obstacle)
   double lockstep_timeout = 0.3;  ///< s a lockstep tick waits before marking agents stale
@@ -43,7 +46,10 @@ class CoordinatorNode {
   void handle_info(const msg::AgentInfo& m, const eprosima::fastdds::dds::SampleInfo& info, double wall_now);
   void handle_state(const msg::AgentState& m, const eprosima::fastdds::dds::SampleInfo& info, double wall_now);
   void handle_goal(const msg::GoalRequest& m);
+  std::size_t join(const std::string& id, const Vec2& at, double wall_now);
   void reject_unknown(const std::string& id, const std::string& reason);
+  void report_refused();
+  bool rejection_slot_free();
   bool tick_ready(std::uint64_t k) const;
   bool any_live() const;
   void update_staleness(double wall_now);
@@ -53,6 +59,7 @@ class CoordinatorNode {
   Scenario scenario_;
   DaemonOptions options_;
   FleetController controller_;
+  dds::IdGate gate_;  ///< the ids served; declared before the participant, whose filters use it
   dds::FleetParticipant participant_;
   dds::Writer<msg::World> world_writer_;
   dds::Writer<msg::AgentCommand> command_writer_;
@@ -63,6 +70,17 @@ class CoordinatorNode {
   std::vector<Slot> slots_;
   std::map<std::string, std::size_t> index_;
   std::map<std::string, std::string> rejected_unknown_;
+  struct PendingJoin {
+    AgentSpec spec;
+    eprosima::fastrtps::rtps::GuidPrefix_t owner;
+  };
+  std::map<std::string, PendingJoin> pending_joins_;  ///< announced, no state yet
+  struct Rejection {
+    msg::AgentStatus status;
+    bool unregistered = false;
+  };
+  std::deque<Rejection> rejections_;  ///< status instances of ids without a slot, oldest first
+  std::uint64_t rejections_unpublished_ = 0;
 };
 
 }  // namespace fleet

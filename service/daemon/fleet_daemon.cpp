@@ -25,6 +25,10 @@ int main(int argc, char** argv) {
   app.add_flag("--map-only", no_agents, "Use only the scenario's world; agents join over DDS");
   app.add_option("--domain", o.domain, "DDS domain id (0-232); transports from FASTRTPS_DEFAULT_PROFILES_FILE")
       ->check(CLI::Range(0, 232));
+  app.add_option("--capacity", o.capacity,
+                 "Agents served at most (scenario agents plus joiners); sizes every DDS resource limit")
+      ->check(CLI::Range(1, fleet::dds::kMaxCapacity))
+      ->capture_default_str();
   app.add_flag("--lockstep", o.lockstep, "Tick k waits for every agent's state of tick k (reproducible)");
   app.add_option("--controller", controller, "sbc, spgp, orca or nhttc")
       ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc"}));

@@ -1,8 +1,13 @@
 #include "fleet/dds/fleet_participant.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <spdlog/spdlog.h>
 
+#include <deque>
+#include <mutex>
 #include <stdexcept>
 
 #include "FleetMsgsPubSubTypes.h"
@@ -24,13 +29,122 @@ edds::TypeSupport type_of(TopicId t) {
   }
   throw std::logic_error("unknown topic");
 }
+
+/// At most one line per second per caller: a full history rejects samples at the
+/// stream's rate, and the count in the next line says how many followed.
+class RateLimit {
+ public:
+  bool ready() {
+    const auto now = std::chrono::steady_clock::now();
+    std::lock_guard<std::mutex> lock(m_);
+    if (now < next_) return false;
+    next_ = now + std::chrono::seconds(1);
+    return true;
+  }
+
+ private:
+  std::mutex m_;
+  std::chrono::steady_clock::time_point next_{};
+};
+
+const char* reason_of(edds::SampleRejectedStatusKind k) {
+  switch (k) {
+    case edds::REJECTED_BY_INSTANCES_LIMIT: return "instance limit (one per agent)";
+    case edds::REJECTED_BY_SAMPLES_LIMIT: return "sample limit";
+    case edds::REJECTED_BY_SAMPLES_PER_INSTANCE_LIMIT: return "per-instance sample limit";
+    default: return "not rejected";
+  }
+}
+
+/// Counts and logs what the resource limits of one reader did.
+class ReaderHealthListener : public edds::DataReaderListener {
+ public:
+  ReaderHealthListener(EndpointHealth* h, std::string topic, bool keep_all, int capacity)
+      : h_(h), topic_(std::move(topic)), keep_all_(keep_all), capacity_(capacity) {}
+
+  void on_sample_rejected(edds::DataReader*, const edds::SampleRejectedStatus& s) override {
+    h_->rejected = static_cast<std::uint64_t>(s.total_count);
+    if (log_.ready())
+      spdlog::warn("{}: {} samples rejected so far by a full reader history ({}; limits sized for "
+                   "--capacity {}); reliability re-sends them once the reader has room",
+                   topic_, s.total_count, reason_of(s.last_reason), capacity_);
+  }
+  void on_sample_lost(edds::DataReader*, const edds::SampleLostStatus& s) override {
+    h_->lost = static_cast<std::uint64_t>(s.total_count);
+    // A keep-last reader loses superseded samples by design; a recorder (keep
+    // all) must not lose any.
+    if (keep_all_ && log_.ready())
+      spdlog::warn("{}: {} samples lost so far by a recorder (the writers no longer had them)", topic_,
+                   s.total_count);
+  }
+  void on_liveliness_changed(edds::DataReader*, const edds::LivelinessChangedStatus& s) override {
+    h_->alive_writers = s.alive_count;
+  }
+
+ private:
+  EndpointHealth* h_;
+  std::string topic_;
+  bool keep_all_;
+  int capacity_;
+  RateLimit log_;
+};
+
+/// Counts discovered participants, to say when the participant limit is reached
+/// (Fast DDS then ignores further processes of the domain without a word).
+class ParticipantCounter : public edds::DomainParticipantListener {
+ public:
+  ParticipantCounter(std::string name, int limit) : name_(std::move(name)), limit_(limit) {}
+  void on_participant_discovery(edds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    if (info.status == Info::DISCOVERED_PARTICIPANT) {
+      if (++count_ >= limit_)
+        spdlog::warn("{}: {} remote participants discovered, the limit for this capacity; further "
+                     "processes on the domain are ignored (raise --capacity)",
+                     name_, count_.load());
+    } else if (info.status == Info::REMOVED_PARTICIPANT || info.status == Info::DROPPED_PARTICIPANT) {
+      --count_;
+    }
+  }
+
+ private:
+  std::string name_;
+  int limit_;
+  std::atomic<int> count_{0};
+};
+
 }  // namespace
 
-FleetParticipant::FleetParticipant(int domain_id, const std::string& name) {
+struct FleetParticipant::Listeners {
+  std::deque<EndpointHealth> health;  // stable addresses
+  std::vector<std::unique_ptr<ReaderHealthListener>> readers;
+  std::unique_ptr<ParticipantCounter> participants;
+};
+
+namespace detail {
+bool write_sample(edds::DataWriter* w, void* sample, EndpointHealth* health, int capacity) {
+  // The overload with a handle returns why a write failed (the other, a bool).
+  const ReturnCode_t rc = w->write(sample, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  if (rc == ReturnCode_t::RETCODE_OK) return true;
+  static RateLimit log;
+  const std::uint64_t n = health ? ++health->write_failed : 0;
+  if (log.ready())
+    spdlog::warn("{}: write failed (return code {}), {} failures so far; a full writer history (limits "
+                 "sized for --capacity {}) or a deleted writer",
+                 w->get_topic()->get_name(), rc(), n, capacity);
+  return false;
+}
+}  // namespace detail
+
+FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int capacity)
+    : capacity_(capacity), listeners_(std::make_unique<Listeners>()) {
   if (domain_id < 0 || domain_id > 232)
     throw std::runtime_error("DDS domain id must be 0-232, got " + std::to_string(domain_id));
+  if (capacity < 1 || capacity > kMaxCapacity)
+    throw std::runtime_error("capacity must be 1-" + std::to_string(kMaxCapacity) + " agents, got " +
+                             std::to_string(capacity));
   static const bool registered = [] {
-    registerFleetMsgsTypes();  // TypeObjects, for the content filter
+    registerFleetMsgsTypes();  // TypeObjects, for the SQL content filter of foreign tools
     return true;
   }();
   (void)registered;
@@ -43,8 +157,13 @@ FleetParticipant::FleetParticipant(int domain_id, const std::string& name) {
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
   discovery.leaseDuration = eprosima::fastrtps::Duration_t(2, 0);
   discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, 500000000);
-  participant_ = factory->create_participant(domain_id, qos);
+  size_participant(qos, capacity_);
+  listeners_->participants = std::make_unique<ParticipantCounter>(name, max_participants(capacity_));
+  participant_ = factory->create_participant(domain_id, qos, listeners_->participants.get(), edds::StatusMask::none());
   if (!participant_) throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain_id));
+  // Every fleet participant can evaluate id-set filters, so a writer filters for
+  // its readers (an agent gets only its own commands).
+  participant_->register_content_filter_factory(kIdSetFilterClass, &filter_factory_);
   publisher_ = participant_->create_publisher(edds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(edds::SUBSCRIBER_QOS_DEFAULT);
   for (const auto t : {TopicId::World, TopicId::AgentInfo, TopicId::AgentState, TopicId::AgentCommand,
@@ -62,26 +181,61 @@ FleetParticipant::~FleetParticipant() {
   edds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
-edds::DataWriter* FleetParticipant::make_writer(TopicId t) {
-  auto* w = publisher_->create_datawriter(topics_.at(t), writer_qos(t));
+EndpointHealth* FleetParticipant::new_health() { return &listeners_->health.emplace_back(); }
+
+edds::DataWriter* FleetParticipant::make_writer(TopicId t, EndpointHealth*) {
+  auto* w = publisher_->create_datawriter(topics_.at(t), writer_qos(t, capacity_));
   if (!w) throw std::runtime_error(std::string("cannot create a writer on ") + topic_name(t));
   return w;
 }
 
-edds::DataReader* FleetParticipant::make_reader(TopicId t, bool keep_all) {
-  auto* r = subscriber_->create_datareader(topics_.at(t), keep_all ? recorder_qos(t) : reader_qos(t));
+edds::DataReader* FleetParticipant::make_reader(edds::TopicDescription* topic, TopicId t, bool keep_all,
+                                                EndpointHealth* h) {
+  listeners_->readers.push_back(std::make_unique<ReaderHealthListener>(h, topic_name(t), keep_all, capacity_));
+  const edds::StatusMask mask =
+      edds::StatusMask::sample_rejected() << edds::StatusMask::sample_lost() << edds::StatusMask::liveliness_changed();
+  auto* r = subscriber_->create_datareader(topic, keep_all ? recorder_qos(t, capacity_) : reader_qos(t, capacity_),
+                                           listeners_->readers.back().get(), mask);
   if (!r) throw std::runtime_error(std::string("cannot create a reader on ") + topic_name(t));
   return r;
 }
 
-Reader<msg::AgentCommand> FleetParticipant::command_reader_for(const std::string& agent_id) {
-  auto* filtered = participant_->create_contentfilteredtopic(
-      std::string(topic_name(TopicId::AgentCommand)) + "/filtered_" + std::to_string(filters_++),
-      topics_.at(TopicId::AgentCommand), "agent_id = %0", {"'" + agent_id + "'"});
-  if (!filtered) throw std::runtime_error("cannot filter commands for agent '" + agent_id + "'");
-  auto* r = subscriber_->create_datareader(filtered, reader_qos(TopicId::AgentCommand));
-  if (!r) throw std::runtime_error("cannot create the command reader for agent '" + agent_id + "'");
-  return Reader<msg::AgentCommand>(r);
+template <typename Msg>
+Reader<Msg> FleetParticipant::filtered(TopicId t, const std::string& filter_class, const std::string& expression,
+                                       bool keep_all) {
+  auto* topic = participant_->create_contentfilteredtopic(
+      std::string(topic_name(t)) + "/filtered_" + std::to_string(filters_++), topics_.at(t), expression, {},
+      filter_class.c_str());
+  if (!topic) throw std::runtime_error(std::string("cannot create a filtered topic on ") + topic_name(t));
+  EndpointHealth* h = new_health();
+  return Reader<Msg>(make_reader(topic, t, keep_all, h), h);
+}
+
+std::string FleetParticipant::register_gate(IdGate& gate, GateMode mode, TopicId t) {
+  const std::string name = filter_factory_.add_gate(&gate, mode, topic_name(t));
+  if (participant_->register_content_filter_factory(name.c_str(), &filter_factory_) != ReturnCode_t::RETCODE_OK)
+    throw std::runtime_error("cannot register the content filter " + name);
+  return name;
+}
+
+Reader<msg::AgentCommand> FleetParticipant::command_reader_for(const std::vector<std::string>& agent_ids) {
+  return filtered<msg::AgentCommand>(TopicId::AgentCommand, kIdSetFilterClass, id_set_expression(agent_ids), false);
+}
+
+Reader<msg::AgentState> FleetParticipant::state_recorder_for(const std::vector<std::string>& ids) {
+  return filtered<msg::AgentState>(TopicId::AgentState, kIdSetFilterClass, id_set_expression(ids), true);
+}
+
+Reader<msg::AgentInfo> FleetParticipant::info_reader(IdGate& gate, GateMode mode) {
+  return filtered<msg::AgentInfo>(TopicId::AgentInfo, register_gate(gate, mode, TopicId::AgentInfo), "gate", false);
+}
+
+Reader<msg::AgentState> FleetParticipant::state_reader(IdGate& gate) {
+  return filtered<msg::AgentState>(TopicId::AgentState, register_gate(gate, GateMode::AdmittedOnly, TopicId::AgentState), "gate", false);
+}
+
+Reader<msg::GoalRequest> FleetParticipant::goal_reader(IdGate& gate) {
+  return filtered<msg::GoalRequest>(TopicId::GoalRequest, register_gate(gate, GateMode::AdmittedOnly, TopicId::GoalRequest), "gate", false);
 }
 
 }  // namespace fleet::dds

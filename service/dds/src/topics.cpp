@@ -1,8 +1,11 @@
 #include "fleet/dds/topics.hpp"
 
+#include <algorithm>
+
 namespace fleet::dds {
 
 namespace edds = eprosima::fastdds::dds;
+using eprosima::fastrtps::ResourceLimitedContainerConfig;
 
 const char* topic_name(TopicId t) {
   switch (t) {
@@ -40,6 +43,24 @@ Policy policy(TopicId t) {
   return {};
 }
 
+int clamp_capacity(int capacity) { return std::clamp(capacity, 1, kMaxCapacity); }
+
+/// Matched remote endpoints of one endpoint: every agent process may hold one
+/// (the daemon's command writer matches one reader per fleet_agent), plus tools.
+ResourceLimitedContainerConfig matched_allocation(int capacity) {
+  return {0u, static_cast<std::size_t>(clamp_capacity(capacity) + kToolParticipants), 1u};
+}
+
+/// Samples per instance and in all: `per_instance` for each of the instances,
+/// preallocating only a few (the pools grow as instances appear).
+void size_history(edds::ResourceLimitsQosPolicy& r, TopicId t, int capacity, int per_instance) {
+  r.max_instances = max_instances(t, capacity);
+  r.max_samples_per_instance = per_instance;
+  r.max_samples = r.max_instances * per_instance;
+  r.allocated_samples = std::min(r.max_samples, 100);
+  r.extra_samples = 1;
+}
+
 template <typename Qos>
 void apply(Qos& q, TopicId t) {
   const Policy p = policy(t);
@@ -55,36 +76,73 @@ void apply(Qos& q, TopicId t) {
     q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kAgentLivelinessLease);
     q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kAgentLivelinessLease / 4);
   }
+  if (t == TopicId::AgentCommand) {
+    // The daemon's liveliness, for lockstep agents to tell a slow daemon (wait)
+    // from a dead one (brake). Automatic: asserted by Fast DDS while the process runs.
+    q.liveliness().kind = edds::AUTOMATIC_LIVELINESS_QOS;
+    q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease);
+    q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease / 4);
+  }
 }
 
 }  // namespace
 
-edds::DataWriterQos writer_qos(TopicId t) {
+int max_instances(TopicId t, int capacity) {
+  if (t == TopicId::World) return 1;  // not keyed
+  const int agents = clamp_capacity(capacity);
+  return t == TopicId::AgentStatus ? agents + kRejectedStatusSlots : agents;
+}
+
+int max_participants(int capacity) { return clamp_capacity(capacity) + kToolParticipants; }
+
+void size_participant(edds::DomainParticipantQos& qos, int capacity) {
+  // One participant per agent process at most, plus tools. Endpoints per remote
+  // participant stay unbounded: fleet participants have at most 8, and a foreign
+  // tool with more would otherwise be cut off silently.
+  qos.allocation().participants = {0u, static_cast<std::size_t>(max_participants(capacity)), 1u};
+}
+
+edds::DataWriterQos writer_qos(TopicId t, int capacity) {
   edds::DataWriterQos q = edds::DATAWRITER_QOS_DEFAULT;
   apply(q, t);
   // States keep a writer history so that a recorder (keep-all reader) that falls
   // behind still receives every tick; the daemon's reader keeps only the newest.
   // Lockstep runs at about 200 ticks/s on 2 cores, so 64 covered only a 0.3 s
-  // stall of the recorder, which ctest -j2 load produced; 400 (Fast DDS's default
-  // max_samples_per_instance) covers about 2 s in lockstep and 20 s in real time.
+  // stall of the recorder, which ctest -j2 load produced; 400 covers about 2 s in
+  // lockstep and 20 s in real time.
   if (t == TopicId::AgentState) {
     q.history().depth = kAgentStateHistory;
     // ... and a recorder that joins a moment late still gets the first ticks.
     q.durability().kind = edds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    // Payloads sized to the sample (about 70 bytes) instead of the type's
+    // 300-byte bound: a swarm process keeps 400 states of each of its agents.
+    q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   }
+  size_history(q.resource_limits(), t, capacity, q.history().depth);
+  q.writer_resource_limits().matched_subscriber_allocation = matched_allocation(capacity);
+  // Writer-side content filtering (each agent's command reader filters on its id)
+  // covers every matched reader, not Fast DDS's default 32; beyond that the
+  // readers would still filter, but receive every agent's commands.
+  q.writer_resource_limits().reader_filters_allocation = matched_allocation(capacity);
   return q;
 }
 
-edds::DataReaderQos recorder_qos(TopicId t) {
-  edds::DataReaderQos q = reader_qos(t);
-  q.history().kind = edds::KEEP_ALL_HISTORY_QOS;
-  q.durability().kind = edds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  return q;
-}
-
-edds::DataReaderQos reader_qos(TopicId t) {
+edds::DataReaderQos reader_qos(TopicId t, int capacity) {
   edds::DataReaderQos q = edds::DATAREADER_QOS_DEFAULT;
   apply(q, t);
+  size_history(q.resource_limits(), t, capacity, q.history().depth);
+  q.reader_resource_limits().matched_publisher_allocation = matched_allocation(capacity);
+  return q;
+}
+
+edds::DataReaderQos recorder_qos(TopicId t, int capacity) {
+  edds::DataReaderQos q = reader_qos(t, capacity);
+  q.history().kind = edds::KEEP_ALL_HISTORY_QOS;
+  q.durability().kind = edds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  // Unread samples it may hold: each writer's whole history at once (a late
+  // recorder receives it in one burst). Beyond that samples are rejected (and
+  // logged) until the recorder takes some; reliability re-sends them.
+  size_history(q.resource_limits(), t, capacity, kAgentStateHistory);
   return q;
 }
 

@@ -10,22 +10,52 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <map>
+#include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "FleetMsgs.h"
+#include "fleet/dds/id_filter.hpp"
 #include "fleet/dds/topics.hpp"
 
 namespace fleet::dds {
+
+/// What an endpoint's resource limits did to samples (updated by Fast DDS's
+/// threads through a listener; each event is also a rate-limited log line).
+struct EndpointHealth {
+  std::atomic<std::uint64_t> rejected{0};      ///< samples a reader refused for a full history
+  std::atomic<std::uint64_t> lost{0};          ///< samples a reader will never get
+  std::atomic<std::uint64_t> write_failed{0};  ///< writes that failed (e.g. the writer's instance limit)
+  std::atomic<int> alive_writers{0};           ///< matched writers whose liveliness holds
+};
+
+namespace detail {
+/// DataWriter::write that counts and logs (rate-limited) a failure, naming the
+/// topic, the return code and the capacity the limits were sized for.
+bool write_sample(eprosima::fastdds::dds::DataWriter* w, void* sample, EndpointHealth* health, int capacity);
+}  // namespace detail
 
 template <typename Msg>
 class Writer {
  public:
   Writer() = default;
-  explicit Writer(eprosima::fastdds::dds::DataWriter* w) : w_(w) {}
-  bool write(const Msg& m) { return w_ && w_->write(const_cast<Msg*>(&m)); }
+  Writer(eprosima::fastdds::dds::DataWriter* w, EndpointHealth* health, int capacity)
+      : w_(w), health_(health), capacity_(capacity) {}
+  bool write(const Msg& m) { return w_ && detail::write_sample(w_, const_cast<Msg*>(&m), health_, capacity_); }
+  /// Unregisters the instance of `m`'s key: the writer forgets it once every
+  /// reader has acknowledged, freeing its slot.
+  bool unregister(const Msg& m) {
+    return w_ && w_->unregister_instance(const_cast<Msg*>(&m), eprosima::fastrtps::rtps::c_InstanceHandle_Unknown) ==
+                     ReturnCode_t::RETCODE_OK;
+  }
+  /// Whether the writer still holds an instance for `m`'s key.
+  bool holds_instance(const Msg& m) const {
+    return w_ && w_->lookup_instance(const_cast<Msg*>(&m)) != eprosima::fastrtps::rtps::c_InstanceHandle_Unknown;
+  }
   int matched() const {
     eprosima::fastdds::dds::PublicationMatchedStatus s;
     w_->get_publication_matched_status(s);
@@ -40,17 +70,20 @@ class Writer {
     }
     return true;
   }
+  std::uint64_t write_failures() const { return health_ ? health_->write_failed.load() : 0; }
   eprosima::fastdds::dds::DataWriter* get() const { return w_; }
 
  private:
   eprosima::fastdds::dds::DataWriter* w_ = nullptr;
+  EndpointHealth* health_ = nullptr;
+  int capacity_ = 0;
 };
 
 template <typename Msg>
 class Reader {
  public:
   Reader() = default;
-  explicit Reader(eprosima::fastdds::dds::DataReader* r) : r_(r) {}
+  Reader(eprosima::fastdds::dds::DataReader* r, const EndpointHealth* health) : r_(r), health_(health) {}
   /// Takes the next valid sample; false when none is waiting.
   bool take(Msg& m, eprosima::fastdds::dds::SampleInfo* info_out = nullptr) {
     eprosima::fastdds::dds::SampleInfo info;
@@ -70,50 +103,96 @@ class Reader {
     r_->get_subscription_matched_status(s);
     return s.current_count;
   }
+  /// Matched writers whose liveliness holds (writers with a liveliness lease:
+  /// AgentInfo, AgentCommand; others count as alive while matched).
+  int alive_writers() const {
+    eprosima::fastdds::dds::LivelinessChangedStatus s;
+    r_->get_liveliness_changed_status(s);
+    return s.alive_count;
+  }
+  std::uint64_t rejected() const { return health_ ? health_->rejected.load() : 0; }
+  std::uint64_t lost() const { return health_ ? health_->lost.load() : 0; }
   eprosima::fastdds::dds::DataReader* get() const { return r_; }
 
  private:
   eprosima::fastdds::dds::DataReader* r_ = nullptr;
+  const EndpointHealth* health_ = nullptr;
 };
 
 class FleetParticipant {
  public:
-  /// Joins `domain_id` (0-232). Transports and discovery come from the Fast DDS
-  /// XML profile named by FASTRTPS_DEFAULT_PROFILES_FILE, when set; the
-  /// participant lease is lowered to 2 s so that dead peers are purged quickly.
+  /// Joins `domain_id` (0-232) with every resource limit sized for `capacity`
+  /// agents (topics.hpp). Transports and discovery come from the Fast DDS XML
+  /// profile named by FASTRTPS_DEFAULT_PROFILES_FILE, when set; the participant
+  /// lease is lowered to 2 s so that dead peers are purged quickly.
   /// Throws std::runtime_error when the participant cannot be created.
-  FleetParticipant(int domain_id, const std::string& name);
+  FleetParticipant(int domain_id, const std::string& name, int capacity = kDefaultCapacity);
   ~FleetParticipant();
   FleetParticipant(const FleetParticipant&) = delete;
   FleetParticipant& operator=(const FleetParticipant&) = delete;
 
-  Writer<msg::World> world_writer() { return Writer<msg::World>(make_writer(TopicId::World)); }
-  Writer<msg::AgentInfo> info_writer() { return Writer<msg::AgentInfo>(make_writer(TopicId::AgentInfo)); }
-  Writer<msg::AgentState> state_writer() { return Writer<msg::AgentState>(make_writer(TopicId::AgentState)); }
-  Writer<msg::AgentCommand> command_writer() { return Writer<msg::AgentCommand>(make_writer(TopicId::AgentCommand)); }
-  Writer<msg::GoalRequest> goal_writer() { return Writer<msg::GoalRequest>(make_writer(TopicId::GoalRequest)); }
-  Writer<msg::AgentStatus> status_writer() { return Writer<msg::AgentStatus>(make_writer(TopicId::AgentStatus)); }
+  int capacity() const { return capacity_; }
 
-  Reader<msg::World> world_reader() { return Reader<msg::World>(make_reader(TopicId::World)); }
-  Reader<msg::AgentInfo> info_reader() { return Reader<msg::AgentInfo>(make_reader(TopicId::AgentInfo)); }
-  Reader<msg::AgentState> state_reader() { return Reader<msg::AgentState>(make_reader(TopicId::AgentState)); }
+  Writer<msg::World> world_writer() { return writer<msg::World>(TopicId::World); }
+  Writer<msg::AgentInfo> info_writer() { return writer<msg::AgentInfo>(TopicId::AgentInfo); }
+  Writer<msg::AgentState> state_writer() { return writer<msg::AgentState>(TopicId::AgentState); }
+  Writer<msg::AgentCommand> command_writer() { return writer<msg::AgentCommand>(TopicId::AgentCommand); }
+  Writer<msg::GoalRequest> goal_writer() { return writer<msg::GoalRequest>(TopicId::GoalRequest); }
+  Writer<msg::AgentStatus> status_writer() { return writer<msg::AgentStatus>(TopicId::AgentStatus); }
+
+  Reader<msg::World> world_reader() { return reader<msg::World>(TopicId::World); }
+  Reader<msg::AgentInfo> info_reader() { return reader<msg::AgentInfo>(TopicId::AgentInfo); }
+  Reader<msg::AgentState> state_reader() { return reader<msg::AgentState>(TopicId::AgentState); }
   /// Every state sample, for recording trajectories.
-  Reader<msg::AgentState> state_recorder() { return Reader<msg::AgentState>(make_reader(TopicId::AgentState, true)); }
-  Reader<msg::AgentCommand> command_reader() { return Reader<msg::AgentCommand>(make_reader(TopicId::AgentCommand)); }
-  /// Commands for one agent only (a content filter on agent_id).
-  Reader<msg::AgentCommand> command_reader_for(const std::string& agent_id);
-  Reader<msg::GoalRequest> goal_reader() { return Reader<msg::GoalRequest>(make_reader(TopicId::GoalRequest)); }
-  Reader<msg::AgentStatus> status_reader() { return Reader<msg::AgentStatus>(make_reader(TopicId::AgentStatus)); }
+  Reader<msg::AgentState> state_recorder() { return reader<msg::AgentState>(TopicId::AgentState, true); }
+  /// Every state sample of these agents only (a fixed id-set filter: the agents'
+  /// writers drop the others' samples before sending).
+  Reader<msg::AgentState> state_recorder_for(const std::vector<std::string>& ids);
+  Reader<msg::AgentCommand> command_reader() { return reader<msg::AgentCommand>(TopicId::AgentCommand); }
+  /// Commands for these agents only (a fixed id-set filter, evaluated by the
+  /// daemon's writer).
+  Reader<msg::AgentCommand> command_reader_for(const std::vector<std::string>& agent_ids);
+  Reader<msg::AgentCommand> command_reader_for(const std::string& agent_id) {
+    return command_reader_for(std::vector<std::string>{agent_id});
+  }
+  Reader<msg::GoalRequest> goal_reader() { return reader<msg::GoalRequest>(TopicId::GoalRequest); }
+  Reader<msg::AgentStatus> status_reader() { return reader<msg::AgentStatus>(TopicId::AgentStatus); }
+
+  /// Readers that see only the ids `gate` lets through, filtered in this process
+  /// before a sample takes an instance of the reader (`gate` must outlive the
+  /// participant). AdmitNew gives new ids a slot while the gate has room.
+  Reader<msg::AgentInfo> info_reader(IdGate& gate, GateMode mode);
+  Reader<msg::AgentState> state_reader(IdGate& gate);
+  Reader<msg::GoalRequest> goal_reader(IdGate& gate);
 
  private:
-  eprosima::fastdds::dds::DataWriter* make_writer(TopicId t);
-  eprosima::fastdds::dds::DataReader* make_reader(TopicId t, bool keep_all = false);
+  template <typename Msg>
+  Writer<Msg> writer(TopicId t) {
+    EndpointHealth* h = new_health();
+    return Writer<Msg>(make_writer(t, h), h, capacity_);
+  }
+  template <typename Msg>
+  Reader<Msg> reader(TopicId t, bool keep_all = false) {
+    EndpointHealth* h = new_health();
+    return Reader<Msg>(make_reader(topics_.at(t), t, keep_all, h), h);
+  }
+  template <typename Msg>
+  Reader<Msg> filtered(TopicId t, const std::string& filter_class, const std::string& expression, bool keep_all);
+  EndpointHealth* new_health();
+  eprosima::fastdds::dds::DataWriter* make_writer(TopicId t, EndpointHealth* h);
+  eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::TopicDescription* topic, TopicId t,
+                                                  bool keep_all, EndpointHealth* h);
+  std::string register_gate(IdGate& gate, GateMode mode, TopicId t);
 
+  struct Listeners;
+  int capacity_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<TopicId, eprosima::fastdds::dds::Topic*> topics_;
   int filters_ = 0;
+  IdFilterFactory filter_factory_;
+  std::unique_ptr<Listeners> listeners_;
 };
 
 }  // namespace fleet::dds

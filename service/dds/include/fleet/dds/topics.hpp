@@ -1,6 +1,11 @@
 #pragma once
 // Topic names and QoS of the fleet protocol (docs/wire-protocol.md). Every keyed
 // topic has one instance per agent (key: agent_id).
+//
+// Every DDS resource limit is set here, sized from the fleet's capacity (agents):
+// Fast DDS's defaults (10 instances per reader and writer, 5000 samples, 400 per
+// instance, 32 writer-side filtered readers) silently served 10 agents.
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
@@ -10,15 +15,37 @@ enum class TopicId { World, AgentInfo, AgentState, AgentCommand, GoalRequest, Ag
 
 const char* topic_name(TopicId t);
 
-/// Writer and reader QoS for a topic (they always match each other).
-eprosima::fastdds::dds::DataWriterQos writer_qos(TopicId t);
-eprosima::fastdds::dds::DataReaderQos reader_qos(TopicId t);
+/// Agents a fleet is sized for unless `--capacity` says otherwise.
+inline constexpr int kDefaultCapacity = 2000;
+/// Largest --capacity accepted (keeps instance * depth products far from int32 limits).
+inline constexpr int kMaxCapacity = 100000;
+/// Participants and endpoints beyond one per agent that a domain may hold: the
+/// daemon, recorders, launchers, operators' tools.
+inline constexpr int kToolParticipants = 32;
+/// Status instances beyond one per agent: rejections of ids that have no slot
+/// (unknown ids, a full fleet). The daemon keeps at most this many undelivered.
+inline constexpr int kRejectedStatusSlots = 64;
+
+/// Writer and reader QoS for a topic (they always match each other), with every
+/// resource limit sized for `capacity` agents.
+eprosima::fastdds::dds::DataWriterQos writer_qos(TopicId t, int capacity);
+eprosima::fastdds::dds::DataReaderQos reader_qos(TopicId t, int capacity);
 /// A reader that keeps every sample (recorders, tests).
-eprosima::fastdds::dds::DataReaderQos recorder_qos(TopicId t);
+eprosima::fastdds::dds::DataReaderQos recorder_qos(TopicId t, int capacity);
+/// Instances a reader or writer of `t` holds at most.
+int max_instances(TopicId t, int capacity);
+/// Remote participants a participant keeps track of: one per agent process plus tools.
+int max_participants(int capacity);
+/// Applies the participant-wide allocation limits for `capacity` agents.
+void size_participant(eprosima::fastdds::dds::DomainParticipantQos& qos, int capacity);
 
 /// Liveliness lease of agents' AgentInfo writers: a dead agent process is noticed
 /// within about this long (s).
 inline constexpr double kAgentLivelinessLease = 1.0;
+/// Liveliness lease of the daemon's command writer (s): a lockstep agent brakes on
+/// its own only when the daemon is gone (not merely slow), which it learns from
+/// this lease running out (or from the writer unmatching on a clean exit).
+inline constexpr double kDaemonLivelinessLease = 1.0;
 /// Agent-state samples each agent's writer keeps (per instance) for recorders and late
 /// joiners.
 inline constexpr int kAgentStateHistory = 400;
