@@ -1,6 +1,7 @@
 // fleet_launch: the whole fleet over DDS for one scenario: starts fleet_daemon and
-// one fleet_agent process per agent, waits until every agent has arrived (or the
-// scenario's time limit), stops them, prints the metrics and writes CSV/JSON/SVG.
+// one fleet_agent process per agent (or K fleet_agent_swarm processes with
+// --swarm K), waits until every agent has arrived (or the scenario's time limit),
+// stops them, prints the metrics and writes CSV/SVG.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
@@ -33,15 +34,30 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "Random seed");
   app.add_option("--domain", o.domain, "DDS domain id (0-232)")->check(CLI::Range(0, 232));
   app.add_flag("--realtime", realtime, "Real-time mode instead of lockstep");
+  app.add_option("--capacity", o.capacity, "Fleet size (agents) every process sizes its DDS resource limits for")
+      ->check(CLI::Range(1, fleet::dds::kMaxCapacity))
+      ->capture_default_str();
+  app.add_option("--swarm", o.swarm, "Run the agents in K fleet_agent_swarm processes (real time) instead of one "
+                                     "fleet_agent process each")
+      ->check(CLI::PositiveNumber);
   app.add_option("--out-dir", out_dir, "Directory for logs, CSV, JSON and SVG");
   CLI11_PARSE(app, argc, argv);
   o.lockstep = !realtime;
+  if (o.swarm > 0 && o.lockstep) {
+    std::cerr << "fleet_launch: --swarm runs real time (swarm processes do not step in lockstep): add --realtime\n";
+    return 1;
+  }
 
   fleet::Scenario s;
   try {
     s = fleet::load_scenario(o.scenario_file);
   } catch (const std::exception& e) {
     std::cerr << e.what() << "\n";
+    return 1;
+  }
+  if (s.agents.size() > static_cast<std::size_t>(o.capacity)) {
+    std::cerr << "fleet_launch: the scenario has " << s.agents.size() << " agents, more than --capacity "
+              << o.capacity << "\n";
     return 1;
   }
   std::filesystem::create_directories(out_dir);
@@ -54,8 +70,14 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     run.start_all();
-    std::printf("fleet_launch: daemon and %zu agent processes on domain %d (%s)\n", s.agents.size(), o.domain,
-                o.lockstep ? "lockstep" : "real-time");
+    if (o.swarm > 0)
+      std::printf("fleet_launch: daemon and %zu agents in %d swarm processes on domain %d (real-time), capacity %d\n",
+                  s.agents.size(), o.swarm, o.domain, o.capacity);
+    else
+      std::printf("fleet_launch: daemon and %zu agent processes on domain %d (%s), capacity %d\n", s.agents.size(),
+                  o.domain, o.lockstep ? "lockstep" : "real-time", o.capacity);
+    // Wall time by the clock: lockstep may run slower than real time, real time
+    // gets 10 s beyond the scenario's limit for start-up.
     const double wall_limit = o.lockstep ? 600.0 : s.run.time_limit + 10.0;
     arrived = run.poll_until([&] {
       if (g_stop.load() || run.all_arrived()) return true;
@@ -63,10 +85,15 @@ int main(int argc, char** argv) {
         if (run.latest_tick(i) * s.controller.dt >= s.run.time_limit) return true;
       return false;
     }, wall_limit) && run.all_arrived();
-    rec = run.record();
+    // Every agent's last tick too: the recorder hears the agents one by one.
+    const std::uint64_t last = run.settle();
+    rec = run.record(last);
     if (const std::size_t lost = run.missing_ticks())
       std::fprintf(stderr, "fleet_launch: %zu agent ticks have no recorded state (lost, or skipped while the daemon held an agent as stale); metrics cover the first %d ticks\n",
                    lost, rec.ticks);
+    for (std::size_t i = 0; i < s.agents.size(); ++i)
+      if (run.samples(i) == 0)
+        std::fprintf(stderr, "fleet_launch: agent '%s' never published a state\n", s.agents[i].id.c_str());
     run.shutdown();
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -85,6 +112,9 @@ int main(int argc, char** argv) {
   std::printf("  path deviation      %.3f m\n", m.path_deviation);
   std::printf("  makespan            %.2f s (ratio %.2f)\n", m.makespan, m.makespan_ratio);
   std::printf("  min separation      %.4f m\n", m.min_separation);
+  std::printf("  recording           %d ticks, %d samples per agent aligned, %d agent samples missing%s\n",
+              rec.ticks, m.aligned_samples, m.missing_samples,
+              m.missing_samples ? " (metrics over the aligned part; not a success)" : "");
   const std::string base = out_dir + "/" + s.name + "_dds_" + o.controller + "_s" + std::to_string(o.seed);
   std::string err;
   fleet::write_trajectory_csv_file(rec, base + ".csv", &err);

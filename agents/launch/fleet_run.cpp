@@ -1,8 +1,12 @@
 #include "fleet_run.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <sstream>
+#include <stdexcept>
 
+#include "fleet/control/fleet_controller.hpp"
 #include "fleet/dds/convert.hpp"
 
 namespace fleet {
@@ -19,8 +23,13 @@ std::string num(double v) {
 FleetRun::FleetRun(const Scenario& scenario, FleetRunOptions options)
     : scenario_(scenario), o_(std::move(options)) {
   if (o_.bin_dir.empty()) o_.bin_dir = executable_dir();
-  observer_ = std::make_unique<dds::FleetParticipant>(o_.domain, "fleet_observer");
-  states_ = observer_->state_recorder();
+  if (o_.swarm < 0 || (o_.swarm > 0 && o_.lockstep))
+    throw std::invalid_argument("swarm processes run in real time only: use swarm > 0 without lockstep");
+  observer_ = std::make_unique<dds::FleetParticipant>(o_.domain, "fleet_observer", o_.capacity);
+  std::vector<std::string> ids;
+  for (const AgentSpec& a : scenario_.agents) ids.push_back(a.id);
+  // The scenario's agents only: another id on the domain takes no recorder slot.
+  states_ = observer_->state_recorder_for(ids);
   statuses_ = observer_->status_reader();
   for (std::size_t i = 0; i < scenario_.agents.size(); ++i) index_[scenario_.agents[i].id] = i;
   tracks_.resize(scenario_.agents.size());
@@ -32,7 +41,7 @@ FleetRun::~FleetRun() { shutdown(); }
 void FleetRun::start_daemon() {
   std::vector<std::string> argv{o_.bin_dir + "/fleet_daemon", o_.scenario_file,
                                 "--domain", std::to_string(o_.domain), "--controller", o_.controller,
-                                "--seed", std::to_string(o_.seed)};
+                                "--seed", std::to_string(o_.seed), "--capacity", std::to_string(o_.capacity)};
   if (o_.lockstep) argv.push_back("--lockstep");
   argv.insert(argv.end(), o_.daemon_args.begin(), o_.daemon_args.end());
   daemon_ = procs_.spawn(argv, o_.log_dir.empty() ? "" : o_.log_dir + "/daemon.log");
@@ -46,15 +55,27 @@ void FleetRun::stop_daemon(int sig) {
 }
 
 void FleetRun::start_agent(std::size_t i) {
+  if (o_.swarm > 0) throw std::logic_error("start_agent: this run's agents live in swarm processes");
   const AgentSpec& a = scenario_.agents[i];
   // A restarted agent resumes from where it was last seen.
   const Vec2 from = tracks_[i].empty() ? a.start : tracks_[i].rbegin()->second.position;
   std::vector<std::string> argv{o_.bin_dir + "/fleet_agent", "--id", a.id, "--start", num(from.x()),
                                 num(from.y()), "--radius", num(a.radius), "--max-accel", num(a.max_accel),
                                 "--max-speed", num(a.max_speed), "--dt", num(scenario_.controller.dt),
-                                "--domain", std::to_string(o_.domain), "--watchdog", num(o_.watchdog)};
+                                "--domain", std::to_string(o_.domain), "--watchdog", num(o_.watchdog),
+                                "--capacity", std::to_string(o_.capacity)};
   if (o_.lockstep) argv.push_back("--lockstep");
   agents_[i] = procs_.spawn(argv, o_.log_dir.empty() ? "" : o_.log_dir + "/agent_" + a.id + ".log");
+}
+
+void FleetRun::start_swarm(int j) {
+  const std::size_t n = scenario_.agents.size(), k = static_cast<std::size_t>(o_.swarm);
+  const std::size_t from = static_cast<std::size_t>(j) * n / k, to = static_cast<std::size_t>(j + 1) * n / k;
+  if (from >= to) return;  // more processes than agents
+  std::vector<std::string> argv{o_.bin_dir + "/fleet_agent_swarm", o_.scenario_file, "--from", std::to_string(from),
+                                "--to", std::to_string(to), "--domain", std::to_string(o_.domain),
+                                "--capacity", std::to_string(o_.capacity), "--watchdog", num(o_.watchdog)};
+  swarms_.push_back(procs_.spawn(argv, o_.log_dir.empty() ? "" : o_.log_dir + "/swarm_" + std::to_string(j) + ".log"));
 }
 
 void FleetRun::kill_agent(std::size_t i, int sig) {
@@ -66,7 +87,11 @@ void FleetRun::kill_agent(std::size_t i, int sig) {
 
 void FleetRun::start_all() {
   start_daemon();
-  for (std::size_t i = 0; i < scenario_.agents.size(); ++i) start_agent(i);
+  if (o_.swarm > 0) {
+    for (int j = 0; j < o_.swarm; ++j) start_swarm(j);
+  } else {
+    for (std::size_t i = 0; i < scenario_.agents.size(); ++i) start_agent(i);
+  }
 }
 
 void FleetRun::poll(double seconds) {
@@ -81,11 +106,16 @@ void FleetRun::poll(double seconds) {
   while (statuses_.take(st)) status_[st.agent_id()] = st;
 }
 
+namespace {
+/// The simulator's arrival test (FleetController::arrived): near the goal, nearly at rest.
+bool arrived(const AgentState& s, const AgentSpec& a, double tolerance) {
+  return (s.position - a.goal).norm() <= tolerance && s.velocity.norm() <= FleetControllerOptions{}.arrival_speed;
+}
+}  // namespace
+
 bool FleetRun::at_goal(std::size_t i) const {
   if (tracks_[i].empty()) return false;
-  const AgentState& s = tracks_[i].rbegin()->second;
-  return (s.position - scenario_.agents[i].goal).norm() <= scenario_.controller.goal_tolerance &&
-         s.velocity.norm() <= 0.05;
+  return arrived(tracks_[i].rbegin()->second, scenario_.agents[i], scenario_.controller.goal_tolerance);
 }
 
 bool FleetRun::all_arrived() const {
@@ -109,7 +139,40 @@ std::size_t FleetRun::missing_ticks() const {
   return missing;
 }
 
-RunRecord FleetRun::record() const {
+std::size_t FleetRun::complete_ticks() const {
+  std::size_t ticks = SIZE_MAX;
+  for (const auto& track : tracks_) {
+    std::size_t contiguous = 0;
+    for (const auto& [tick, s] : track) {
+      if (tick != static_cast<std::uint64_t>(contiguous)) break;
+      ++contiguous;
+    }
+    ticks = std::min(ticks, contiguous);
+  }
+  return ticks == SIZE_MAX ? 0 : ticks;
+}
+
+std::uint64_t FleetRun::settle(double timeout_s) {
+  std::uint64_t newest = 0;
+  for (std::size_t i = 0; i < tracks_.size(); ++i) newest = std::max(newest, latest_tick(i));
+  poll_until([&] { return complete_ticks() > newest; }, timeout_s);
+  const std::size_t complete = complete_ticks();
+  if (complete == 0) return 0;
+  // The simulator stops at the first tick where every agent has arrived, or when
+  // tick * dt reaches the time limit.
+  const double dt = scenario_.controller.dt;
+  const auto limit = static_cast<std::uint64_t>(std::ceil(scenario_.run.time_limit / dt - 1e-9));
+  const std::uint64_t last = std::min<std::uint64_t>(complete - 1, limit);
+  for (std::uint64_t k = 0; k <= last; ++k) {
+    bool all = true;
+    for (std::size_t i = 0; i < tracks_.size() && all; ++i)
+      all = arrived(tracks_[i].at(k), scenario_.agents[i], scenario_.controller.goal_tolerance);
+    if (all) return k;
+  }
+  return last;
+}
+
+RunRecord FleetRun::record(std::uint64_t last_tick) const {
   RunRecord r;
   r.scenario = scenario_.name;
   r.controller = o_.controller;
@@ -118,16 +181,8 @@ RunRecord FleetRun::record() const {
   // Metrics compare agents tick by tick, so a lost sample must not shift a track:
   // every track is cut at the first tick some agent lacks (agents recorded past the
   // common length were at rest at their goal).
-  std::size_t ticks = SIZE_MAX;
-  for (const auto& track : tracks_) {
-    std::size_t contiguous = 0;
-    for (const auto& [tick, s] : track) {
-      if (tick != static_cast<decltype(tick)>(contiguous)) break;
-      ++contiguous;
-    }
-    ticks = std::min(ticks, contiguous);
-  }
-  if (ticks == SIZE_MAX) ticks = 0;
+  std::size_t ticks = complete_ticks();
+  if (last_tick < ticks) ticks = static_cast<std::size_t>(last_tick) + 1;
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     AgentTrack t;
     t.id = scenario_.agents[i].id;

@@ -1,7 +1,9 @@
 #pragma once
-// A fleet over DDS: starts the daemon and one agent process per scenario agent,
-// records every agent's states and statuses as an observer, and turns them into
-// a RunRecord for the core metrics. Used by fleet_launch and the DDS tests.
+// A fleet over DDS: starts the daemon and one agent process per scenario agent
+// (or the agents in a few swarm processes), records every agent's states and
+// statuses as an observer, and turns them into a RunRecord for the core metrics.
+// Used by fleet_launch and the DDS tests.
+#include <chrono>
 #include <map>
 #include <memory>
 #include <string>
@@ -21,6 +23,9 @@ struct FleetRunOptions {
   std::uint64_t seed = 1;
   int domain = 0;
   bool lockstep = true;
+  int capacity = dds::kDefaultCapacity;  ///< fleet size every process sizes its DDS limits for
+  int swarm = 0;               ///< 0: one fleet_agent per agent; K > 0: the agents split into K
+                               ///< fleet_agent_swarm processes (real time only)
   std::string bin_dir;         ///< where fleet_daemon and fleet_agent live
   std::string log_dir;         ///< per-process logs (empty: inherit stdout)
   double watchdog = 0.5;       ///< agents' command watchdog, s
@@ -34,22 +39,38 @@ class FleetRun {
 
   void start_daemon();
   void stop_daemon(int sig = 15);
+  /// Starts agent i's own fleet_agent process (not with `swarm`).
   void start_agent(std::size_t i);
   void kill_agent(std::size_t i, int sig = 9);
+  /// Starts swarm process j of `swarm` (agents [j N / K, (j + 1) N / K)).
+  void start_swarm(int j);
+  /// The daemon, then every agent (one process each, or the swarm processes).
   void start_all();
 
   /// Records samples for up to `seconds` of wall time.
   void poll(double seconds);
-  /// Polls until `done` holds or `timeout_s` passes; returns whether it held.
+  /// Polls until `done` holds or `timeout_s` seconds of wall time (a clock, not
+  /// counted polls: a poll returns as soon as a sample arrives) have passed;
+  /// returns whether it held.
   template <typename Pred>
   bool poll_until(Pred done, double timeout_s) {
-    const double step = 0.02;
-    for (double t = 0; t < timeout_s; t += step) {
-      poll(step);
-      if (done()) return true;
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                     std::chrono::duration<double>(timeout_s));
+    while (!done()) {
+      const double left = std::chrono::duration<double>(end - Clock::now()).count();
+      if (left <= 0.0) return done();
+      poll(std::min(0.02, left));
     }
-    return done();
+    return true;
   }
+  /// Ends a run's recording: waits (up to `timeout_s`) until every agent's
+  /// states are recorded up to the newest tick any agent reached (the last
+  /// samples of a lockstep tick arrive one by one), and returns the tick a
+  /// record should end at, as the in-process simulator would: the first tick at
+  /// which every agent was at its goal, else the one at the scenario's time
+  /// limit, else the newest complete one.
+  std::uint64_t settle(double timeout_s = 2.0);
 
   bool all_arrived() const;
   bool at_goal(std::size_t i) const;
@@ -69,8 +90,11 @@ class FleetRun {
     return out;
   }
   /// The recorded trajectories as a RunRecord (positions, velocities): entry k of
-  /// every track is tick k, up to the first tick some agent's recording lacks.
-  RunRecord record() const;
+  /// every track is tick k, up to `last_tick` or the first tick some agent's
+  /// recording lacks, whichever comes first.
+  RunRecord record(std::uint64_t last_tick = UINT64_MAX) const;
+  /// Ticks every agent has recorded without a gap, from 0 (0: some agent has none).
+  std::size_t complete_ticks() const;
   /// Ticks below the last recorded one with no state, summed over agents: lost by
   /// the recorder, or never published because the lockstep daemon held the agent as
   /// stale and moved on (the agent then jumps to the daemon's tick). 0 for a
@@ -90,6 +114,7 @@ class FleetRun {
   dds::Reader<msg::AgentStatus> statuses_;
   pid_t daemon_ = -1;
   std::vector<pid_t> agents_;
+  std::vector<pid_t> swarms_;
   std::map<std::string, std::size_t> index_;
   std::vector<std::map<std::uint64_t, AgentState>> tracks_;
   std::map<std::string, msg::AgentStatus> status_;

@@ -32,7 +32,7 @@ RunMetrics run_to_end(const std::string& name, int domain, RunRecord* out = null
   run.start_all();
   const bool done = run.poll_until([&] { return run.all_arrived(); }, 240.0);
   EXPECT_TRUE(done) << name << ": not every agent arrived; logs in " << o.log_dir;
-  RunRecord r = run.record();
+  RunRecord r = run.record(run.settle());
   EXPECT_EQ(run.missing_ticks(), 0u) << name << ": state ticks missing (lost by the recorder, or skipped by an agent the daemon held as stale; see daemon.log)";
   run.shutdown();
   for (AgentTrack& t : r.agents) t.arrival_time = arrival_time(t, r.dt, s.controller.goal_tolerance);
@@ -69,7 +69,10 @@ TEST_F(DdsTest, LockstepRunEqualsTheInProcessSimulator) {
   for (std::size_t i = 0; i < local.agents.size(); ++i) {
     const auto& a = dds_run.agents[i].position;
     const auto& b = local.agents[i].position;
-    const std::size_t n = std::min(a.size(), b.size());
+    // Every tick, the last one included: the record ends where the simulator's
+    // does (the first tick at which every agent has arrived).
+    ASSERT_EQ(a.size(), b.size()) << "agent " << i;
+    const std::size_t n = a.size();
     ASSERT_GT(n, 100u);
     for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(a[k], b[k]) << "agent " << i << " tick " << k;  // bit-identical
   }
@@ -138,7 +141,7 @@ TEST_F(DdsTest, RestartedDaemonRecoversAgentsAndGoals) {
   ASSERT_TRUE(run.poll_until([&] { return run.latest(0).velocity.norm() < 1e-9; }, 5.0));
   run.start_daemon();
   EXPECT_TRUE(run.poll_until([&] { return run.all_arrived(); }, 240.0)) << "logs in " << dir;
-  RunRecord r = run.record();
+  RunRecord r = run.record(run.settle());
   run.shutdown();
   EXPECT_EQ(compute_metrics(s, r, {}).collisions, 0);
 }

@@ -12,7 +12,7 @@ TEST_F(DdsTest, NAgentVariantInRealTimeMode) {
   FleetRun run(s, options(scenario_path(name), 106, scratch_dir("realtime"), /*lockstep=*/false));
   run.start_all();
   EXPECT_TRUE(run.poll_until([&] { return run.all_arrived(); }, s.run.time_limit + 20.0));
-  RunRecord r = run.record();
+  RunRecord r = run.record(run.settle());
   run.shutdown();
   const RunMetrics m = compute_metrics(s, r, {});
   EXPECT_EQ(m.collisions, 0) << "min separation " << m.min_separation << " m, min wall clearance "
