@@ -58,6 +58,7 @@ int AgentNode::run(const std::atomic<bool>& stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   publish_state();
   double last_command = wall_clock(), last_publish = last_command, next_step = last_command + o_.dt;
+  double last_slow_note = 0.0;
   Vec2 latest_u = Vec2::Zero();
   msg::AgentCommand cmd;
   while (!stop.load()) {
@@ -84,8 +85,18 @@ int AgentNode::run(const std::atomic<bool>& stop) {
       }
     }
     if (!braking_ && now - last_command > o_.watchdog) {
-      spdlog::warn("agent '{}': no command for {:.2f} s, braking to rest", o_.id, now - last_command);
-      braking_ = true;
+      // Real time: the world moves on, so no command means brake. Lockstep: the
+      // world waits for the daemon; brake only when it is gone (its command
+      // writer's liveliness lease ran out, or it left the domain), not when it is
+      // merely slow, so the trajectory does not depend on the machine's load.
+      if (!o_.lockstep || command_reader_.alive_writers() == 0) {
+        spdlog::warn("agent '{}': no command for {:.2f} s{}, braking to rest", o_.id, now - last_command,
+                     o_.lockstep ? " and the daemon is gone" : "");
+        braking_ = true;
+      } else if (now - last_slow_note > 5.0) {
+        spdlog::info("agent '{}': no command for {:.2f} s; the daemon is alive, waiting", o_.id, now - last_command);
+        last_slow_note = now;
+      }
     }
     if (o_.lockstep && !braking_) {
       if (now - last_publish > o_.republish) {  // the coordinator may not have heard us

@@ -1,7 +1,8 @@
 #pragma once
 // One simulated robot: integrates its own double-integrator dynamics, publishes
 // its state, applies the coordinator's latest command, and brakes to rest on its
-// own when commands stop for longer than the watchdog period.
+// own when commands stop for longer than the watchdog period (in lockstep: only
+// once the daemon is gone, by the liveliness of its command writer).
 #include <atomic>
 #include <map>
 #include <string>
@@ -22,7 +23,8 @@ struct AgentNodeOptions {
   double max_speed = 0.5;    ///< m/s
   double dt = 0.05;          ///< s
   bool lockstep = false;     ///< step once per command of the current tick
-  double watchdog = 0.5;     ///< s without a command before braking on its own
+  double watchdog = 0.5;     ///< s without a command before braking on its own (lockstep:
+                             ///< and the daemon's command writer is not alive)
   double republish = 0.2;    ///< s between repeats of an unanswered lockstep state
   std::string latency_out;   ///< write state-to-command latencies (s), one per line
 };

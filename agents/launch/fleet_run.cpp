@@ -54,6 +54,10 @@ void FleetRun::stop_daemon(int sig) {
   daemon_ = -1;
 }
 
+void FleetRun::signal_daemon(int sig) {
+  if (daemon_ >= 0) procs_.signal(daemon_, sig);
+}
+
 void FleetRun::start_agent(std::size_t i) {
   if (o_.swarm > 0) throw std::logic_error("start_agent: this run's agents live in swarm processes");
   const AgentSpec& a = scenario_.agents[i];

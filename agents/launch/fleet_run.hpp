@@ -39,6 +39,9 @@ class FleetRun {
 
   void start_daemon();
   void stop_daemon(int sig = 15);
+  /// Sends `sig` to the daemon without waiting (SIGSTOP/SIGCONT: a daemon that is
+  /// alive but does not answer for a while).
+  void signal_daemon(int sig);
   /// Starts agent i's own fleet_agent process (not with `swarm`).
   void start_agent(std::size_t i);
   void kill_agent(std::size_t i, int sig = 9);

@@ -3,6 +3,8 @@
 #include <signal.h>
 
 #include <chrono>
+#include <fstream>
+#include <iterator>
 #include <cmath>
 #include <thread>
 
@@ -129,6 +131,38 @@ TEST_F(DdsTest, StoppedDaemonAgentsBrakeToRestWithinTheWatchdog) {
   EXPECT_TRUE(at_rest);
   EXPECT_LT(took, 2.5);
   run.shutdown();
+}
+
+// A lockstep daemon that is alive but answers late (here: stopped for 0.8 s, past
+// the agents' 0.5 s watchdog but within its 1 s liveliness lease) is waited for,
+// not braked against: the run stays the in-process simulator's, bit for bit.
+TEST_F(DdsTest, LockstepAgentsWaitForASlowDaemonInsteadOfBraking) {
+  const Scenario s = load_scenario(scenario_path("hallway"));
+  const std::string dir = scratch_dir("slow");
+  FleetRunOptions o = options(scenario_path("hallway"), 113, dir);
+  o.daemon_args = {"--lockstep-timeout", "1.5"};  // the daemon's own patience is not under test
+  FleetRun run(s, o);
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 40; }, 60.0));
+  run.signal_daemon(SIGSTOP);
+  run.poll_until([] { return false; }, 0.8);
+  run.signal_daemon(SIGCONT);
+  ASSERT_TRUE(run.poll_until([&] { return run.all_arrived(); }, 120.0)) << "logs in " << dir;
+  const RunRecord r = run.record(run.settle());
+  run.shutdown();
+  Simulator sim(s, SimulatorOptions{});
+  const RunRecord& local = sim.run();
+  for (std::size_t i = 0; i < local.agents.size(); ++i) {
+    ASSERT_EQ(r.agents[i].position.size(), local.agents[i].position.size()) << "agent " << i;
+    for (std::size_t k = 0; k < local.agents[i].position.size(); ++k)
+      ASSERT_EQ(r.agents[i].position[k], local.agents[i].position[k]) << "agent " << i << " tick " << k;
+  }
+  for (const char* id : {"a", "b"}) {
+    std::ifstream log(dir + "/agent_" + id + ".log");
+    const std::string text((std::istreambuf_iterator<char>(log)), {});
+    EXPECT_EQ(text.find("braking"), std::string::npos) << id << ": " << text;
+    EXPECT_NE(text.find("the daemon is alive, waiting"), std::string::npos) << id << ": " << text;
+  }
 }
 
 TEST_F(DdsTest, RestartedDaemonRecoversAgentsAndGoals) {
