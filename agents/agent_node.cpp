@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <thread>
@@ -62,7 +63,13 @@ int AgentNode::run(const std::atomic<bool>& stop) {
   Vec2 latest_u = Vec2::Zero();
   msg::AgentCommand cmd;
   while (!stop.load()) {
-    command_reader_.wait(o_.lockstep ? 0.005 : 0.002);
+    // Sleep until a command arrives or the next thing to do: a step (real time,
+    // or braking), a repeat of an unanswered lockstep state, the watchdog. Polling
+    // every 2 ms instead cost each agent process about half of its CPU.
+    double deadline = wall_clock() + 0.1;  // and look at `stop` now and then
+    deadline = std::min(deadline, (!o_.lockstep || braking_) ? next_step : last_publish + o_.republish);
+    if (!braking_) deadline = std::min(deadline, last_command + o_.watchdog);
+    command_reader_.wait(std::max(0.0, deadline - wall_clock()));
     const double now = wall_clock();
     while (command_reader_.take(cmd)) {
       const Vec2 u = dds::from_msg(cmd.acceleration());
