@@ -3,8 +3,11 @@
 //    time from publishing a state to receiving the command computed from it;
 //    prints the median and p99 over all agents' samples;
 //  * memory: the daemon's resident set (VmRSS, VmHWM) with M agents simulated by
-//    four fleet_agent_swarm processes, after `--seconds` of running.
-//   fleet_bench_dds [--latency 10,50] [--memory 1000] [--seconds 20] [--domain 120]
+//    four fleet_agent_swarm processes, after `--seconds` of running;
+//  * cost: what each agent process costs (CPU, threads, shared-memory files) with
+//    N agents as N fleet_agent processes and as K fleet_agent_swarm processes.
+//   fleet_bench_dds [--latency 10,50] [--memory 1000] [--cost 20] [--cost-swarms 1,4]
+//                   [--seconds 20] [--domain 120] [--capacity 2000]
 #include <csignal>
 
 #include <CLI/CLI.hpp>
@@ -13,10 +16,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <thread>
 
+#include <unistd.h>
+
 #include "fleet/dds/profiles.hpp"
+#include "fleet/dds/topics.hpp"
 #include "fleet/scenario/scenario_generator.hpp"
 #include "fleet/scenario/scenario_writer.hpp"
 #include "process_group.hpp"
@@ -56,12 +63,47 @@ long proc_kib(pid_t pid, const std::string& key) {
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
+/// "--capacity N" for a child, when the bench was given one (else the children's
+/// default; this also lets the bench drive binaries that predate the option).
+std::vector<std::string> g_capacity_args;
+std::vector<std::string> with_capacity(std::vector<std::string> argv) {
+  argv.insert(argv.end(), g_capacity_args.begin(), g_capacity_args.end());
+  return argv;
+}
+
+/// CPU seconds (user + system) the process has used so far, from /proc/<pid>/stat.
+double cpu_seconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::size_t close = text.rfind(')');  // the command name may hold spaces
+  if (close == std::string::npos) return 0.0;
+  std::istringstream fields(text.substr(close + 2));
+  std::string f;
+  double utime = 0, stime = 0;
+  for (int k = 3; fields >> f; ++k) {  // field 3 is the state
+    if (k == 14) utime = std::stod(f);
+    if (k == 15) {
+      stime = std::stod(f);
+      break;
+    }
+  }
+  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+/// Fast DDS files in /dev/shm (segments, port queues, their locks and semaphores).
+std::size_t shm_files() {
+  std::size_t n = 0;
+  for (const auto& e : std::filesystem::directory_iterator("/dev/shm"))
+    if (e.path().filename().string().find("fastrtps") != std::string::npos) ++n;
+  return n;
+}
+
 void latency(const std::string& bin, const std::string& dir, std::size_t n, double seconds, int domain) {
   const Scenario s = field(n);
   const std::string file = dir + "/field_" + std::to_string(n) + ".yaml";
   std::ofstream(file) << scenario_to_yaml(s);
   ProcessGroup procs;
-  procs.spawn({bin + "/fleet_daemon", file, "--domain", std::to_string(domain), "--log-level", "warn"},
+  procs.spawn(with_capacity({bin + "/fleet_daemon", file, "--domain", std::to_string(domain), "--log-level", "warn"}),
               dir + "/daemon_" + std::to_string(n) + ".log");
   std::vector<std::string> outs;
   std::vector<pid_t> agents;
@@ -69,9 +111,9 @@ void latency(const std::string& bin, const std::string& dir, std::size_t n, doub
     const AgentSpec& a = s.agents[i];
     outs.push_back(dir + "/latency_" + std::to_string(n) + "_" + a.id + ".txt");
     std::filesystem::remove(outs.back());
-    agents.push_back(procs.spawn({bin + "/fleet_agent", "--id", a.id, "--start", num(a.start.x()), num(a.start.y()),
+    agents.push_back(procs.spawn(with_capacity({bin + "/fleet_agent", "--id", a.id, "--start", num(a.start.x()), num(a.start.y()),
                                   "--domain", std::to_string(domain), "--latency-out", outs.back(),
-                                  "--log-level", "warn"},
+                                  "--log-level", "warn"}),
                                  dir + "/agents_" + std::to_string(n) + ".log"));
   }
   sleep_s(seconds);
@@ -93,17 +135,66 @@ void memory(const std::string& bin, const std::string& dir, std::size_t n, doubl
   const std::string file = dir + "/field_" + std::to_string(n) + ".yaml";
   std::ofstream(file) << scenario_to_yaml(s);
   ProcessGroup procs;
-  const pid_t daemon = procs.spawn({bin + "/fleet_daemon", file, "--domain", std::to_string(domain), "--log-level", "warn"},
+  const pid_t daemon = procs.spawn(with_capacity({bin + "/fleet_daemon", file, "--domain", std::to_string(domain), "--log-level",
+                                    "warn"}),
                                    dir + "/daemon_mem.log");
   const long idle = proc_kib(daemon, "VmRSS:");
   const std::size_t per = (n + 3) / 4;
   for (std::size_t from = 0; from < n; from += per)
-    procs.spawn({bin + "/fleet_agent_swarm", file, "--from", std::to_string(from), "--to",
-                 std::to_string(std::min(n, from + per)), "--domain", std::to_string(domain)},
+    procs.spawn(with_capacity({bin + "/fleet_agent_swarm", file, "--from", std::to_string(from), "--to",
+                 std::to_string(std::min(n, from + per)), "--domain", std::to_string(domain)}),
                 dir + "/swarm.log");
   sleep_s(seconds);
   std::printf("memory   %4zu agents in 4 swarm processes  daemon VmRSS %ld MiB  VmHWM %ld MiB  (at start %ld MiB)\n", n,
               proc_kib(daemon, "VmRSS:") / 1024, proc_kib(daemon, "VmHWM:") / 1024, idle / 1024);
+  std::fflush(stdout);
+  procs.terminate_all();
+}
+
+/// N agents of an open field, as N fleet_agent processes (`swarms` = 0) or as
+/// `swarms` fleet_agent_swarm processes, for `seconds`: the agents' CPU per agent
+/// and second, the daemon's CPU, threads per agent process and the Fast DDS files
+/// they added to /dev/shm (a process-wide count: other fleets on the host add to it).
+void process_cost(const std::string& bin, const std::string& dir, std::size_t n, int swarms, double seconds,
+                  int domain) {
+  const Scenario s = field(n);
+  const std::string file = dir + "/cost_" + std::to_string(n) + ".yaml";
+  std::ofstream(file) << scenario_to_yaml(s);
+  const std::size_t shm_before = shm_files();
+  ProcessGroup procs;
+  const pid_t daemon = procs.spawn(with_capacity({bin + "/fleet_daemon", file, "--domain", std::to_string(domain), "--log-level",
+                                    "warn"}),
+                                   dir + "/daemon_cost.log");
+  std::vector<pid_t> agents;
+  if (swarms == 0) {
+    for (const AgentSpec& a : s.agents)
+      agents.push_back(procs.spawn(with_capacity({bin + "/fleet_agent", "--id", a.id, "--start", num(a.start.x()),
+                                    num(a.start.y()), "--domain", std::to_string(domain), "--log-level", "warn"}),
+                                   dir + "/agents_cost.log"));
+  } else {
+    for (int j = 0; j < swarms; ++j)
+      agents.push_back(procs.spawn(with_capacity({bin + "/fleet_agent_swarm", file, "--from", std::to_string(j * n / swarms),
+                                    "--to", std::to_string((j + 1) * n / swarms), "--domain", std::to_string(domain),
+                                    "--log-level", "warn"}),
+                                   dir + "/swarm_cost.log"));
+  }
+  // Discovery and start-up first, then the steady state is measured.
+  sleep_s(5.0);
+  double agents_cpu0 = 0;
+  for (pid_t pid : agents) agents_cpu0 += cpu_seconds(pid);
+  const double daemon_cpu0 = cpu_seconds(daemon);
+  const auto t0 = std::chrono::steady_clock::now();
+  sleep_s(seconds);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double agents_cpu = -agents_cpu0;
+  for (pid_t pid : agents) agents_cpu += cpu_seconds(pid);
+  const double daemon_cpu = cpu_seconds(daemon) - daemon_cpu0;
+  const long threads = proc_kib(agents.front(), "Threads:");
+  const std::size_t shm = shm_files() - std::min(shm_files(), shm_before);
+  std::printf("cost     %4zu agents in %4zu %-17s agents CPU %6.2f ms per agent-second  daemon CPU %5.1f %%  "
+              "threads %3ld per process  /dev/shm +%zu files\n",
+              n, agents.size(), swarms == 0 ? "fleet_agent" : "fleet_agent_swarm", 1e3 * agents_cpu / (n * wall),
+              100.0 * daemon_cpu / wall, threads, shm);
   std::fflush(stdout);
   procs.terminate_all();
 }
@@ -116,8 +207,17 @@ int main(int argc, char** argv) {
   std::size_t mem = 1000;
   double seconds = 20.0;
   int domain = 120;
-  app.add_option("--latency", lat, "Agent-process counts for the latency runs")->delimiter(',');
+  int capacity = fleet::dds::kDefaultCapacity;
+  std::size_t cost = 0;
+  std::vector<int> cost_swarms{0, 1, 4};
+  app.add_option("--latency", lat, "Agent-process counts for the latency runs (0: skip)")->delimiter(',');
   app.add_option("--memory", mem, "Agents for the memory run (0: skip)");
+  app.add_option("--cost", cost, "Agents for the per-process cost runs (0: skip)");
+  app.add_option("--cost-swarms", cost_swarms, "Swarm process counts for the cost runs (0: one fleet_agent each)")
+      ->delimiter(',');
+  app.add_option("--capacity", capacity,
+                 "Fleet size (agents) the processes size their DDS limits for (default: theirs)")
+      ->check(CLI::Range(1, fleet::dds::kMaxCapacity));
   app.add_option("--seconds", seconds, "Seconds per run");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);
@@ -127,8 +227,12 @@ int main(int argc, char** argv) {
   const std::string bin = executable_dir();
   const std::string dir = std::filesystem::temp_directory_path().string() + "/fleet_bench_dds";
   std::filesystem::create_directories(dir);
-  for (std::size_t n : lat) latency(bin, dir, n, seconds, domain);
+  if (app.count("--capacity")) g_capacity_args = {"--capacity", std::to_string(capacity)};
+  for (std::size_t n : lat)
+    if (n > 0) latency(bin, dir, n, seconds, domain);
   if (mem > 0) memory(bin, dir, mem, seconds, domain);
+  for (int k : cost_swarms)
+    if (cost > 0) process_cost(bin, dir, cost, k, seconds, domain);
   std::printf("logs in %s\n", dir.c_str());
   return 0;
 }
