@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <thread>
@@ -17,7 +18,7 @@ double wall_clock() {
 }  // namespace
 
 AgentNode::AgentNode(AgentNodeOptions options)
-    : o_(std::move(options)), participant_(o_.domain, "fleet_agent_" + o_.id) {
+    : o_(std::move(options)), participant_(o_.domain, "fleet_agent_" + o_.id, o_.capacity) {
   info_writer_ = participant_.info_writer();
   state_writer_ = participant_.state_writer();
   command_reader_ = participant_.command_reader_for(o_.id);
@@ -58,10 +59,17 @@ int AgentNode::run(const std::atomic<bool>& stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   publish_state();
   double last_command = wall_clock(), last_publish = last_command, next_step = last_command + o_.dt;
+  double last_slow_note = 0.0;
   Vec2 latest_u = Vec2::Zero();
   msg::AgentCommand cmd;
   while (!stop.load()) {
-    command_reader_.wait(o_.lockstep ? 0.005 : 0.002);
+    // Sleep until a command arrives or the next thing to do: a step (real time,
+    // or braking), a repeat of an unanswered lockstep state, the watchdog. Polling
+    // every 2 ms instead cost each agent process about half of its CPU.
+    double deadline = wall_clock() + 0.1;  // and look at `stop` now and then
+    deadline = std::min(deadline, (!o_.lockstep || braking_) ? next_step : last_publish + o_.republish);
+    if (!braking_) deadline = std::min(deadline, last_command + o_.watchdog);
+    command_reader_.wait(std::max(0.0, deadline - wall_clock()));
     const double now = wall_clock();
     while (command_reader_.take(cmd)) {
       const Vec2 u = dds::from_msg(cmd.acceleration());
@@ -84,8 +92,18 @@ int AgentNode::run(const std::atomic<bool>& stop) {
       }
     }
     if (!braking_ && now - last_command > o_.watchdog) {
-      spdlog::warn("agent '{}': no command for {:.2f} s, braking to rest", o_.id, now - last_command);
-      braking_ = true;
+      // Real time: the world moves on, so no command means brake. Lockstep: the
+      // world waits for the daemon; brake only when it is gone (its command
+      // writer's liveliness lease ran out, or it left the domain), not when it is
+      // merely slow, so the trajectory does not depend on the machine's load.
+      if (!o_.lockstep || command_reader_.alive_writers() == 0) {
+        spdlog::warn("agent '{}': no command for {:.2f} s{}, braking to rest", o_.id, now - last_command,
+                     o_.lockstep ? " and the daemon is gone" : "");
+        braking_ = true;
+      } else if (now - last_slow_note > 5.0) {
+        spdlog::info("agent '{}': no command for {:.2f} s; the daemon is alive, waiting", o_.id, now - last_command);
+        last_slow_note = now;
+      }
     }
     if (o_.lockstep && !braking_) {
       if (now - last_publish > o_.republish) {  // the coordinator may not have heard us

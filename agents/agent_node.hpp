@@ -1,7 +1,8 @@
 #pragma once
 // One simulated robot: integrates its own double-integrator dynamics, publishes
 // its state, applies the coordinator's latest command, and brakes to rest on its
-// own when commands stop for longer than the watchdog period.
+// own when commands stop for longer than the watchdog period (in lockstep: only
+// once the daemon is gone, by the liveliness of its command writer).
 #include <atomic>
 #include <map>
 #include <string>
@@ -15,13 +16,15 @@ namespace fleet {
 struct AgentNodeOptions {
   std::string id;
   int domain = 0;
+  int capacity = dds::kDefaultCapacity;  ///< fleet size the DDS limits are sized for (agents)
   Vec2 start{0.0, 0.0};      ///< m
   double radius = 0.2;       ///< m
   double max_accel = 1.0;    ///< m/s^2
   double max_speed = 0.5;    ///< m/s
   double dt = 0.05;          ///< s
   bool lockstep = false;     ///< step once per command of the current tick
-  double watchdog = 0.5;     ///< s without a command before braking on its own
+  double watchdog = 0.5;     ///< s without a command before braking on its own (lockstep:
+                             ///< and the daemon's command writer is not alive)
   double republish = 0.2;    ///< s between repeats of an unanswered lockstep state
   std::string latency_out;   ///< write state-to-command latencies (s), one per line
 };

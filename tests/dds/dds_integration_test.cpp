@@ -3,6 +3,8 @@
 #include <signal.h>
 
 #include <chrono>
+#include <fstream>
+#include <iterator>
 #include <cmath>
 #include <thread>
 
@@ -32,7 +34,7 @@ RunMetrics run_to_end(const std::string& name, int domain, RunRecord* out = null
   run.start_all();
   const bool done = run.poll_until([&] { return run.all_arrived(); }, 240.0);
   EXPECT_TRUE(done) << name << ": not every agent arrived; logs in " << o.log_dir;
-  RunRecord r = run.record();
+  RunRecord r = run.record(run.settle());
   EXPECT_EQ(run.missing_ticks(), 0u) << name << ": state ticks missing (lost by the recorder, or skipped by an agent the daemon held as stale; see daemon.log)";
   run.shutdown();
   for (AgentTrack& t : r.agents) t.arrival_time = arrival_time(t, r.dt, s.controller.goal_tolerance);
@@ -69,7 +71,10 @@ TEST_F(DdsTest, LockstepRunEqualsTheInProcessSimulator) {
   for (std::size_t i = 0; i < local.agents.size(); ++i) {
     const auto& a = dds_run.agents[i].position;
     const auto& b = local.agents[i].position;
-    const std::size_t n = std::min(a.size(), b.size());
+    // Every tick, the last one included: the record ends where the simulator's
+    // does (the first tick at which every agent has arrived).
+    ASSERT_EQ(a.size(), b.size()) << "agent " << i;
+    const std::size_t n = a.size();
     ASSERT_GT(n, 100u);
     for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(a[k], b[k]) << "agent " << i << " tick " << k;  // bit-identical
   }
@@ -128,6 +133,38 @@ TEST_F(DdsTest, StoppedDaemonAgentsBrakeToRestWithinTheWatchdog) {
   run.shutdown();
 }
 
+// A lockstep daemon that is alive but answers late (here: stopped for 0.8 s, past
+// the agents' 0.5 s watchdog but within its 1 s liveliness lease) is waited for,
+// not braked against: the run stays the in-process simulator's, bit for bit.
+TEST_F(DdsTest, LockstepAgentsWaitForASlowDaemonInsteadOfBraking) {
+  const Scenario s = load_scenario(scenario_path("hallway"));
+  const std::string dir = scratch_dir("slow");
+  FleetRunOptions o = options(scenario_path("hallway"), 113, dir);
+  o.daemon_args = {"--lockstep-timeout", "1.5"};  // the daemon's own patience is not under test
+  FleetRun run(s, o);
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 40; }, 60.0));
+  run.signal_daemon(SIGSTOP);
+  run.poll_until([] { return false; }, 0.8);
+  run.signal_daemon(SIGCONT);
+  ASSERT_TRUE(run.poll_until([&] { return run.all_arrived(); }, 120.0)) << "logs in " << dir;
+  const RunRecord r = run.record(run.settle());
+  run.shutdown();
+  Simulator sim(s, SimulatorOptions{});
+  const RunRecord& local = sim.run();
+  for (std::size_t i = 0; i < local.agents.size(); ++i) {
+    ASSERT_EQ(r.agents[i].position.size(), local.agents[i].position.size()) << "agent " << i;
+    for (std::size_t k = 0; k < local.agents[i].position.size(); ++k)
+      ASSERT_EQ(r.agents[i].position[k], local.agents[i].position[k]) << "agent " << i << " tick " << k;
+  }
+  for (const char* id : {"a", "b"}) {
+    std::ifstream log(dir + "/agent_" + id + ".log");
+    const std::string text((std::istreambuf_iterator<char>(log)), {});
+    EXPECT_EQ(text.find("braking"), std::string::npos) << id << ": " << text;
+    EXPECT_NE(text.find("the daemon is alive, waiting"), std::string::npos) << id << ": " << text;
+  }
+}
+
 TEST_F(DdsTest, RestartedDaemonRecoversAgentsAndGoals) {
   const Scenario s = load_scenario(scenario_path("intersection"));
   const std::string dir = scratch_dir("restart");
@@ -138,7 +175,7 @@ TEST_F(DdsTest, RestartedDaemonRecoversAgentsAndGoals) {
   ASSERT_TRUE(run.poll_until([&] { return run.latest(0).velocity.norm() < 1e-9; }, 5.0));
   run.start_daemon();
   EXPECT_TRUE(run.poll_until([&] { return run.all_arrived(); }, 240.0)) << "logs in " << dir;
-  RunRecord r = run.record();
+  RunRecord r = run.record(run.settle());
   run.shutdown();
   EXPECT_EQ(compute_metrics(s, r, {}).collisions, 0);
 }
