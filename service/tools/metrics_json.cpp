@@ -26,6 +26,7 @@ void for_each_field(RunMetrics& m, F&& f) {
   f("qp_solves_per_tick", m.qp_solves_per_tick);
   f("fast_solves", m.fast_solves);
   f("fast_rejected", m.fast_rejected);
+  f("fast_infeasible", m.fast_infeasible);
   f("ipopt_components", m.ipopt_components);
   f("ipopt_calls", m.ipopt_calls);
   f("largest_component", m.largest_component);

@@ -139,6 +139,24 @@ TEST(DualNewtonQpSolver, RandomProblemsAreCertifiedAndEqualIpoptAndDykstra) {
   EXPECT_EQ(compared, 72);
 }
 
+TEST(DualNewtonQpSolver, PairRowsThatNoDiscsCanMeetAreProvedInfeasible) {
+  // Two agents closing with too little authority (as SafetyFilter.Infeasible...): the
+  // row -n.(u_0 - u_1) <= -0.5 asks for 0.5 m/s^2 of separation from 2 x 0.05.
+  QpProblem p;
+  p.u_hat = {Vec2(0.05, 0.0), Vec2(-0.05, 0.0)};
+  p.alpha = {0.05, 0.05};
+  p.rows = {pair_row(0, Vec2(1.0, 0.0), 1, Vec2(-1.0, 0.0), -0.5)};
+  EXPECT_EQ(solve(p).status, DualNewtonStatus::Infeasible);
+  // Feasible problems are never called infeasible: their certificate is <= 0.
+  std::mt19937 rng(9);
+  for (int k = 0; k < 50; ++k) {
+    const QpProblem q = random_problem(rng, 5, 10);
+    const Solved s = solve(q);
+    ASSERT_EQ(s.status, DualNewtonStatus::Converged);
+    EXPECT_LE(DualNewtonQpSolver::infeasibility_certificate(q, s.lambda), 1e-12);
+  }
+}
+
 TEST(DualNewtonQpSolver, WarmStartAtTheOptimumNeedsNoIteration) {
   std::mt19937 rng(5);
   const QpProblem p = random_problem(rng, 10, 20);
@@ -151,14 +169,16 @@ TEST(DualNewtonQpSolver, WarmStartAtTheOptimumNeedsNoIteration) {
   EXPECT_LE(max_difference(cold.u, warm.u), 1e-15);
 }
 
-TEST(DualNewtonQpSolver, InfeasibleRowsAreNeverCertified) {
-  // u_x >= 2 written as -u_x <= -2, with |u| <= 1: the dual is unbounded.
+TEST(DualNewtonQpSolver, InfeasibleRowsAreProvedInfeasibleAndNeverCertified) {
+  // u_x >= 2 written as -u_x <= -2, with |u| <= 1: the dual is unbounded, and its
+  // ray nu = 1 gives min over the disc of nu (-u_x + 2) = 2 - 1 > 0.
   QpProblem p;
   p.u_hat = {Vec2(0.0, 0.0)};
   p.alpha = {1.0};
   p.rows = {single_row(0, Vec2(-1.0, 0.0), -2.0)};
   const Solved s = solve(p);
-  EXPECT_NE(s.status, DualNewtonStatus::Converged);
+  EXPECT_EQ(s.status, DualNewtonStatus::Infeasible);
+  EXPECT_NEAR(DualNewtonQpSolver::infeasibility_certificate(p, {3.0}), 1.0, 1e-12);
   EXPECT_FALSE(s.kkt.certified(kCertified));
   for (const Vec2& u : s.u) EXPECT_TRUE(is_finite(u));
 }

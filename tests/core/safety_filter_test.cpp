@@ -146,6 +146,12 @@ TEST(SafetyFilter, InfeasibleSolveGivesTheBrakingFallbackNotNaN) {
                                    {{Vec2(0.38, 0), Vec2(-0.5, 0)}, 0.2, 0.05, 0.5}};
   const FilterOutput out = filter.filter(agents, {Vec2(0.05, 0), Vec2(-0.05, 0)});
   ASSERT_EQ(out.stats.fallbacks, 2);
+  EXPECT_EQ(out.stats.fast_infeasible, 1);  // proved on the fast path: no Ipopt call
+  EXPECT_EQ(out.stats.ipopt_calls, 0);
+  SafetyFilter ipopt(walls, params(QpSolverKind::Ipopt));
+  const FilterOutput ref = ipopt.filter(agents, {Vec2(0.05, 0), Vec2(-0.05, 0)});
+  EXPECT_EQ(ref.stats.fallbacks, 2);  // Ipopt agrees: no solution
+  EXPECT_EQ(ref.stats.ipopt_calls, 1);
   for (std::size_t i = 0; i < 2; ++i) {
     EXPECT_TRUE(out.fallback[i]);
     EXPECT_TRUE(is_finite(out.u[i]));

@@ -110,6 +110,7 @@ RunMetrics compute_metrics(const Scenario& s, const RunRecord& r,
     m.qp_solves += st.qp_solves;
     m.fast_solves += st.fast_solves;
     m.fast_rejected += st.fast_rejected;
+    m.fast_infeasible += st.fast_infeasible;
     m.ipopt_components += st.ipopt_components;
     m.ipopt_calls += st.ipopt_calls;
     m.largest_component = std::max(m.largest_component, st.largest_component);

@@ -16,6 +16,7 @@ namespace fleet {
 const char* to_string(DualNewtonStatus s) {
   switch (s) {
     case DualNewtonStatus::Converged: return "converged";
+    case DualNewtonStatus::Infeasible: return "infeasible (certified)";
     case DualNewtonStatus::IterationLimit: return "iteration limit";
     case DualNewtonStatus::LineSearchFailed: return "line search failed";
     case DualNewtonStatus::Unbounded: return "dual unbounded (rows infeasible)";
@@ -28,6 +29,9 @@ const char* to_string(DualNewtonStatus s) {
 DualNewtonQpSolver::DualNewtonQpSolver(DualNewtonOptions options) : o_(options) {}
 
 namespace {
+/// The certificate's value must clear rounding: the rows are unit-scaled (m/s^2).
+constexpr double kInfeasibleMargin = 1e-9;
+
 bool well_formed(const QpProblem& p) {
   const auto n = static_cast<std::int64_t>(p.u_hat.size());
   if (p.alpha.size() != p.u_hat.size()) return false;
@@ -136,6 +140,24 @@ bool DualNewtonQpSolver::newton_direction(const QpProblem& p) {
   return true;
 }
 
+double DualNewtonQpSolver::infeasibility_certificate(const QpProblem& p, const std::vector<double>& lambda) {
+  double scale = 0.0;
+  for (const double l : lambda) scale = std::max(scale, l);
+  if (!(scale > 0.0) || !std::isfinite(scale) || lambda.size() != p.rows.size()) return -1.0;
+  thread_local std::vector<Vec2> g;  // (A^T nu)_i
+  g.assign(p.u_hat.size(), Vec2::Zero());
+  double value = 0.0;
+  for (std::size_t r = 0; r < p.rows.size(); ++r) {
+    const double nu = std::max(lambda[r], 0.0) / scale;
+    const LinearRow& row = p.rows[r];
+    g[static_cast<std::size_t>(row.i)] += nu * row.ai;
+    if (row.j != kNoAgent) g[static_cast<std::size_t>(row.j)] += nu * row.aj;
+    value -= nu * row.b;
+  }
+  for (std::size_t i = 0; i < g.size(); ++i) value -= std::max(p.alpha[i], 0.0) * g[i].norm();
+  return value;
+}
+
 DualNewtonStatus DualNewtonQpSolver::solve(const QpProblem& p, std::vector<Vec2>& u,
                                            std::vector<double>& lambda) {
   const std::size_t n = p.u_hat.size(), m = p.rows.size();
@@ -172,7 +194,11 @@ DualNewtonStatus DualNewtonQpSolver::solve(const QpProblem& p, std::vector<Vec2>
       largest = std::max(largest, lambda[r]);
     }
     if (worst <= o_.tolerance) return DualNewtonStatus::Converged;
-    if (!(largest <= o_.max_multiplier) || !std::isfinite(phi)) return DualNewtonStatus::Unbounded;
+    if (!(largest <= o_.max_multiplier) || !std::isfinite(phi)) {
+      // A diverging dual points along a ray that proves the rows infeasible; check it.
+      return infeasibility_certificate(p, lambda) > kInfeasibleMargin ? DualNewtonStatus::Infeasible
+                                                                       : DualNewtonStatus::Unbounded;
+    }
 
     // Rows at (or within epsilon of) their bound whose gradient pushes into it are
     // held there with a gradient step; the rest take the Newton step.

@@ -56,8 +56,12 @@ void SafetyFilter::filter(const std::vector<BarrierAgent>& agents, const std::ve
     out.stats.largest_component = std::max(out.stats.largest_component, size);
     if (params_.solver == QpSolverKind::Ipopt || components_.agent_count(c) > params_.max_fast_agents) {
       to_ipopt_.push_back(c);
-    } else if (solve_fast(agents, u_hat, c, out)) {
+    } else if (const FastOutcome f = solve_fast(agents, u_hat, c, out); f == FastOutcome::Certified) {
       ++out.stats.fast_solves;
+    } else if (f == FastOutcome::Infeasible) {
+      // Proven infeasible: Ipopt could only fail too (after its iteration limit).
+      ++out.stats.fast_infeasible;
+      brake_component(agents, c, out);
     } else {
       ++out.stats.fast_rejected;
       to_ipopt_.push_back(c);
@@ -98,14 +102,16 @@ void SafetyFilter::extract(const std::vector<BarrierAgent>& agents, const std::v
   }
 }
 
-bool SafetyFilter::solve_fast(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
-                              std::size_t c, FilterOutput& out) {
+SafetyFilter::FastOutcome SafetyFilter::solve_fast(const std::vector<BarrierAgent>& agents,
+                                                   const std::vector<Vec2>& u_hat, std::size_t c, FilterOutput& out) {
   extract(agents, u_hat, c, component_qp_);
   fast_lambda_.clear();  // cold start
-  if (fast_.solve(component_qp_, fast_u_, fast_lambda_) != DualNewtonStatus::Converged) return false;
-  if (!check_kkt(component_qp_, fast_u_, fast_lambda_).certified(params_.certificate)) return false;
+  const DualNewtonStatus status = fast_.solve(component_qp_, fast_u_, fast_lambda_);
+  if (status == DualNewtonStatus::Infeasible) return FastOutcome::Infeasible;
+  if (status != DualNewtonStatus::Converged) return FastOutcome::Uncertified;
+  if (!check_kkt(component_qp_, fast_u_, fast_lambda_).certified(params_.certificate)) return FastOutcome::Uncertified;
   write_back(c, fast_u_, 0, out);
-  return true;
+  return FastOutcome::Certified;
 }
 
 void SafetyFilter::solve_with_ipopt(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,

@@ -29,6 +29,7 @@ struct RunMetrics {
   double qp_solves_per_tick = 0.0;
   int fast_solves = 0;              ///< components certified on the fast path
   int fast_rejected = 0;            ///< fast-path answers the certificate refused (Ipopt took them)
+  int fast_infeasible = 0;          ///< components the fast path proved infeasible (braked)
   int ipopt_components = 0;         ///< components Ipopt solved
   int ipopt_calls = 0;              ///< Ipopt solves
   int largest_component = 0;        ///< agents, over the run

@@ -23,7 +23,10 @@ struct DualNewtonOptions {
   double max_multiplier = 1e8;   ///< beyond it the rows are taken to be infeasible
 };
 
-enum class DualNewtonStatus { Converged, IterationLimit, LineSearchFailed, Unbounded, Singular, Invalid };
+/// Converged: the dual stopped (the answer still needs check_kkt). Infeasible: the rows
+/// cannot all hold within the discs, certified (infeasibility_certificate). The others
+/// certify nothing.
+enum class DualNewtonStatus { Converged, Infeasible, IterationLimit, LineSearchFailed, Unbounded, Singular, Invalid };
 const char* to_string(DualNewtonStatus s);
 
 class DualNewtonQpSolver {
@@ -37,6 +40,11 @@ class DualNewtonQpSolver {
   /// Invalid (u empty) for mismatched sizes, indices out of range or non-finite data.
   DualNewtonStatus solve(const QpProblem& p, std::vector<Vec2>& u, std::vector<double>& lambda);
   int iterations() const { return iterations_; }
+
+  /// For lambda >= 0: -lambda^T b - sum_i alpha_i |(A^T lambda)_i|, the minimum of
+  /// lambda^T (A u - b) over the discs, for lambda scaled to max_r lambda_r = 1. Positive
+  /// means no u in the discs meets every row (docs/math.md, "Infeasibility").
+  static double infeasibility_certificate(const QpProblem& p, const std::vector<double>& lambda);
 
  private:
   struct Incidence {

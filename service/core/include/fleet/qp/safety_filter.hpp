@@ -4,7 +4,8 @@
 // otherwise each component (agents joined by pair rows) that holds a violated row
 // is an independent QP. With QpSolverKind::Auto a component goes to the certified
 // fast path (dual Newton, then the KKT certificate) and to Ipopt when it is larger
-// than max_fast_agents or the certificate fails; with Ipopt every component does.
+// than max_fast_agents or the certificate fails; a component the fast path proves
+// infeasible brakes at once. With Ipopt every component goes to Ipopt.
 // The Ipopt-bound components of a tick share one Ipopt call. docs/math.md.
 #include <vector>
 
@@ -68,8 +69,9 @@ class SafetyFilter : public CollisionAvoidance {
                std::size_t c, QpProblem& qp);
 
  private:
-  bool solve_fast(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, std::size_t c,
-                  FilterOutput& out);
+  enum class FastOutcome { Certified, Infeasible, Uncertified };
+  FastOutcome solve_fast(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, std::size_t c,
+                         FilterOutput& out);
   void solve_with_ipopt(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
                         FilterOutput& out);
   void brake_component(const std::vector<BarrierAgent>& agents, std::size_t c, FilterOutput& out) const;
