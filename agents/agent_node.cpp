@@ -22,6 +22,7 @@ AgentNode::AgentNode(AgentNodeOptions options)
   info_writer_ = participant_.info_writer();
   state_writer_ = participant_.state_writer();
   command_reader_ = participant_.command_reader_for(o_.id);
+  world_reader_ = participant_.world_reader();
   state_.position = o_.start;
   msg::AgentInfo info;
   info.agent_id(o_.id);
@@ -93,10 +94,10 @@ int AgentNode::run(const std::atomic<bool>& stop) {
     }
     if (!braking_ && now - last_command > o_.watchdog) {
       // Real time: the world moves on, so no command means brake. Lockstep: the
-      // world waits for the daemon; brake only when it is gone (its command
-      // writer's liveliness lease ran out, or it left the domain), not when it is
-      // merely slow, so the trajectory does not depend on the machine's load.
-      if (!o_.lockstep || command_reader_.alive_writers() == 0) {
+      // world waits for the daemon; brake only when it is gone (its World writer's
+      // liveliness lease ran out, or it left the domain), not when it is merely
+      // slow, so the trajectory does not depend on the machine's load.
+      if (!o_.lockstep || world_reader_.alive_writers() == 0) {
         spdlog::warn("agent '{}': no command for {:.2f} s{}, braking to rest", o_.id, now - last_command,
                      o_.lockstep ? " and the daemon is gone" : "");
         braking_ = true;

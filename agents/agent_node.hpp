@@ -2,7 +2,7 @@
 // One simulated robot: integrates its own double-integrator dynamics, publishes
 // its state, applies the coordinator's latest command, and brakes to rest on its
 // own when commands stop for longer than the watchdog period (in lockstep: only
-// once the daemon is gone, by the liveliness of its command writer).
+// once the daemon is gone, by the liveliness of its World writer).
 #include <atomic>
 #include <map>
 #include <string>
@@ -24,7 +24,7 @@ struct AgentNodeOptions {
   double dt = 0.05;          ///< s
   bool lockstep = false;     ///< step once per command of the current tick
   double watchdog = 0.5;     ///< s without a command before braking on its own (lockstep:
-                             ///< and the daemon's command writer is not alive)
+                             ///< and the daemon's World writer is not alive)
   double republish = 0.2;    ///< s between repeats of an unanswered lockstep state
   std::string latency_out;   ///< write state-to-command latencies (s), one per line
 };
@@ -44,6 +44,7 @@ class AgentNode {
   dds::Writer<msg::AgentInfo> info_writer_;
   dds::Writer<msg::AgentState> state_writer_;
   dds::Reader<msg::AgentCommand> command_reader_;
+  dds::Reader<msg::World> world_reader_;  ///< only for the daemon's liveliness
   AgentState state_;
   std::uint64_t tick_ = 0;
   bool braking_ = false;

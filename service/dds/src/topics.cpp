@@ -76,9 +76,12 @@ void apply(Qos& q, TopicId t) {
     q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kAgentLivelinessLease);
     q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kAgentLivelinessLease / 4);
   }
-  if (t == TopicId::AgentCommand) {
+  if (t == TopicId::World) {
     // The daemon's liveliness, for lockstep agents to tell a slow daemon (wait)
-    // from a dead one (brake). Automatic: asserted by Fast DDS while the process runs.
+    // from a dead one (brake). Automatic: asserted by Fast DDS while the process
+    // runs. On the World writer, not the command writer: Fast DDS 2.9 turns off
+    // writer-side content filtering for a writer with a finite lease, and every
+    // agent would then receive every agent's commands.
     q.liveliness().kind = edds::AUTOMATIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease);
     q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease / 4);

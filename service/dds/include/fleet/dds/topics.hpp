@@ -42,7 +42,7 @@ void size_participant(eprosima::fastdds::dds::DomainParticipantQos& qos, int cap
 /// Liveliness lease of agents' AgentInfo writers: a dead agent process is noticed
 /// within about this long (s).
 inline constexpr double kAgentLivelinessLease = 1.0;
-/// Liveliness lease of the daemon's command writer (s): a lockstep agent brakes on
+/// Liveliness lease of the daemon's World writer (s): a lockstep agent brakes on
 /// its own only when the daemon is gone (not merely slow), which it learns from
 /// this lease running out (or from the writer unmatching on a clean exit).
 inline constexpr double kDaemonLivelinessLease = 1.0;
