@@ -21,26 +21,10 @@ const char* topic_name(TopicId t) {
 
 namespace {
 
-struct Policy {
-  bool transient_local = false;
-  bool liveliness_lease = false;
-};
-
-Policy policy(TopicId t) {
-  switch (t) {
-    // Late joiners (a restarted daemon, a new agent) must get these at once.
-    case TopicId::World:
-    case TopicId::GoalRequest:
-    case TopicId::AgentStatus:
-      return {true, false};
-    case TopicId::AgentInfo:
-      return {true, true};
-    // Streams: only the newest sample of each agent matters.
-    case TopicId::AgentState:
-    case TopicId::AgentCommand:
-      return {false, false};
-  }
-  return {};
+/// Late joiners (a restarted daemon, a new agent) must get these at once; the
+/// streams (states, commands) only need the newest sample of each agent.
+bool transient_local(TopicId t) {
+  return t == TopicId::World || t == TopicId::GoalRequest || t == TopicId::AgentStatus || t == TopicId::AgentInfo;
 }
 
 int clamp_capacity(int capacity) { return std::clamp(capacity, 1, kMaxCapacity); }
@@ -63,19 +47,17 @@ void size_history(edds::ResourceLimitsQosPolicy& r, TopicId t, int capacity, int
 
 template <typename Qos>
 void apply(Qos& q, TopicId t) {
-  const Policy p = policy(t);
   // Reliable everywhere: lockstep needs every tick's state and command, and
   // keep-last-1 per instance bounds what reliability can queue.
   q.reliability().kind = edds::RELIABLE_RELIABILITY_QOS;
   q.history().kind = edds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = 1;
   q.durability().kind =
-      p.transient_local ? edds::TRANSIENT_LOCAL_DURABILITY_QOS : edds::VOLATILE_DURABILITY_QOS;
-  if (p.liveliness_lease) {
-    q.liveliness().kind = edds::AUTOMATIC_LIVELINESS_QOS;
-    q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kAgentLivelinessLease);
-    q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kAgentLivelinessLease / 4);
-  }
+      transient_local(t) ? edds::TRANSIENT_LOCAL_DURABILITY_QOS : edds::VOLATILE_DURABILITY_QOS;
+  // No liveliness lease on the agents' writers: asserting one (every 0.25 s to
+  // every participant of the domain) cost O(N^2) messages, with 20 agent
+  // processes more CPU than their states and commands; the daemon judges agents
+  // by their states' age instead.
   if (t == TopicId::World) {
     // The daemon's liveliness, for lockstep agents to tell a slow daemon (wait)
     // from a dead one (brake). Automatic: asserted by Fast DDS while the process

@@ -39,9 +39,6 @@ int max_participants(int capacity);
 /// Applies the participant-wide allocation limits for `capacity` agents.
 void size_participant(eprosima::fastdds::dds::DomainParticipantQos& qos, int capacity);
 
-/// Liveliness lease of agents' AgentInfo writers: a dead agent process is noticed
-/// within about this long (s).
-inline constexpr double kAgentLivelinessLease = 1.0;
 /// Liveliness lease of the daemon's World writer (s): a lockstep agent brakes on
 /// its own only when the daemon is gone (not merely slow), which it learns from
 /// this lease running out (or from the writer unmatching on a clean exit).
