@@ -134,7 +134,7 @@ TEST_F(DdsTest, StoppedDaemonAgentsBrakeToRestWithinTheWatchdog) {
 }
 
 // A lockstep daemon that is alive but answers late (here: stopped for 0.8 s, past
-// the agents' 0.5 s watchdog but within its 1 s liveliness lease) is waited for,
+// the agents' 0.5 s watchdog but within its 2 s liveliness lease) is waited for,
 // not braked against: the run stays the in-process simulator's, bit for bit.
 TEST_F(DdsTest, LockstepAgentsWaitForASlowDaemonInsteadOfBraking) {
   const Scenario s = load_scenario(scenario_path("hallway"));

@@ -66,7 +66,7 @@ void apply(Qos& q, TopicId t) {
     // agent would then receive every agent's commands.
     q.liveliness().kind = edds::AUTOMATIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease);
-    q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease / 4);
+    q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease / 8);
   }
 }
 
@@ -116,6 +116,14 @@ edds::DataReaderQos reader_qos(TopicId t, int capacity) {
   edds::DataReaderQos q = edds::DATAREADER_QOS_DEFAULT;
   apply(q, t);
   size_history(q.resource_limits(), t, capacity, q.history().depth);
+  // A reliable reader refuses a sample while the samples it holds plus those it
+  // has not yet received from that writer (a gap) reach max_samples, even in
+  // keep-last, where the missing ones would only be superseded: at instances x
+  // depth, a swarm's state writer (400 samples of each of its agents) that the
+  // daemon fell behind by more than the fleet's size had all its states refused.
+  // A keep-last history reserves instances x depth whatever this says, so the
+  // check is lifted; memory stays bounded.
+  q.resource_limits().max_samples = eprosima::fastdds::dds::LENGTH_UNLIMITED;
   q.reader_resource_limits().matched_publisher_allocation = matched_allocation(capacity);
   return q;
 }
@@ -124,10 +132,15 @@ edds::DataReaderQos recorder_qos(TopicId t, int capacity) {
   edds::DataReaderQos q = reader_qos(t, capacity);
   q.history().kind = edds::KEEP_ALL_HISTORY_QOS;
   q.durability().kind = edds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  // Unread samples it may hold: each writer's whole history at once (a late
-  // recorder receives it in one burst). Beyond that samples are rejected (and
-  // logged) until the recorder takes some; reliability re-sends them.
   size_history(q.resource_limits(), t, capacity, kAgentStateHistory);
+  // Fast DDS checks the per-instance limit against the samples of the instance
+  // plus the gap of the whole writer (all of a swarm's agents), and the total
+  // against the samples held plus that gap: a recorder that fell behind a swarm
+  // refused its samples (seen with 200 agents in 4 swarms). A recorder must get
+  // every tick, so only its instances are bounded (one per agent); its memory
+  // is what it has not yet taken, and FleetRun takes continuously.
+  q.resource_limits().max_samples = eprosima::fastdds::dds::LENGTH_UNLIMITED;
+  q.resource_limits().max_samples_per_instance = eprosima::fastdds::dds::LENGTH_UNLIMITED;
   return q;
 }
 

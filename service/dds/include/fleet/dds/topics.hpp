@@ -41,8 +41,10 @@ void size_participant(eprosima::fastdds::dds::DomainParticipantQos& qos, int cap
 
 /// Liveliness lease of the daemon's World writer (s): a lockstep agent brakes on
 /// its own only when the daemon is gone (not merely slow), which it learns from
-/// this lease running out (or from the writer unmatching on a clean exit).
-inline constexpr double kDaemonLivelinessLease = 1.0;
+/// this lease running out (or from the writer unmatching on a clean exit). Fast
+/// DDS asserts it every lease / 8 from its own thread; 1 s ran out while a
+/// stopped daemon was only 0.8 s late, and a starved one must not look dead.
+inline constexpr double kDaemonLivelinessLease = 2.0;
 /// Agent-state samples each agent's writer keeps (per instance) for recorders and late
 /// joiners.
 inline constexpr int kAgentStateHistory = 400;
