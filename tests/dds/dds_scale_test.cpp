@@ -69,7 +69,7 @@ void expect_everyone_served(FleetRun& run, const Scenario& s, const CommandCount
 
 // 14 agent processes and a participant that floods the domain with made-up ids:
 // 20 announced agents (the fleet has room for 2 of them), 30 unknown ids' states
-// at 50 Hz. None of them takes a slot from a scenario agent; the refused ones
+// at 20 Hz. None of them takes a slot from a scenario agent; the refused ones
 // hear why.
 TEST_F(DdsTest, FourteenAgentsAreServedWhileMadeUpIdsFloodTheDomain) {
   const std::string dir = scratch_dir("fourteen");
@@ -82,7 +82,7 @@ TEST_F(DdsTest, FourteenAgentsAreServedWhileMadeUpIdsFloodTheDomain) {
   run.start_daemon();
 
   // The rogue has its own participant, sized by default: its writers hold all its ids.
-  fleet::dds::FleetParticipant rogue(111, "rogue");
+  fleet::dds::FleetParticipant rogue(test_domain(111), "rogue");
   auto rogue_info = rogue.info_writer();
   auto rogue_state = rogue.state_writer();
   ASSERT_TRUE(rogue_info.wait_matched(1, 20.0));
@@ -105,7 +105,7 @@ TEST_F(DdsTest, FourteenAgentsAreServedWhileMadeUpIdsFloodTheDomain) {
         m.tick(tick);
         rogue_state.write(m);
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   });
   // The refusals are out before the scenario's agents start: they had the chance

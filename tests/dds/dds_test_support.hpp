@@ -24,9 +24,21 @@ inline std::string scenario_path(const std::string& name) {
   return std::string(FLEET_SCENARIO_DIR) + "/" + name + ".yaml";
 }
 
-/// A scratch directory for logs and generated scenario files.
+/// Added to every test's domain id (FLEET_TEST_DOMAIN_OFFSET, default 0): two
+/// checkouts that run the DDS suite on one machine at once must use different
+/// offsets (ids stay within 0-232: the tests use 101-113), or their fleets meet.
+inline int domain_offset() {
+  const char* v = std::getenv("FLEET_TEST_DOMAIN_OFFSET");
+  return v ? std::atoi(v) : 0;
+}
+inline int test_domain(int id) { return id + domain_offset(); }
+
+/// A scratch directory for logs and generated scenario files (per domain offset,
+/// so that parallel checkouts do not share it either).
 inline std::string scratch_dir(const std::string& test) {
-  const std::string dir = std::filesystem::temp_directory_path().string() + "/fleet_dds_" + test;
+  const int offset = domain_offset();
+  const std::string dir = std::filesystem::temp_directory_path().string() + "/fleet_dds_" +
+                          (offset ? std::to_string(offset) + "_" : std::string()) + test;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
@@ -53,7 +65,7 @@ inline FleetRunOptions options(const std::string& file, int domain, const std::s
                                bool lockstep = true) {
   FleetRunOptions o;
   o.scenario_file = file;
-  o.domain = domain;
+  o.domain = test_domain(domain);
   o.lockstep = lockstep;
   o.log_dir = logs;
   return o;
