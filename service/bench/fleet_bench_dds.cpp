@@ -111,7 +111,8 @@ void latency(const std::string& bin, const std::string& dir, std::size_t n, doub
     const AgentSpec& a = s.agents[i];
     outs.push_back(dir + "/latency_" + std::to_string(n) + "_" + a.id + ".txt");
     std::filesystem::remove(outs.back());
-    agents.push_back(procs.spawn(with_capacity({bin + "/fleet_agent", "--id", a.id, "--start", num(a.start.x()), num(a.start.y()),
+    agents.push_back(procs.spawn(with_capacity({bin + "/fleet_agent", "--id", a.id, "--start", num(a.start.x()),
+                                                num(a.start.y()),
                                   "--domain", std::to_string(domain), "--latency-out", outs.back(),
                                   "--log-level", "warn"}),
                                  dir + "/agents_" + std::to_string(n) + ".log"));
@@ -135,7 +136,8 @@ void memory(const std::string& bin, const std::string& dir, std::size_t n, doubl
   const std::string file = dir + "/field_" + std::to_string(n) + ".yaml";
   std::ofstream(file) << scenario_to_yaml(s);
   ProcessGroup procs;
-  const pid_t daemon = procs.spawn(with_capacity({bin + "/fleet_daemon", file, "--domain", std::to_string(domain), "--log-level",
+  const pid_t daemon = procs.spawn(with_capacity({bin + "/fleet_daemon", file, "--domain", std::to_string(domain),
+                                                  "--log-level",
                                     "warn"}),
                                    dir + "/daemon_mem.log");
   const long idle = proc_kib(daemon, "VmRSS:");
@@ -162,7 +164,8 @@ void process_cost(const std::string& bin, const std::string& dir, std::size_t n,
   std::ofstream(file) << scenario_to_yaml(s);
   const std::size_t shm_before = shm_files();
   ProcessGroup procs;
-  const pid_t daemon = procs.spawn(with_capacity({bin + "/fleet_daemon", file, "--domain", std::to_string(domain), "--log-level",
+  const pid_t daemon = procs.spawn(with_capacity({bin + "/fleet_daemon", file, "--domain", std::to_string(domain),
+                                                  "--log-level",
                                     "warn"}),
                                    dir + "/daemon_cost.log");
   std::vector<pid_t> agents;
@@ -173,7 +176,8 @@ void process_cost(const std::string& bin, const std::string& dir, std::size_t n,
                                    dir + "/agents_cost.log"));
   } else {
     for (int j = 0; j < swarms; ++j)
-      agents.push_back(procs.spawn(with_capacity({bin + "/fleet_agent_swarm", file, "--from", std::to_string(j * n / swarms),
+      agents.push_back(procs.spawn(with_capacity({bin + "/fleet_agent_swarm", file, "--from",
+                                                  std::to_string(j * n / swarms),
                                     "--to", std::to_string((j + 1) * n / swarms), "--domain", std::to_string(domain),
                                     "--log-level", "warn"}),
                                    dir + "/swarm_cost.log"));

@@ -231,11 +231,13 @@ Reader<msg::AgentInfo> FleetParticipant::info_reader(IdGate& gate, GateMode mode
 }
 
 Reader<msg::AgentState> FleetParticipant::state_reader(IdGate& gate) {
-  return filtered<msg::AgentState>(TopicId::AgentState, register_gate(gate, GateMode::AdmittedOnly, TopicId::AgentState), "gate", false);
+  const std::string filter = register_gate(gate, GateMode::AdmittedOnly, TopicId::AgentState);
+  return filtered<msg::AgentState>(TopicId::AgentState, filter, "gate", false);
 }
 
 Reader<msg::GoalRequest> FleetParticipant::goal_reader(IdGate& gate) {
-  return filtered<msg::GoalRequest>(TopicId::GoalRequest, register_gate(gate, GateMode::AdmittedOnly, TopicId::GoalRequest), "gate", false);
+  const std::string filter = register_gate(gate, GateMode::AdmittedOnly, TopicId::GoalRequest);
+  return filtered<msg::GoalRequest>(TopicId::GoalRequest, filter, "gate", false);
 }
 
 }  // namespace fleet::dds

@@ -134,7 +134,8 @@ IdFilterFactory::ReturnCode_t IdFilterFactory::create_content_filter(
     const char* filter_class_name, const char*, const edds::TopicDataType*, const char* filter_expression,
     const ParameterSeq&, edds::IContentFilter*& filter_instance) {
   if (std::strcmp(filter_class_name, kIdSetFilterClass) == 0) {
-    if (filter_expression == nullptr) return filter_instance ? ReturnCode_t::RETCODE_OK : ReturnCode_t::RETCODE_BAD_PARAMETER;
+    if (filter_expression == nullptr)  // a parameter update: nothing of ours changes
+      return filter_instance ? ReturnCode_t::RETCODE_OK : ReturnCode_t::RETCODE_BAD_PARAMETER;
     const auto ids = parse_id_set_expression(filter_expression);
     if (!ids) return ReturnCode_t::RETCODE_BAD_PARAMETER;
     delete static_cast<IdSetFilter*>(filter_instance);
