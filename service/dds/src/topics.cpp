@@ -21,26 +21,10 @@ const char* topic_name(TopicId t) {
 
 namespace {
 
-struct Policy {
-  bool transient_local = false;
-  bool liveliness_lease = false;
-};
-
-Policy policy(TopicId t) {
-  switch (t) {
-    // Late joiners (a restarted daemon, a new agent) must get these at once.
-    case TopicId::World:
-    case TopicId::GoalRequest:
-    case TopicId::AgentStatus:
-      return {true, false};
-    case TopicId::AgentInfo:
-      return {true, true};
-    // Streams: only the newest sample of each agent matters.
-    case TopicId::AgentState:
-    case TopicId::AgentCommand:
-      return {false, false};
-  }
-  return {};
+/// Late joiners (a restarted daemon, a new agent) must get these at once; the
+/// streams (states, commands) only need the newest sample of each agent.
+bool transient_local(TopicId t) {
+  return t == TopicId::World || t == TopicId::GoalRequest || t == TopicId::AgentStatus || t == TopicId::AgentInfo;
 }
 
 int clamp_capacity(int capacity) { return std::clamp(capacity, 1, kMaxCapacity); }
@@ -63,25 +47,26 @@ void size_history(edds::ResourceLimitsQosPolicy& r, TopicId t, int capacity, int
 
 template <typename Qos>
 void apply(Qos& q, TopicId t) {
-  const Policy p = policy(t);
   // Reliable everywhere: lockstep needs every tick's state and command, and
   // keep-last-1 per instance bounds what reliability can queue.
   q.reliability().kind = edds::RELIABLE_RELIABILITY_QOS;
   q.history().kind = edds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = 1;
   q.durability().kind =
-      p.transient_local ? edds::TRANSIENT_LOCAL_DURABILITY_QOS : edds::VOLATILE_DURABILITY_QOS;
-  if (p.liveliness_lease) {
-    q.liveliness().kind = edds::AUTOMATIC_LIVELINESS_QOS;
-    q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kAgentLivelinessLease);
-    q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kAgentLivelinessLease / 4);
-  }
-  if (t == TopicId::AgentCommand) {
+      transient_local(t) ? edds::TRANSIENT_LOCAL_DURABILITY_QOS : edds::VOLATILE_DURABILITY_QOS;
+  // No liveliness lease on the agents' writers: asserting one (every 0.25 s to
+  // every participant of the domain) cost O(N^2) messages, with 20 agent
+  // processes more CPU than their states and commands; the daemon judges agents
+  // by their states' age instead.
+  if (t == TopicId::World) {
     // The daemon's liveliness, for lockstep agents to tell a slow daemon (wait)
-    // from a dead one (brake). Automatic: asserted by Fast DDS while the process runs.
+    // from a dead one (brake). Automatic: asserted by Fast DDS while the process
+    // runs. On the World writer, not the command writer: Fast DDS 2.9 turns off
+    // writer-side content filtering for a writer with a finite lease, and every
+    // agent would then receive every agent's commands.
     q.liveliness().kind = edds::AUTOMATIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease);
-    q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease / 4);
+    q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease / 8);
   }
 }
 
@@ -131,6 +116,14 @@ edds::DataReaderQos reader_qos(TopicId t, int capacity) {
   edds::DataReaderQos q = edds::DATAREADER_QOS_DEFAULT;
   apply(q, t);
   size_history(q.resource_limits(), t, capacity, q.history().depth);
+  // A reliable reader refuses a sample while the samples it holds plus those it
+  // has not yet received from that writer (a gap) reach max_samples, even in
+  // keep-last, where the missing ones would only be superseded: at instances x
+  // depth, a swarm's state writer (400 samples of each of its agents) that the
+  // daemon fell behind by more than the fleet's size had all its states refused.
+  // A keep-last history reserves instances x depth whatever this says, so the
+  // check is lifted; memory stays bounded.
+  q.resource_limits().max_samples = eprosima::fastdds::dds::LENGTH_UNLIMITED;
   q.reader_resource_limits().matched_publisher_allocation = matched_allocation(capacity);
   return q;
 }
@@ -139,10 +132,15 @@ edds::DataReaderQos recorder_qos(TopicId t, int capacity) {
   edds::DataReaderQos q = reader_qos(t, capacity);
   q.history().kind = edds::KEEP_ALL_HISTORY_QOS;
   q.durability().kind = edds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  // Unread samples it may hold: each writer's whole history at once (a late
-  // recorder receives it in one burst). Beyond that samples are rejected (and
-  // logged) until the recorder takes some; reliability re-sends them.
   size_history(q.resource_limits(), t, capacity, kAgentStateHistory);
+  // Fast DDS checks the per-instance limit against the samples of the instance
+  // plus the gap of the whole writer (all of a swarm's agents), and the total
+  // against the samples held plus that gap: a recorder that fell behind a swarm
+  // refused its samples (seen with 200 agents in 4 swarms). A recorder must get
+  // every tick, so only its instances are bounded (one per agent); its memory
+  // is what it has not yet taken, and FleetRun takes continuously.
+  q.resource_limits().max_samples = eprosima::fastdds::dds::LENGTH_UNLIMITED;
+  q.resource_limits().max_samples_per_instance = eprosima::fastdds::dds::LENGTH_UNLIMITED;
   return q;
 }
 

@@ -39,13 +39,12 @@ int max_participants(int capacity);
 /// Applies the participant-wide allocation limits for `capacity` agents.
 void size_participant(eprosima::fastdds::dds::DomainParticipantQos& qos, int capacity);
 
-/// Liveliness lease of agents' AgentInfo writers: a dead agent process is noticed
-/// within about this long (s).
-inline constexpr double kAgentLivelinessLease = 1.0;
-/// Liveliness lease of the daemon's command writer (s): a lockstep agent brakes on
+/// Liveliness lease of the daemon's World writer (s): a lockstep agent brakes on
 /// its own only when the daemon is gone (not merely slow), which it learns from
-/// this lease running out (or from the writer unmatching on a clean exit).
-inline constexpr double kDaemonLivelinessLease = 1.0;
+/// this lease running out (or from the writer unmatching on a clean exit). Fast
+/// DDS asserts it every lease / 8 from its own thread; 1 s ran out while a
+/// stopped daemon was only 0.8 s late, and a starved one must not look dead.
+inline constexpr double kDaemonLivelinessLease = 2.0;
 /// Agent-state samples each agent's writer keeps (per instance) for recorders and late
 /// joiners.
 inline constexpr int kAgentStateHistory = 400;
