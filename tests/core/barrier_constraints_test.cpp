@@ -139,3 +139,74 @@ TEST(BarrierConstraints, BuilderMatchesAllPairsOnTheRowsThatCanBind) {
   }
   EXPECT_GT(binding, 0u);
 }
+
+TEST(BarrierConstraints, DelayedAgentsGetInflatedDiscsWhereTheStateLeavesRoom) {
+  // A command delay tau wants the barrier radius grown by v_max tau. With room for it
+  // (free space at least twice the margin) the rows are those of the bigger discs,
+  // and still exact: slack = h_dot + gamma h^3.
+  const BarrierParams p{1.3, 0.05, 1e-4};
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> pos(-2, 2), vel(-0.6, 0.6), acc(-1, 1), tau(0.0, 0.15);
+  int checked = 0;
+  while (checked < 200) {
+    BarrierAgent a = agent({pos(rng), pos(rng)}, {vel(rng), vel(rng)}, 0.2, 1.0);
+    BarrierAgent b = agent({pos(rng), pos(rng)}, {vel(rng), vel(rng)}, 0.25, 0.7);
+    a.delay = tau(rng);
+    b.delay = checked % 3 == 0 ? 0.0 : tau(rng);
+    const Vec2 dp = a.state.position - b.state.position;
+    const double closing = dp.dot(a.state.velocity - b.state.velocity) / dp.norm();
+    const double free = dp.norm() - 0.45 - (closing < 0 ? closing * closing / (2 * 1.7) : 0.0);
+    const double m = delay_margin(a) + delay_margin(b);
+    if (free < 2 * m + 1e-6 || dp.norm() < 0.7) continue;  // room for all of it; away from the guard
+    const Vec2 ua(acc(rng), acc(rng)), ub(acc(rng), acc(rng));
+    const LinearRow row = pair_row(0, 1, a, b, p);
+    const double h = pair_barrier(a, b, p);
+    const double hdot = hdot_fd([&](const BarrierAgent& x, const BarrierAgent& y) { return pair_barrier(x, y, p); },
+                                a, b, ua, ub);
+    EXPECT_NEAR(row.slack({ua, ub}), hdot + p.gamma * h * h * h, 1e-6);
+    BarrierAgent a2 = a, b2 = b;  // the same as bigger discs without delay
+    a2.radius += delay_margin(a);
+    b2.radius += delay_margin(b);
+    a2.delay = b2.delay = 0.0;
+    EXPECT_NEAR(pair_row(0, 1, a2, b2, p).b, row.b, 1e-12);
+    ++checked;
+  }
+  BarrierAgent x = agent({0, 0}, {0.3, 0.1});
+  EXPECT_EQ(delay_margin(x), 0.0);
+  x.delay = 0.1;
+  EXPECT_NEAR(delay_margin(x), 0.05, 1e-15);  // v_max 0.5 m/s for 0.1 s
+}
+
+TEST(BarrierConstraints, ADelayMarginNeverTakesAStateOutOfItsSafeSet) {
+  // Where there is no room the margin shrinks: h >= 0 without it implies h >= 0 with
+  // it, for pairs and walls, so growing a margin never makes a feasible row demand more
+  // than braking. And it is never more than wanted, never negative.
+  const BarrierParams p{1.3, 0.05, 1e-4};
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> pos(-0.8, 0.8), vel(-0.6, 0.6), tau(0.0, 0.5);
+  int safe = 0, clamped = 0;
+  for (int t = 0; t < 5000; ++t) {
+    BarrierAgent a = agent({pos(rng), pos(rng)}, {vel(rng), vel(rng)}, 0.2, 1.0);
+    BarrierAgent b = agent({pos(rng), pos(rng)}, {vel(rng), vel(rng)}, 0.2, 0.7);
+    if ((a.state.position - b.state.position).norm() < 0.41) continue;
+    BarrierAgent a0 = a, b0 = b;
+    a.delay = tau(rng);
+    b.delay = tau(rng);
+    const double h0 = pair_barrier(a0, b0, p), h = pair_barrier(a, b, p);
+    EXPECT_LE(h, h0 + 1e-12);
+    if (h0 >= 0.0) {
+      ++safe;
+      EXPECT_GE(h, -1e-12) << t;
+      clamped += h > pair_barrier([&] { BarrierAgent c = a0; c.radius += delay_margin(a); return c; }(),
+                                  [&] { BarrierAgent c = b0; c.radius += delay_margin(b); return c; }(), p) + 1e-9;
+    }
+    const Vec2 wall(1.0, a.state.position.y());
+    if (wall_barrier(a0, wall, p) >= 0.0) EXPECT_GE(wall_barrier(a, wall, p), -1e-12);
+  }
+  EXPECT_GT(safe, 500);
+  EXPECT_GT(clamped, 50);  // the clamp was exercised
+  EXPECT_EQ(usable_margin(1.0, 0.0, 1.0, 0.3), 0.3);
+  EXPECT_EQ(usable_margin(0.2, 0.0, 1.0, 0.3), 0.1);   // half the free space
+  EXPECT_EQ(usable_margin(0.1, -1.0, 1.0, 0.3), 0.0);  // already inside its stopping distance
+  EXPECT_EQ(usable_margin(1.0, 0.0, 1.0, -1.0), 0.0);
+}

@@ -132,7 +132,9 @@ TEST(DualNewtonQpSolver, RandomProblemsAreCertifiedAndEqualIpoptAndDykstra) {
       const QpResult r = ipopt.solve(p);
       ASSERT_TRUE(r.success) << r.status;
       EXPECT_LE(max_difference(s.u, r.u), 1e-6);
-      if (size[0] <= 3) EXPECT_LE(max_difference(s.u, dykstra(p)), 1e-7);
+      if (size[0] <= 3) {
+        EXPECT_LE(max_difference(s.u, dykstra(p)), 1e-7);
+      }
       ++compared;
     }
   }

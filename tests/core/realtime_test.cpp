@@ -6,6 +6,7 @@
 #include "fleet/dynamics/double_integrator.hpp"
 #include "fleet/realtime/command_validity.hpp"
 #include "fleet/realtime/sample_phase_lock.hpp"
+#include "fleet/realtime/simulated_agent.hpp"
 #include "fleet/realtime/tick_schedule.hpp"
 
 namespace fleet {
@@ -14,15 +15,13 @@ namespace {
 constexpr double kDt = 0.05;
 
 TEST(TickSchedule, OnTimeTicksFollowTheNominalClock) {
-  TickSchedule s(kDt, 0.01);
+  TickSchedule s(kDt);
   s.start(10.0);
   for (int k = 0; k < 5; ++k) {
     const double t = s.scheduled();
     EXPECT_NEAR(t, 10.0 + k * kDt, 1e-12);
-    EXPECT_FALSE(s.due(t - 0.02, true));   // before the early window
-    EXPECT_FALSE(s.due(t - 0.005, false));  // early only when every state is in
-    EXPECT_TRUE(s.due(t - 0.005, true));
-    ASSERT_TRUE(s.due(t, false));
+    EXPECT_FALSE(s.due(t - 0.0001));
+    ASSERT_TRUE(s.due(t));
     const TickTiming tt = s.finish(t, t + 0.002);
     EXPECT_EQ(tt.tick, static_cast<std::uint64_t>(k));
     EXPECT_NEAR(tt.late_s, 0.0, 1e-12);
@@ -34,7 +33,7 @@ TEST(TickSchedule, OnTimeTicksFollowTheNominalClock) {
 }
 
 TEST(TickSchedule, AnOverrunSkipsWholePeriodsInsteadOfBursting) {
-  TickSchedule s(kDt, 0.01);
+  TickSchedule s(kDt);
   s.start(0.0);
   s.finish(0.0, 0.001);                       // tick 0 on time
   const TickTiming slow = s.finish(0.05, 0.23);  // tick 1 ends 0.18 s later
@@ -43,7 +42,7 @@ TEST(TickSchedule, AnOverrunSkipsWholePeriodsInsteadOfBursting) {
   EXPECT_EQ(slow.skipped, 2);
   EXPECT_EQ(s.next_tick(), 4u);
   EXPECT_NEAR(s.scheduled(), 0.20, 1e-12);
-  EXPECT_TRUE(s.due(0.23, false));
+  EXPECT_TRUE(s.due(0.23));
   const TickTiming late = s.finish(0.23, 0.232);  // late by 0.03 s but done in its period
   EXPECT_NEAR(late.late_s, 0.03, 1e-12);
   EXPECT_FALSE(late.overran);
@@ -53,31 +52,36 @@ TEST(TickSchedule, AnOverrunSkipsWholePeriodsInsteadOfBursting) {
 }
 
 TEST(SamplePhaseLock, StatesSettleJustBeforeTheTick) {
-  // Coordinator ticks at k dt; the agent starts at a random phase; transport 0.7 ms.
+  // Coordinator ticks at k dt; the agent starts at a random phase; transport 0.7 ms;
+  // the answer to each state arrives before the next sample, which it then moves.
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> phase(0.0, kDt);
-  for (int trial = 0; trial < 20; ++trial) {
-    SamplePhaseLock lock(kDt, 0.001);
-    double sample = phase(rng);
+  for (int trial = 0; trial < 40; ++trial) {
+    const SamplePhaseLock lock(kDt, 0.002);
+    double sample = 1.0 + phase(rng);
     double wait = 0.0;
-    for (int k = 0; k < 60; ++k) {
+    int missed_late = 0;
+    for (int k = 0; k < 40; ++k) {
       const double arrival = sample + 0.0007;
       const double tick = std::ceil(arrival / kDt) * kDt;  // the first tick after arrival
       wait = tick - arrival;
-      lock.observe_wait(wait);
-      sample = lock.next_sample(sample);
+      sample = lock.next_sample(sample, wait);
+      missed_late += k >= 10 && wait > kDt / 2;
     }
-    EXPECT_NEAR(wait, 0.001, 1e-4) << "trial " << trial;
+    EXPECT_NEAR(wait, 0.002, 1e-4) << "trial " << trial;
+    EXPECT_EQ(missed_late, 0) << "trial " << trial;  // settled, it never wraps round
   }
 }
 
-TEST(SamplePhaseLock, ShiftsAtMostAQuarterPeriodAndOnlyOnce) {
-  SamplePhaseLock lock(kDt, 0.001);
-  lock.observe_wait(0.049);
-  EXPECT_NEAR(lock.next_sample(1.0), 1.0 + kDt + 0.25 * kDt, 1e-12);
-  EXPECT_NEAR(lock.next_sample(2.0), 2.0 + kDt, 1e-12);  // no new wait: plain period
-  lock.observe_wait(std::nan(""));
-  EXPECT_NEAR(lock.next_sample(3.0), 3.0 + kDt, 1e-12);
+TEST(SamplePhaseLock, MovesTheShortWayRoundAtMostAQuarterPeriod) {
+  const SamplePhaseLock lock(kDt, 0.002);
+  EXPECT_NEAR(lock.next_sample(1.0), 1.0 + kDt, 1e-12);  // no report: plain period
+  EXPECT_NEAR(lock.next_sample(1.0, 0.012), 1.0 + kDt + 0.005, 1e-12);
+  EXPECT_NEAR(lock.next_sample(1.0, 0.035), 1.0 + kDt - 0.0085, 1e-12);  // 17 ms earlier is shorter
+  EXPECT_NEAR(lock.next_sample(1.0, 0.0495), 1.0 + kDt - 0.00125, 1e-12);  // just missed a tick
+  EXPECT_NEAR(lock.next_sample(1.0, 0.026), 1.0 + kDt + 0.012, 1e-12);
+  EXPECT_NEAR(lock.next_sample(1.0, 0.2), 1.0 + kDt - 0.001, 1e-12);  // a late tick: modulo the period
+  EXPECT_NEAR(lock.next_sample(1.0, std::nan("")), 1.0 + kDt, 1e-12);
 }
 
 TEST(CommandValidity, FollowsTheWorstRecentLagWithinItsBounds) {
@@ -87,14 +91,14 @@ TEST(CommandValidity, FollowsTheWorstRecentLagWithinItsBounds) {
   EXPECT_EQ(v.steps(), 2);  // nothing reported: ride through one late command
   for (int k = 0; k < 5; ++k) v.report(0);
   EXPECT_EQ(v.steps(), 2);
-  EXPECT_NEAR(v.margin(0.5, kDt), 0.5 * kDt, 1e-15);
+  EXPECT_NEAR(v.delay(kDt), kDt, 1e-15);
   v.report(2);  // a command two steps old drove a step: L = 1 + 2 + 1
   EXPECT_EQ(v.steps(), 4);
   v.report(kNoCommandLag);
   EXPECT_EQ(v.steps(), 4);  // bounded
   for (int k = 0; k < 5; ++k) v.report(0);
   EXPECT_EQ(v.steps(), 2);  // forgotten after the window
-  EXPECT_NEAR(v.margin(0.5, kDt), 0.025, 1e-15);
+  EXPECT_NEAR(v.delay(kDt), kDt, 1e-15);
 }
 
 TEST(WithinLimits, NeverExceedsAccelerationOrSpeedAndKeepsAdmissibleCommands) {
@@ -107,16 +111,56 @@ TEST(WithinLimits, NeverExceedsAccelerationOrSpeedAndKeepsAdmissibleCommands) {
     const Vec2 u(any(rng), any(rng));
     const Vec2 w = within_limits(v, u, alpha, v_max, kDt);
     ASSERT_LE(w.norm(), alpha * (1 + 1e-12));
-    ASSERT_LE((v + w * kDt).norm(), v_max);
-    if (u.norm() <= alpha && (v + u * kDt).norm() <= v_max * (1 - 1e-9)) ASSERT_LE((w - u).norm(), 1e-12);
+    ASSERT_LE((v + w * kDt).norm(), v_max * (1 + 1e-9));
+    if (u.norm() <= alpha && (v + u * kDt).norm() <= v_max) {
+      ASSERT_EQ(w, u);  // admissible: untouched
+    }
   }
   // A forged command of 40 m/s^2 straight ahead at full speed: the speed stays at 0.5.
   const Vec2 w = within_limits(Vec2(0.5, 0.0), Vec2(40.0, 0.0), alpha, v_max, kDt);
   EXPECT_LE((Vec2(0.5, 0.0) + w * kDt).norm(), v_max);
+  EXPECT_GT(w.x(), -1e-9);  // not braking either: the nearest admissible command
   // Already too fast (a restarted agent, a bad start): slowed as fast as alpha allows.
   const Vec2 slow = within_limits(Vec2(0.9, 0.0), Vec2(1.0, 0.0), alpha, v_max, kDt);
   EXPECT_NEAR(slow.x(), -alpha, 1e-12);
   EXPECT_TRUE(is_finite(within_limits(Vec2(0.1, 0.0), Vec2(std::nan(""), 0.0), alpha, v_max, kDt)));
+}
+
+TEST(SimulatedAgent, ACommandDrivesItsValidStepsThenTheAgentBrakes) {
+  SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
+  EXPECT_EQ(a.step(), kNoCommandLag);  // nothing held yet: brake (at rest: stay)
+  EXPECT_EQ(a.tick(), 1u);
+  ASSERT_EQ(a.receive(Vec2(1.0, 0.0), 1, 2), SimulatedAgent::Receipt::Taken);  // steps 1 and 2
+  EXPECT_EQ(a.step(), 0u);
+  EXPECT_EQ(a.step(), 1u);  // the next state's command never came: ridden through once
+  EXPECT_NEAR(a.state().velocity.x(), 2 * kDt, 1e-15);
+  EXPECT_EQ(a.step(), kNoCommandLag);  // step 3 is past its validity: brake
+  EXPECT_NEAR(a.state().velocity.x(), kDt, 1e-15);
+  EXPECT_EQ(a.tick(), 4u);
+}
+
+TEST(SimulatedAgent, DropsInvalidAndOlderCommands) {
+  SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
+  a.set_tick(10);
+  EXPECT_EQ(a.receive(Vec2(40.0, 0.0), 10, 11), SimulatedAgent::Receipt::Invalid);  // beyond alpha
+  EXPECT_EQ(a.receive(Vec2(std::nan(""), 0.0), 10, 11), SimulatedAgent::Receipt::Invalid);
+  EXPECT_EQ(a.receive(Vec2(0.5, 0.0), 11, 12), SimulatedAgent::Receipt::Invalid);  // answers a future state
+  EXPECT_EQ(a.receive(Vec2(0.5, 0.0), 10, 9), SimulatedAgent::Receipt::Invalid);
+  EXPECT_EQ(a.receive(Vec2(0.5, 0.0), 10, 11), SimulatedAgent::Receipt::Taken);
+  EXPECT_EQ(a.receive(Vec2(-0.5, 0.0), 9, 11), SimulatedAgent::Receipt::Older);
+  EXPECT_EQ(a.step(), 0u);
+  EXPECT_GT(a.state().velocity.x(), 0.0);
+}
+
+TEST(SimulatedAgent, NeverExceedsItsSpeedWhateverItIsCommanded) {
+  SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> any(-1.0, 1.0);
+  for (int k = 0; k < 2000; ++k) {
+    a.receive(Vec2(any(rng), any(rng)).normalized(), a.tick(), a.tick() + 3);  // full-strength, random
+    a.step();
+    ASSERT_LE(a.state().velocity.norm(), 0.5 * (1 + 1e-9));
+  }
 }
 
 }  // namespace

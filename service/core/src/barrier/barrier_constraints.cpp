@@ -9,13 +9,26 @@ namespace {
 double guarded_sqrt(double two_a_gap, double two_a_min) { return std::sqrt(std::max(two_a_gap, two_a_min)); }
 }  // namespace
 
+double delay_margin(const BarrierAgent& a) { return a.delay > 0.0 ? a.delay * std::max(a.max_speed, 0.0) : 0.0; }
+
+double usable_margin(double gap, double closing, double a, double wanted) {
+  // Free space: the gap left once the pair (or the agent and the wall) has braked to
+  // rest with authority a. Spending at most half of it keeps h >= 0 wherever it was
+  // without the margin (docs/math.md, "Delayed commands").
+  if (!(wanted > 0.0) || !(a > 0.0)) return 0.0;
+  const double stop = closing < 0.0 ? closing * closing / (2.0 * a) : 0.0;
+  return std::clamp(0.5 * (gap - stop), 0.0, wanted);
+}
+
 double pair_barrier(const BarrierAgent& i, const BarrierAgent& j, const BarrierParams& p) {
   const Vec2 dp = i.state.position - j.state.position;
   const Vec2 dv = i.state.velocity - j.state.velocity;
   const double dist = dp.norm();
   const double a = i.max_accel + j.max_accel;
-  const double gap = dist - (i.radius + j.radius);
-  return guarded_sqrt(2.0 * a * gap, 2.0 * a * p.min_gap) + dp.dot(dv) / dist;
+  const double closing = dp.dot(dv) / dist;
+  double gap = dist - (i.radius + j.radius);
+  gap -= usable_margin(gap, closing, a, delay_margin(i) + delay_margin(j));
+  return guarded_sqrt(2.0 * a * gap, 2.0 * a * p.min_gap) + closing;
 }
 
 LinearRow pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& ai, const BarrierAgent& aj,
@@ -25,8 +38,10 @@ LinearRow pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& ai, const
   const double dist = std::max(dp.norm(), 1e-9);
   const Vec2 n = dp / dist;
   const double a = ai.max_accel + aj.max_accel;
-  const double root = guarded_sqrt(2.0 * a * (dist - ai.radius - aj.radius), 2.0 * a * p.min_gap);
   const double closing = n.dot(dv);  // > 0 when separating
+  double gap = dist - ai.radius - aj.radius;
+  gap -= usable_margin(gap, closing, a, delay_margin(ai) + delay_margin(aj));
+  const double root = guarded_sqrt(2.0 * a * gap, 2.0 * a * p.min_gap);
   const double h = root + closing;
   const double tangential2 = std::max(0.0, dv.squaredNorm() - closing * closing);
   LinearRow row;
@@ -43,8 +58,10 @@ double wall_barrier(const BarrierAgent& a, const Vec2& closest, const BarrierPar
   const double dist = d.norm();
   const Vec2 n = d / dist;
   const double alpha = a.max_accel;
-  return guarded_sqrt(2.0 * alpha * (dist - a.radius), 2.0 * alpha * p.min_gap) +
-         n.dot(a.state.velocity);
+  const double closing = n.dot(a.state.velocity);
+  double gap = dist - a.radius;
+  gap -= usable_margin(gap, closing, alpha, delay_margin(a));
+  return guarded_sqrt(2.0 * alpha * gap, 2.0 * alpha * p.min_gap) + closing;
 }
 
 LinearRow wall_row(std::int32_t i, const BarrierAgent& a, const Vec2& closest, const BarrierParams& p) {
@@ -52,8 +69,10 @@ LinearRow wall_row(std::int32_t i, const BarrierAgent& a, const Vec2& closest, c
   const double dist = std::max(d.norm(), 1e-9);
   const Vec2 n = d / dist;
   const double alpha = a.max_accel;
-  const double root = guarded_sqrt(2.0 * alpha * (dist - a.radius), 2.0 * alpha * p.min_gap);
   const double closing = n.dot(a.state.velocity);
+  double gap = dist - a.radius;
+  gap -= usable_margin(gap, closing, alpha, delay_margin(a));
+  const double root = guarded_sqrt(2.0 * alpha * gap, 2.0 * alpha * p.min_gap);
   const double h = root + closing;
   LinearRow row;
   row.i = i;
@@ -80,7 +99,8 @@ double row_cutoff_gap(double a, double closing_speed, double gamma) {
   // Worst case (approaching at closing_speed, no tangential motion):
   //   b(s) = gamma (w - c)^3 - a c / w,  w = sqrt(2 a s),
   // is increasing in s; the row is implied by ||u_i||, ||u_j|| within their bounds
-  // once b(s) >= a (normalised row: |n.(u_i - u_j)| <= a).
+  // once b(s) >= a (normalised row: |n.(u_i - u_j)| <= a). With margins, s is the
+  // gap left after them.
   if (!(a > 0.0)) return 0.0;  // nothing can brake: no row is ever built for it
   const double c = closing_speed;
   auto implied = [&](double s) {
@@ -120,9 +140,13 @@ void BarrierBuilder::add_single_agent_rows(std::int32_t i, const BarrierAgent& a
 void BarrierBuilder::build(const std::vector<BarrierAgent>& agents, std::vector<LinearRow>& rows) {
   rows.clear();
   if (agents.empty()) return;
-  double max_reach = 0.0, max_radius = 0.0;
-  for (const BarrierAgent& a : agents) {
+  double max_reach = 0.0, max_radius = 0.0, max_margin = 0.0;
+  margins_.resize(agents.size());
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const BarrierAgent& a = agents[i];
+    margins_[i] = delay_margin(a);
     max_radius = std::max(max_radius, a.radius);
+    max_margin = std::max(max_margin, margins_[i]);
     if (!(a.max_accel > 0.0)) continue;
     // Pairs with a static obstacle have only this agent's authority.
     max_reach = std::max({max_reach, cached_cutoff(2.0 * a.max_accel, 2.0 * a.max_speed),
@@ -130,7 +154,7 @@ void BarrierBuilder::build(const std::vector<BarrierAgent>& agents, std::vector<
   }
   positions_.resize(agents.size());
   for (std::size_t i = 0; i < agents.size(); ++i) positions_[i] = agents[i].state.position;
-  const double query = 2.0 * max_radius + max_reach;
+  const double query = 2.0 * (max_radius + max_margin) + max_reach;
   grid_.build(positions_, query);
   for (std::size_t i = 0; i < agents.size(); ++i) {
     const BarrierAgent& a = agents[i];
@@ -139,11 +163,11 @@ void BarrierBuilder::build(const std::vector<BarrierAgent>& agents, std::vector<
       if (j <= i) continue;  // each pair once
       const BarrierAgent& b = agents[j];
       if (!(a.max_accel + b.max_accel > 0.0)) continue;  // two static obstacles
-      const double gap = (a.state.position - b.state.position).norm() - a.radius - b.radius;
+      const double gap = (a.state.position - b.state.position).norm() - a.radius - b.radius - margins_[i] - margins_[j];
       if (gap > cached_cutoff(a.max_accel + b.max_accel, a.max_speed + b.max_speed)) continue;
       rows.push_back(pair_row(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j), a, b, params_));
     }
-    const double wall_range = a.radius + cached_cutoff(a.max_accel, a.max_speed);
+    const double wall_range = a.radius + margins_[i] + cached_cutoff(a.max_accel, a.max_speed);
     add_single_agent_rows(static_cast<std::int32_t>(i), a, wall_range, rows);
   }
 }
@@ -157,7 +181,8 @@ void BarrierBuilder::build_all_pairs(const std::vector<BarrierAgent>& agents,
         rows.push_back(pair_row(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j), agents[i],
                               agents[j], params_));
     const BarrierAgent& a = agents[i];
-    add_single_agent_rows(static_cast<std::int32_t>(i), a, a.radius + cached_cutoff(a.max_accel, a.max_speed),
+    add_single_agent_rows(static_cast<std::int32_t>(i), a,
+                          a.radius + delay_margin(a) + cached_cutoff(a.max_accel, a.max_speed),
                           rows);
   }
 }

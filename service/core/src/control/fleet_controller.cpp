@@ -45,7 +45,7 @@ struct FleetController::Agent {
   double perturb_started = 0.0;
   Vec2 pseudo_goal{0.0, 0.0};
   std::uint64_t replans = 0;
-  double margin = 0.0;  ///< m, set_barrier_margin
+  double delay = 0.0;  ///< s, set_command_delay
 };
 
 FleetController::FleetController(const WorldSpec& world, const ControllerParams& params,
@@ -119,11 +119,11 @@ bool FleetController::set_goal(std::size_t i, const Vec2& position, const Vec2& 
 
 void FleetController::set_obstacle(std::size_t i, bool obstacle) { agents_.at(i).obstacle = obstacle; }
 
-void FleetController::set_barrier_margin(std::size_t i, double metres) {
-  agents_.at(i).margin = std::isfinite(metres) ? std::max(0.0, metres) : 0.0;
+void FleetController::set_command_delay(std::size_t i, double seconds) {
+  agents_.at(i).delay = std::isfinite(seconds) ? std::max(0.0, seconds) : 0.0;
 }
 
-double FleetController::barrier_margin(std::size_t i) const { return agents_.at(i).margin; }
+double FleetController::command_delay(std::size_t i) const { return agents_.at(i).delay; }
 
 void FleetController::plan_to_goal(Agent& a, const Vec2& from) {
   const PlanResult plan = planner_->plan(from, a.spec.goal, a.spec.radius,
@@ -214,8 +214,8 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
       v_pref[i] = desired_velocity(s, target, a.tracker.at_last(), limits, options_.nominal);
       u_hat[i] = nominal_acceleration(s, target, a.tracker.at_last(), limits, options_.nominal);
     }
-    const double margin = options_.barrier_margin_ticks * params_.dt * a.spec.max_speed + a.margin;
-    barrier[i] = {s, a.spec.radius + margin, a.spec.max_accel, a.spec.max_speed};
+    const double margin = options_.barrier_margin_ticks * params_.dt * a.spec.max_speed;
+    barrier[i] = {s, a.spec.radius + margin, a.spec.max_accel, a.spec.max_speed, a.delay};
   }
 
   AvoidanceOutput& res = avoidance_out_;

@@ -2,15 +2,11 @@
 
 namespace fleet {
 
-TickSchedule::TickSchedule(double dt, double early) : dt_(dt), early_(early) {}
+TickSchedule::TickSchedule(double dt) : dt_(dt) {}
 
 void TickSchedule::start(double now) {
   next_ = now;
   tick_ = ticks_ = overruns_ = periods_ = 0;
-}
-
-bool TickSchedule::due(double now, bool all_fresh) const {
-  return now >= next_ || (all_fresh && now >= next_ - early_);
 }
 
 TickTiming TickSchedule::finish(double start, double end) {

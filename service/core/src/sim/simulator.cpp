@@ -40,9 +40,13 @@ void Simulator::step() {
   bool all_arrived = true;
   for (std::size_t i = 0; i < states_.size(); ++i) {
     const AgentDecision& d = t.agents[i];
-    states_[i] = integrate(states_[i], d.u, dt);
+    // A simulated robot enforces its own limits whatever it is commanded (identity
+    // for every controller's commands up to rounding, so trajectories are unchanged).
+    const AgentSpec& spec = controller_->spec(i);
+    const Vec2 u = within_limits(states_[i].velocity, d.u, spec.max_accel, spec.max_speed, dt);
+    states_[i] = integrate(states_[i], u, dt);
     AgentTrack& track = record_.agents[i];
-    track.control.push_back(d.u);
+    track.control.push_back(u);
     track.nominal.push_back(d.u_hat);
     track.mode.push_back(d.mode);
     track.position.push_back(states_[i].position);

@@ -17,6 +17,10 @@ struct BarrierAgent {
   double radius = 0.2;     ///< r_i, m
   double max_accel = 1.0;  ///< alpha_i, m/s^2
   double max_speed = 0.5;  ///< v_max, m/s
+  /// tau_i, s: how much later than the state seen here the agent may still act on this
+  /// tick's command (real time: late commands ride through steps); 0 in lockstep. Its
+  /// barrier radius grows by the travel that allows, delay_margin() = v_max tau_i.
+  double delay = 0.0;
 };
 
 struct BarrierParams {
@@ -25,7 +29,17 @@ struct BarrierParams {
   double min_gap = 1e-4;    ///< guard on ||dp|| - D_s under the square root, m
 };
 
-/// h_ij = sqrt(2 a (||dp|| - D_s)) + dp.dv / ||dp||, a = alpha_i + alpha_j (m/s).
+/// m_i = v_max tau_i, m (m_ij = usable_margin of m_i + m_j): how far the agent can get from where the barrier sees it while
+/// it acts on a command up to tau_i late (docs/math.md, "Delayed commands").
+double delay_margin(const BarrierAgent& a);
+
+/// The part of a wanted margin (m) that a row takes: at most half the free space, the
+/// gap (m) left after braking from the closing speed (m/s, < 0 approaching) with
+/// authority a (m/s^2). So a margin never puts a state outside the safe set it was in
+/// without it; it grows only as the agents' state makes room.
+double usable_margin(double gap, double closing, double a, double wanted);
+
+/// h_ij = sqrt(2 a (||dp|| - D_s - m_ij)) + dp.dv / ||dp||, a = alpha_i + alpha_j (m/s).
 double pair_barrier(const BarrierAgent& i, const BarrierAgent& j, const BarrierParams& p);
 
 /// The row h_dot_ij + gamma h_ij^3 >= 0 written as -n.(u_i - u_j) <= b, n = dp/||dp||.
@@ -35,7 +49,7 @@ LinearRow pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& ai, const
 
 /// Wall barrier against the closest wall point c, as a static agent that takes no
 /// share of braking (a = alpha_i), treated as the half-plane through c with normal
-/// n = (p - c)/||p - c||: h = sqrt(2 alpha_i (n.(p - c) - r_i)) + n.v.
+/// n = (p - c)/||p - c||: h = sqrt(2 alpha_i (n.(p - c) - r_i - m_i'))  (m_i' = usable_margin of m_i) + n.v.
 double wall_barrier(const BarrierAgent& a, const Vec2& closest, const BarrierParams& p);
 LinearRow wall_row(std::int32_t i, const BarrierAgent& a, const Vec2& closest, const BarrierParams& p);
 
@@ -43,9 +57,9 @@ LinearRow wall_row(std::int32_t i, const BarrierAgent& a, const Vec2& closest, c
 /// None when the agent is at rest (one period cannot exceed v_max then).
 bool speed_row(std::int32_t i, const BarrierAgent& a, const BarrierParams& p, LinearRow& out);
 
-/// Largest gap s = ||dp|| - D_s at which a row with braking authority `a` (m/s^2)
-/// and closing speeds up to `closing_speed` (m/s) can still bind: beyond it the
-/// input bounds alone imply the row (docs/math.md), so it may be dropped.
+/// Largest gap s = ||dp|| - D_s - m_i - m_j at which a row with braking authority `a`
+/// (m/s^2) and closing speeds up to `closing_speed` (m/s) can still bind: beyond it
+/// the input bounds alone imply the row (docs/math.md), so it may be dropped.
 double row_cutoff_gap(double a, double closing_speed, double gamma);
 
 /// Builds every row that can bind for a set of agents: pairs within their cutoff
@@ -67,6 +81,7 @@ class BarrierBuilder {
   BarrierParams params_;
   NeighbourGrid grid_;
   std::vector<Vec2> positions_;
+  std::vector<double> margins_;
   std::vector<std::size_t> neighbours_;
   std::vector<WallContact> contacts_;
   std::vector<std::pair<std::pair<double, double>, double>> cutoffs_;

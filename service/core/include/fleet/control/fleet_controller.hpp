@@ -68,10 +68,11 @@ class FleetController {
   /// A dead agent stays in the world as a static obstacle: no share of braking in
   /// the barrier rows, and the others' nominal paths are replanned around it.
   void set_obstacle(std::size_t i, bool obstacle);
-  /// Extra barrier radius of agent i, m (>= 0), on top of barrier_margin_ticks: the
-  /// real-time daemon covers each agent's measured command delay with it.
-  void set_barrier_margin(std::size_t i, double metres);
-  double barrier_margin(std::size_t i) const;
+  /// How much later than its measured state agent i may still act on a command, s
+  /// (>= 0; BarrierAgent::delay): the real-time daemon sets it from the lags the agent
+  /// reports, and the agent's barrier radius grows with it (delay_margin).
+  void set_command_delay(std::size_t i, double seconds);
+  double command_delay(std::size_t i) const;
 
   std::size_t size() const;
   const AgentSpec& spec(std::size_t i) const;

@@ -1,0 +1,52 @@
+#pragma once
+// A simulated robot's side of the fleet protocol, without DDS (fleet_agent and
+// fleet_agent_swarm wrap it). It integrates its double integrator exactly, one
+// control step per sample, always within its own limits (within_limits), whatever
+// it is commanded. A command answers the state of one step (state_tick) and may
+// drive steps state_tick .. valid_through; for a step no held command may drive,
+// the agent brakes on its own. World frame, SI units.
+#include <cstdint>
+
+#include "fleet/dynamics/double_integrator.hpp"
+#include "fleet/realtime/command_validity.hpp"
+
+namespace fleet {
+
+class SimulatedAgent {
+ public:
+  SimulatedAgent(const AgentState& start, double max_accel, double max_speed, double dt);
+
+  enum class Receipt { Taken, Invalid, Older };
+  /// Non-finite commands, ones beyond alpha, and ones for a future step are Invalid;
+  /// one answering an older state than the held command is Older. Both are dropped.
+  Receipt receive(const Vec2& u, std::uint64_t state_tick, std::uint64_t valid_through);
+
+  /// Real time: step tick() -> tick() + 1 with the held command if it may drive this
+  /// step, else braking. Returns the command's lag (tick() - state_tick before the
+  /// step), or kNoCommandLag when the agent braked.
+  std::uint32_t step();
+  /// Lockstep: step with `u`, the command of this very step (within the limits).
+  void step_with(const Vec2& u);
+  /// Step braking to rest (a watchdog: the coordinator is gone).
+  void step_braking();
+  /// A restarted coordinator may be ahead: continue from its tick.
+  void set_tick(std::uint64_t tick) { tick_ = tick; }
+  /// Real time: the coordinator answered the newest state at its tick `k`; from now on
+  /// this agent's steps carry the coordinator's tick numbers (so that recordings of
+  /// all agents line up by tick). Moves forward only, the held command with it.
+  void align(std::uint64_t k);
+
+  const AgentState& state() const { return state_; }
+  std::uint64_t tick() const { return tick_; }
+  bool holds_command() const { return held_; }
+
+ private:
+  AgentState state_;
+  double max_accel_, max_speed_, dt_;
+  std::uint64_t tick_ = 0;
+  bool held_ = false;
+  Vec2 u_{0.0, 0.0};
+  std::uint64_t state_tick_ = 0, valid_through_ = 0;
+};
+
+}  // namespace fleet
