@@ -26,6 +26,7 @@ edds::TypeSupport type_of(TopicId t) {
     case TopicId::AgentCommand: return edds::TypeSupport(new msg::AgentCommandPubSubType());
     case TopicId::GoalRequest: return edds::TypeSupport(new msg::GoalRequestPubSubType());
     case TopicId::AgentStatus: return edds::TypeSupport(new msg::AgentStatusPubSubType());
+    case TopicId::Diagnostics: return edds::TypeSupport(new msg::TickDiagnosticsPubSubType());
   }
   throw std::logic_error("unknown topic");
 }
@@ -167,7 +168,7 @@ FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int c
   publisher_ = participant_->create_publisher(edds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(edds::SUBSCRIBER_QOS_DEFAULT);
   for (const auto t : {TopicId::World, TopicId::AgentInfo, TopicId::AgentState, TopicId::AgentCommand,
-                       TopicId::GoalRequest, TopicId::AgentStatus}) {
+                       TopicId::GoalRequest, TopicId::AgentStatus, TopicId::Diagnostics}) {
     edds::TypeSupport type = type_of(t);
     type.register_type(participant_);
     topics_[t] = participant_->create_topic(topic_name(t), type.get_type_name(), edds::TOPIC_QOS_DEFAULT);

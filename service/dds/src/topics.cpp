@@ -15,6 +15,7 @@ const char* topic_name(TopicId t) {
     case TopicId::AgentCommand: return "fleet/agent_command";
     case TopicId::GoalRequest: return "fleet/goal_request";
     case TopicId::AgentStatus: return "fleet/agent_status";
+    case TopicId::Diagnostics: return "fleet/diagnostics";
   }
   return "fleet/unknown";
 }
@@ -24,7 +25,8 @@ namespace {
 /// Late joiners (a restarted daemon, a new agent) must get these at once; the
 /// streams (states, commands) only need the newest sample of each agent.
 bool transient_local(TopicId t) {
-  return t == TopicId::World || t == TopicId::GoalRequest || t == TopicId::AgentStatus || t == TopicId::AgentInfo;
+  return t == TopicId::World || t == TopicId::GoalRequest || t == TopicId::AgentStatus || t == TopicId::AgentInfo ||
+         t == TopicId::Diagnostics;  // a tool that joins sees the latest tick's budget at once
 }
 
 int clamp_capacity(int capacity) { return std::clamp(capacity, 1, kMaxCapacity); }
@@ -74,6 +76,7 @@ void apply(Qos& q, TopicId t) {
 
 int max_instances(TopicId t, int capacity) {
   if (t == TopicId::World) return 1;  // not keyed
+  if (t == TopicId::Diagnostics) return kDiagnosticsInstances;
   const int agents = clamp_capacity(capacity);
   return t == TopicId::AgentStatus ? agents + kRejectedStatusSlots : agents;
 }

@@ -139,6 +139,7 @@ class FleetParticipant {
   Writer<msg::AgentCommand> command_writer() { return writer<msg::AgentCommand>(TopicId::AgentCommand); }
   Writer<msg::GoalRequest> goal_writer() { return writer<msg::GoalRequest>(TopicId::GoalRequest); }
   Writer<msg::AgentStatus> status_writer() { return writer<msg::AgentStatus>(TopicId::AgentStatus); }
+  Writer<msg::TickDiagnostics> diagnostics_writer() { return writer<msg::TickDiagnostics>(TopicId::Diagnostics); }
 
   Reader<msg::World> world_reader() { return reader<msg::World>(TopicId::World); }
   Reader<msg::AgentInfo> info_reader() { return reader<msg::AgentInfo>(TopicId::AgentInfo); }
@@ -157,6 +158,9 @@ class FleetParticipant {
   }
   Reader<msg::GoalRequest> goal_reader() { return reader<msg::GoalRequest>(TopicId::GoalRequest); }
   Reader<msg::AgentStatus> status_reader() { return reader<msg::AgentStatus>(TopicId::AgentStatus); }
+  /// The newest tick diagnostics of each coordinator (counters are cumulative, so
+  /// a reader that skips samples loses no totals).
+  Reader<msg::TickDiagnostics> diagnostics_reader() { return reader<msg::TickDiagnostics>(TopicId::Diagnostics); }
 
   /// Readers that see only the ids `gate` lets through, filtered in this process
   /// before a sample takes an instance of the reader (`gate` must outlive the

@@ -11,7 +11,7 @@
 
 namespace fleet::dds {
 
-enum class TopicId { World, AgentInfo, AgentState, AgentCommand, GoalRequest, AgentStatus };
+enum class TopicId { World, AgentInfo, AgentState, AgentCommand, GoalRequest, AgentStatus, Diagnostics };
 
 const char* topic_name(TopicId t);
 
@@ -25,6 +25,8 @@ inline constexpr int kToolParticipants = 32;
 /// Status instances beyond one per agent: rejections of ids that have no slot
 /// (unknown ids, a full fleet). The daemon keeps at most this many undelivered.
 inline constexpr int kRejectedStatusSlots = 64;
+/// Coordinators whose tick diagnostics a reader keeps apart (one instance each).
+inline constexpr int kDiagnosticsInstances = 8;
 
 /// Writer and reader QoS for a topic (they always match each other), with every
 /// resource limit sized for `capacity` agents.
