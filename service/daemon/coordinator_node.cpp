@@ -24,6 +24,9 @@ std::string fmt_point(const Vec2& p) {
   return os.str();
 }
 using GuidPrefix = eprosima::fastrtps::rtps::GuidPrefix_t;
+/// Real time: periods of travel always in every barrier radius (a state one period
+/// old, its command applied one period late).
+constexpr double kBaseDelaySteps = 2.0;
 }  // namespace
 
 struct CoordinatorNode::Slot {
@@ -37,18 +40,25 @@ struct CoordinatorNode::Slot {
   GuidPrefix owner;            ///< participant that owns this id
   bool has_owner = false;
   std::string reason;          ///< shown on the status topic
+  double received_at = 0.0;    ///< wall-clock s the current state arrived
+  bool commanded = false;      ///< a command was sent (its lag reports count from then)
+  CommandValidity validity;    ///< real time: steps a command may drive, and the margin
+  double delay = 0.0;          ///< s, the command delay the barrier covers (follows validity, slew-limited)
 };
 
 CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options)
     : scenario_(scenario),
       options_(options),
       controller_(scenario.world, scenario.controller, [&] {
+        // Real time: two periods of travel are always in the radius; measured delay
+        // beyond them is added where the state leaves room (BarrierAgent::delay).
         FleetControllerOptions c = options.controller;
-        if (!options.lockstep) c.barrier_margin_ticks = options.realtime_margin;
+        if (!options.lockstep) c.barrier_margin_ticks = kBaseDelaySteps;
         return c;
       }()),
       gate_(static_cast<std::size_t>(options.capacity)),
-      participant_(options.domain, "fleet_daemon", options.capacity) {
+      participant_(options.domain, "fleet_daemon", options.capacity),
+      schedule_(scenario.controller.dt) {
   if (scenario_.agents.size() > gate_.capacity())
     throw std::runtime_error("the scenario has " + std::to_string(scenario_.agents.size()) +
                              " agents, more than --capacity " + std::to_string(options.capacity));
@@ -58,6 +68,7 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
   world_writer_ = participant_.world_writer();
   command_writer_ = participant_.command_writer();
   status_writer_ = participant_.status_writer();
+  diagnostics_writer_ = participant_.diagnostics_writer();
   info_reader_ = participant_.info_reader(gate_, dds::GateMode::AdmitNew);
   state_reader_ = participant_.state_reader(gate_);
   goal_reader_ = participant_.goal_reader(gate_);
@@ -68,6 +79,7 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
     index_[a.id] = i;
     Slot s;
     s.state = {a.start, Vec2::Zero()};
+    s.validity = CommandValidity(options_.validity);
     slots_.push_back(s);
     controller_.set_obstacle(i, true);  // until it shows up
   }
@@ -147,8 +159,7 @@ void CoordinatorNode::report_refused() {
   }
 }
 
-void CoordinatorNode::handle_info(const msg::AgentInfo& m, const eprosima::fastdds::dds::SampleInfo& info,
-                                  double wall_now) {
+void CoordinatorNode::handle_info(const msg::AgentInfo& m, const eprosima::fastdds::dds::SampleInfo& info) {
   const std::string& id = m.agent_id();
   const GuidPrefix who = info.sample_identity.writer_guid().guidPrefix;
   if (id.empty() || id.size() > dds::kMaxAgentIdLength)
@@ -197,6 +208,7 @@ std::size_t CoordinatorNode::join(const std::string& id, const Vec2& at, double 
   const std::size_t i = controller_.add_agent(spec, false, nullptr);
   index_[id] = i;
   Slot s;
+  s.validity = CommandValidity(options_.validity);
   s.connected = true;
   s.owner = pj->second.owner;
   s.has_owner = true;
@@ -257,6 +269,8 @@ void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fas
   s.tick = m.tick();
   s.have_state = true;
   s.last_seen = wall_now;
+  s.received_at = wall_now;
+  if (s.commanded) s.validity.report(m.command_lag());
   s.stale = false;
   controller_.set_obstacle(i, false);
   if (was_stale && !first) spdlog::info("agent '{}' is back at {}", m.agent_id(), fmt_point(p));
@@ -294,7 +308,7 @@ void CoordinatorNode::drain_inputs(double wall_now) {
   msg::AgentState state;
   msg::GoalRequest goal;
   eprosima::fastdds::dds::SampleInfo si;
-  while (info_reader_.take(info, &si)) handle_info(info, si, wall_now);
+  while (info_reader_.take(info, &si)) handle_info(info, si);
   while (state_reader_.take(state, &si)) handle_state(state, si, wall_now);
   while (goal_reader_.take(goal)) handle_goal(goal);
   report_refused();
@@ -339,14 +353,30 @@ void CoordinatorNode::publish_status(std::size_t i, std::uint64_t k, AgentMode m
   status_writer_.write(st);
 }
 
-void CoordinatorNode::compute_and_publish(std::uint64_t k) {
+void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, msg::TickDiagnostics& d) {
+  const double dt = scenario_.controller.dt;
   std::vector<AgentState> states;
   states.reserve(slots_.size());
-  for (const Slot& s : slots_) states.push_back(s.state);
-  const FleetTick& t = controller_.tick(static_cast<double>(k) * scenario_.controller.dt, states);
+  double max_margin = 0.0, oldest = 0.0;
+  std::uint32_t stale = 0;
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    const Slot& s = slots_[i];
+    states.push_back(s.state);
+    stale += s.have_state && s.stale;
+    if (options_.lockstep || !s.have_state || s.stale) continue;
+    // Real time: a command may act on a state up to (L - 1) dt newer than it saw.
+    Slot& m = slots_[i];
+    m.delay = std::max(0.0, m.validity.delay(dt) - (kBaseDelaySteps - 1) * dt);
+    controller_.set_command_delay(i, m.delay);
+    BarrierAgent b{s.state, controller_.spec(i).radius, controller_.spec(i).max_accel, controller_.spec(i).max_speed, m.delay};
+    max_margin = std::max(max_margin, kBaseDelaySteps * dt * b.max_speed + delay_margin(b));
+    oldest = std::max(oldest, tick_start - s.received_at);
+  }
+  const FleetTick& t = controller_.tick(static_cast<double>(k) * dt, states);
   for (const auto& [i, e] : t.new_pseudo_goals)
     spdlog::info("agent '{}' deadlocked at {}: pseudo-goal {}", controller_.spec(i).id, fmt_point(e.from),
                  fmt_point(e.pseudo_goal));
+  std::uint32_t served = 0;
   for (std::size_t i = 0; i < slots_.size(); ++i) {
     Slot& s = slots_[i];
     if (s.have_state && !s.stale) {
@@ -356,11 +386,58 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k) {
       c.tick(k);
       c.mode(dds::to_msg(t.agents[i].mode));
       c.state_tick(s.tick);
-      if (!command_writer_.write(c))  // logged by the writer; the agent must hear why
+      // Lockstep: the agent waits for exactly this command. Real time: it may also
+      // drive the next L - 1 steps if their commands are late.
+      c.valid_through_tick(options_.lockstep ? s.tick : s.tick + static_cast<std::uint64_t>(s.validity.steps() - 1));
+      c.state_wait(options_.lockstep ? 0.0 : tick_start - s.received_at);
+      if (command_writer_.write(c)) {
+        ++served;
+      } else {  // logged by the writer; the agent must hear why
         s.reason = "command of tick " + std::to_string(k) + " not sent: the command writer refused it (see daemon log)";
+      }
+      s.commanded = true;
     }
     if (s.connected || s.have_state) publish_status(i, k, t.agents[i].mode);
   }
+  qp_components_ += static_cast<std::uint64_t>(t.stats.qp_solves);
+  qp_fast_ += static_cast<std::uint64_t>(t.stats.fast_solves);
+  qp_ipopt_ += static_cast<std::uint64_t>(t.stats.ipopt_components);
+  ipopt_calls_ += static_cast<std::uint64_t>(t.stats.ipopt_calls);
+  fallbacks_ += static_cast<std::uint64_t>(t.stats.fallbacks);
+  d.coordinator("fleet_daemon");
+  d.tick(k);
+  d.period(dt);
+  d.agents_served(served);
+  d.stale_agents(stale);
+  d.qp_components(static_cast<std::uint32_t>(t.stats.qp_solves));
+  d.qp_fast(static_cast<std::uint32_t>(t.stats.fast_solves));
+  d.qp_ipopt(static_cast<std::uint32_t>(t.stats.ipopt_components));
+  d.fallbacks(static_cast<std::uint32_t>(t.stats.fallbacks));
+  d.oldest_state_ms(1e3 * oldest);
+  d.max_margin_m(max_margin);
+}
+
+void CoordinatorNode::account(const TickTiming& timing, msg::TickDiagnostics& d) {
+  d.compute_ms(1e3 * timing.compute_s);
+  d.late_ms(1e3 * timing.late_s);
+  d.ticks(schedule_.ticks());
+  d.overruns(schedule_.overruns());
+  d.on_time_ratio(options_.lockstep ? 1.0 : schedule_.on_time_ratio());
+  diagnostics_writer_.write(d);
+  const double dt = scenario_.controller.dt;
+  if (!timing.overran && timing.skipped == 0 && timing.late_s <= 0.5 * dt) return;
+  ++behind_ticks_;
+  worst_late_ = std::max(worst_late_, timing.late_s);
+  worst_compute_ = std::max(worst_compute_, timing.compute_s);
+  const double now = wall_clock();
+  if (now - last_behind_log_ < options_.behind_log_period) return;
+  spdlog::warn("behind the {:.0f} ms period: {} late or overrunning ticks since the last warning (late up to {:.1f} ms, "
+               "compute up to {:.1f} ms), {} overruns in {} ticks; barrier margins up to {:.3f} m, oldest state {:.1f} ms",
+               1e3 * dt, behind_ticks_, 1e3 * worst_late_, 1e3 * worst_compute_, schedule_.overruns(),
+               schedule_.ticks(), d.max_margin_m(), d.oldest_state_ms());
+  last_behind_log_ = now;
+  behind_ticks_ = 0;
+  worst_late_ = worst_compute_ = 0.0;
 }
 
 int CoordinatorNode::run(const std::atomic<bool>& stop) {
@@ -368,7 +445,6 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
   std::uint64_t k = 0;
   bool started = false;
   const double t_start = wall_clock();
-  double next_tick = t_start;
   double waiting_since = t_start;
   while (!stop.load()) {
     const double now = wall_clock();
@@ -409,22 +485,44 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
           continue;
         }
       }
-      compute_and_publish(k++);
+      const double start = wall_clock();
+      msg::TickDiagnostics d;
+      compute_and_publish(k++, start, d);
       waiting_since = wall_clock();
+      // Lockstep has no clock to keep: a tick is never late nor an overrun; the
+      // schedule only counts it.
+      TickTiming timing;
+      timing.compute_s = waiting_since - start;
+      schedule_.finish(schedule_.scheduled(), schedule_.scheduled());
+      account(timing, d);
     } else {
-      if (now < next_tick) {
-        std::this_thread::sleep_for(std::chrono::duration<double>(std::min(next_tick - now, 0.002)));
+      if (!started) {
+        schedule_.start(now);
+        started = true;
+      }
+      // Due at T_k; the agents' phase locks put their states just before it.
+      if (!schedule_.due(now)) {
+        state_reader_.wait(std::clamp(schedule_.scheduled() - now, 0.0002, 0.002));  // or a state arrives
         continue;
       }
-      update_staleness(now);
-      compute_and_publish(k++);
-      next_tick += dt;
-      if (wall_clock() > next_tick + dt) next_tick = wall_clock();  // overrun: do not burst
+      const double start = wall_clock();
+      update_staleness(start);
+      msg::TickDiagnostics d;
+      k = schedule_.next_tick();
+      compute_and_publish(k, start, d);
+      account(schedule_.finish(start, wall_clock()), d);
+      k = schedule_.next_tick();
     }
     if (options_.max_time > 0 && static_cast<double>(k) * dt >= options_.max_time) break;
   }
   spdlog::info("daemon stopping after {} ticks; {} samples of ids without a slot were filtered out", k,
                gate_.refused_samples());
+  spdlog::info("QP solver {}: {} components solved, {} on the certified fast path, {} by Ipopt in {} calls; "
+               "{} braking fallbacks", to_string(options_.controller.qp_solver), qp_components_, qp_fast_, qp_ipopt_,
+               ipopt_calls_, fallbacks_);
+  if (!options_.lockstep)
+    spdlog::info("real-time budget: {} ticks, {} overruns, on-time ratio {:.4f}", schedule_.ticks(),
+                 schedule_.overruns(), schedule_.on_time_ratio());
   return 0;
 }
 

@@ -10,6 +10,8 @@
 
 #include "fleet/control/fleet_controller.hpp"
 #include "fleet/dds/fleet_participant.hpp"
+#include "fleet/realtime/command_validity.hpp"
+#include "fleet/realtime/tick_schedule.hpp"
 #include "fleet/scenario/scenario.hpp"
 
 namespace fleet {
@@ -25,8 +27,8 @@ struct DaemonOptions {
   double startup_timeout = 30.0;  ///< s lockstep waits for the scenario's agents at start
   double jump_margin = 0.5;       ///< m tolerated beyond what the dynamics allow
   double max_time = 0.0;          ///< simulated s after which the daemon exits (0: never)
-  double realtime_margin = 2.0;   ///< real time: barrier radii grow by this many ticks of travel
-                                  ///< at v_max, covering state and command latency
+  CommandValidityParams validity; ///< real time: command validity and barrier margin per agent
+  double behind_log_period = 5.0; ///< s between warnings while the daemon is behind its period
   FleetControllerOptions controller;
 };
 
@@ -43,7 +45,7 @@ class CoordinatorNode {
  private:
   struct Slot;
   void drain_inputs(double wall_now);
-  void handle_info(const msg::AgentInfo& m, const eprosima::fastdds::dds::SampleInfo& info, double wall_now);
+  void handle_info(const msg::AgentInfo& m, const eprosima::fastdds::dds::SampleInfo& info);
   void handle_state(const msg::AgentState& m, const eprosima::fastdds::dds::SampleInfo& info, double wall_now);
   void handle_goal(const msg::GoalRequest& m);
   std::size_t join(const std::string& id, const Vec2& at, double wall_now);
@@ -53,7 +55,9 @@ class CoordinatorNode {
   bool tick_ready(std::uint64_t k) const;
   bool any_live() const;
   void update_staleness(double wall_now);
-  void compute_and_publish(std::uint64_t k);
+  /// One tick: commands for every live agent, statuses; fills `d` (but the timing).
+  void compute_and_publish(std::uint64_t k, double tick_start, msg::TickDiagnostics& d);
+  void account(const TickTiming& timing, msg::TickDiagnostics& d);
   void publish_status(std::size_t i, std::uint64_t k, AgentMode mode);
 
   Scenario scenario_;
@@ -64,6 +68,7 @@ class CoordinatorNode {
   dds::Writer<msg::World> world_writer_;
   dds::Writer<msg::AgentCommand> command_writer_;
   dds::Writer<msg::AgentStatus> status_writer_;
+  dds::Writer<msg::TickDiagnostics> diagnostics_writer_;
   dds::Reader<msg::AgentInfo> info_reader_;
   dds::Reader<msg::AgentState> state_reader_;
   dds::Reader<msg::GoalRequest> goal_reader_;
@@ -81,6 +86,11 @@ class CoordinatorNode {
   };
   std::deque<Rejection> rejections_;  ///< status instances of ids without a slot, oldest first
   std::uint64_t rejections_unpublished_ = 0;
+  TickSchedule schedule_;
+  // Totals over the run, for the log and the diagnostics.
+  std::uint64_t qp_components_ = 0, qp_fast_ = 0, qp_ipopt_ = 0, ipopt_calls_ = 0, fallbacks_ = 0;
+  std::uint64_t behind_ticks_ = 0;  ///< late or overran since the last warning
+  double last_behind_log_ = -1e9, worst_late_ = 0.0, worst_compute_ = 0.0;
 };
 
 }  // namespace fleet
