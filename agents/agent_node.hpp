@@ -1,8 +1,11 @@
 #pragma once
-// One simulated robot: integrates its own double-integrator dynamics, publishes
-// its state, applies the coordinator's latest command, and brakes to rest on its
-// own when commands stop for longer than the watchdog period (in lockstep: only
-// once the daemon is gone, by the liveliness of its World writer).
+// One simulated robot over DDS: a SimulatedAgent (exact double integrator within
+// its own limits; a command drives only the steps it is valid for, else the robot
+// brakes) that publishes its state once per step. In real time it samples on the
+// coordinator's tick clock (SamplePhaseLock, from the wait each command reports).
+// It logs when commands stop for longer than the watchdog period and brakes to
+// rest (in lockstep: only once the daemon is gone, by the liveliness of its
+// World writer).
 #include <atomic>
 #include <map>
 #include <string>
@@ -10,6 +13,8 @@
 
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dynamics/double_integrator.hpp"
+#include "fleet/realtime/sample_phase_lock.hpp"
+#include "fleet/realtime/simulated_agent.hpp"
 
 namespace fleet {
 
@@ -27,6 +32,7 @@ struct AgentNodeOptions {
                              ///< and the daemon's World writer is not alive)
   double republish = 0.2;    ///< s between repeats of an unanswered lockstep state
   std::string latency_out;   ///< write state-to-command latencies (s), one per line
+  double target_wait = kTargetStateWait;  ///< s a state should wait at the coordinator (real time)
 };
 
 class AgentNode {
@@ -36,8 +42,8 @@ class AgentNode {
   int run(const std::atomic<bool>& stop);
 
  private:
-  void publish_state();
-  void apply(const Vec2& u);
+  void publish_state(std::uint32_t command_lag);
+  void take_commands(double now);
 
   AgentNodeOptions o_;
   dds::FleetParticipant participant_;
@@ -45,9 +51,12 @@ class AgentNode {
   dds::Writer<msg::AgentState> state_writer_;
   dds::Reader<msg::AgentCommand> command_reader_;
   dds::Reader<msg::World> world_reader_;  ///< only for the daemon's liveliness
-  AgentState state_;
-  std::uint64_t tick_ = 0;
+  SimulatedAgent sim_;
+  SamplePhaseLock phase_;
   bool braking_ = false;
+  double last_command_ = 0.0, last_publish_ = 0.0, last_invalid_note_ = -1e9;
+  double sampled_at_ = 0.0;  ///< real time: when the newest state's sample was due
+  double next_step_ = 0.0;   ///< ... and when the next one is
   std::map<std::uint64_t, double> sent_at_;  ///< tick -> wall time it was published
   std::vector<double> latencies_;
 };

@@ -1,19 +1,24 @@
 // fleet_agent_swarm: many simulated agents in one process (one DDS participant),
 // real-time mode, for scale tests: agents [from, to) of a scenario file.
-// Same behaviour per agent as fleet_agent (exact double integrator, latest command,
-// braking watchdog); exit 0 after SIGINT/SIGTERM.
+// Same behaviour per agent as fleet_agent in real time (a SimulatedAgent each: exact
+// double integrator within its limits, a command drives only its valid steps, braking
+// otherwise), all sampled together on the coordinator's tick clock (one phase lock,
+// on the shortest wait any of them reports); exit 0 after SIGINT/SIGTERM.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <fstream>
 #include <map>
+#include <vector>
 #include <thread>
 
 #include "fleet/dds/convert.hpp"
 #include "fleet/dds/fleet_participant.hpp"
-#include "fleet/dynamics/double_integrator.hpp"
+#include "fleet/realtime/sample_phase_lock.hpp"
+#include "fleet/realtime/simulated_agent.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 
 namespace {
@@ -23,10 +28,9 @@ double wall_clock() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 struct Sim {
-  fleet::AgentSpec spec;
-  fleet::AgentState state;
-  fleet::Vec2 u{0.0, 0.0};
+  fleet::SimulatedAgent agent;
   double last_command = 0.0;
+  std::uint64_t answered = 0;  ///< newest state tick whose command latency was counted
 };
 }  // namespace
 
@@ -37,7 +41,7 @@ int main(int argc, char** argv) {
   int domain = 0;
   int capacity = fleet::dds::kDefaultCapacity;
   double watchdog = 0.5;
-  std::string log_level = "info";
+  std::string log_level = "info", latency_out;
   app.add_option("scenario", file, "Scenario YAML")->required();
   app.add_option("--from", from, "First agent index");
   app.add_option("--to", to, "One past the last agent index");
@@ -47,6 +51,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--watchdog", watchdog, "Seconds without a command before an agent brakes")
       ->check(CLI::PositiveNumber);
+  app.add_option("--latency-out", latency_out,
+                 "Write every agent's state-to-command latencies (s) to this file at exit");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   CLI11_PARSE(app, argc, argv);
@@ -81,7 +87,7 @@ int main(int argc, char** argv) {
   std::map<std::string, Sim> sims;
   for (std::size_t i = from; i < to; ++i) {
     const fleet::AgentSpec& a = s.agents[i];
-    sims[a.id] = {a, {a.start, fleet::Vec2::Zero()}, fleet::Vec2::Zero(), 0.0};
+    sims.emplace(a.id, Sim{fleet::SimulatedAgent({a.start, fleet::Vec2::Zero()}, a.max_accel, a.max_speed, dt), 0.0, 0});
     fleet::msg::AgentInfo m;
     m.agent_id(a.id);
     m.radius(a.radius);
@@ -94,49 +100,92 @@ int main(int argc, char** argv) {
   const double t0 = wall_clock();
   while (!g_stop.load() && commands.matched() == 0 && wall_clock() - t0 < 30.0)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  auto publish = [&](const std::string& id, const Sim& sim, std::uint32_t lag) {
+    fleet::msg::AgentState m;
+    m.agent_id(id);
+    m.position(fleet::dds::to_msg(sim.agent.state().position));
+    m.velocity(fleet::dds::to_msg(sim.agent.state().velocity));
+    m.stamp(fleet::dds::now_msg());
+    m.tick(sim.agent.tick());
+    m.command_lag(lag);
+    state.write(m);
+  };
   const double start = wall_clock();
-  for (auto& [id, sim] : sims) sim.last_command = start;
+  for (auto& [id, sim] : sims) {
+    sim.last_command = start;
+    publish(id, sim, fleet::kNoCommandLag);  // tick 0: where it starts
+  }
   spdlog::info("{} agents on domain {}, capacity {}", sims.size(), domain, capacity);
-  std::uint64_t tick = 0;
+  fleet::SamplePhaseLock phase(dt, fleet::kTargetStateWait);
   std::size_t braking = 0;
-  double next = start;
+  double sampled_at = start, next = phase.next_sample(start);
+  double shortest_wait = 1e9;  // over the commands answering our newest states
+  std::map<std::uint64_t, double> sent_at;  // tick -> when every agent published it
+  std::vector<double> latencies;
   fleet::msg::AgentCommand c;
   while (!g_stop.load()) {
     const double now = wall_clock();
     while (commands.take(c)) {
       auto it = sims.find(c.agent_id());
       if (it == sims.end()) continue;
+      fleet::SimulatedAgent& agent = it->second.agent;
       const fleet::Vec2 u = fleet::dds::from_msg(c.acceleration());
-      if (!fleet::is_finite(u) || u.norm() > it->second.spec.max_accel * (1 + 1e-6)) continue;
-      it->second.u = u;
+      if (agent.receive(u, c.state_tick(), c.valid_through_tick()) == fleet::SimulatedAgent::Receipt::Invalid) continue;
       it->second.last_command = now;
+      if (c.state_tick() == agent.tick()) {
+        if (c.state_wait() < shortest_wait) {
+          // Move the next sample now, before it is due, by the least waited state:
+          // the agent closest to missing its tick.
+          shortest_wait = c.state_wait();
+          next = phase.next_sample(sampled_at, shortest_wait);
+        }
+        agent.align(c.tick());
+      }
+      if (auto at = sent_at.find(c.state_tick()); at != sent_at.end() && c.state_tick() > it->second.answered) {
+        latencies.push_back(now - at->second);
+        it->second.answered = c.state_tick();
+      }
     }
     if (now < next) {
       commands.wait(std::min(next - now, 0.005));
       continue;
     }
-    next += dt;
-    if (now > next + dt) next = now + dt;  // overrun: step once, do not burst
+    shortest_wait = 1e9;
+    const int due = fleet::steps_due(now, next, dt);
     std::size_t braking_now = 0;
-    for (auto& [id, sim] : sims) {
-      const bool brake = now - sim.last_command > watchdog;
-      braking_now += brake;
-      const fleet::Vec2 u =
-          brake ? fleet::braking_acceleration(sim.state.velocity, sim.spec.max_accel, dt) : sim.u;
-      sim.state = fleet::integrate(sim.state, u, dt);
-      fleet::msg::AgentState m;
-      m.agent_id(id);
-      m.position(fleet::dds::to_msg(sim.state.position));
-      m.velocity(fleet::dds::to_msg(sim.state.velocity));
-      m.stamp(fleet::dds::now_msg());
-      m.tick(tick);
-      state.write(m);
+    const double stepped_at = wall_clock();  // each state is sampled (and sent) from here on
+    // Every step that fell due (a late process catches up: its robots did not stop).
+    for (int k = 0; k < std::min(due, fleet::kMaxCatchUpSteps); ++k) {
+      braking_now = 0;
+      for (auto& [id, sim] : sims) {
+        const bool gone = now - sim.last_command > watchdog;
+        braking_now += gone;
+        std::uint32_t lag = fleet::kNoCommandLag;
+        if (gone)
+          sim.agent.step_braking();
+        else
+          lag = sim.agent.step();
+        publish(id, sim, lag);
+      }
+      sampled_at = next;
+      next = phase.next_sample(sampled_at);
+    }
+    if (due > fleet::kMaxCatchUpSteps) {  // suspended: start again from now
+      sampled_at = now;
+      next = phase.next_sample(now);
+    }
+    if (!latency_out.empty() && !sims.empty()) {
+      sent_at[sims.begin()->second.agent.tick()] = stepped_at;
+      while (sent_at.size() > 256) sent_at.erase(sent_at.begin());
     }
     if (braking_now != braking)
       spdlog::log(braking_now > braking ? spdlog::level::warn : spdlog::level::info,
                   "{} of {} agents without a command for {} s, braking to rest", braking_now, sims.size(), watchdog);
     braking = braking_now;
-    ++tick;
+  }
+  if (!latency_out.empty()) {
+    std::ofstream out(latency_out);
+    for (const double l : latencies) out << l << "\n";
   }
   return 0;
 }

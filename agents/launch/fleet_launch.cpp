@@ -18,6 +18,9 @@
 #include "fleet/scenario/scenario_loader.hpp"
 #include "fleet/sim/experiment.hpp"
 #include "fleet_run.hpp"
+#include "metrics_json.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -45,6 +48,8 @@ int main(int argc, char** argv) {
                                      "fleet_agent process each")
       ->check(CLI::PositiveNumber);
   app.add_option("--out-dir", out_dir, "Directory for logs, CSV, JSON and SVG");
+  std::string json_out;
+  app.add_option("--json", json_out, "Write a summary (run metrics, tick budget, latency) to FILE");
   CLI11_PARSE(app, argc, argv);
   o.lockstep = !realtime;
   if (o.swarm > 0 && o.lockstep) {
@@ -66,8 +71,12 @@ int main(int argc, char** argv) {
   }
   std::filesystem::create_directories(out_dir);
   o.log_dir = out_dir;
+  o.measure_latency = true;
+  for (const auto& e : std::filesystem::directory_iterator(out_dir))  // a previous run's
+    if (e.path().filename().string().rfind("latency_", 0) == 0) std::filesystem::remove(e.path());
   const auto t0 = std::chrono::steady_clock::now();
   fleet::RunRecord rec;
+  fleet::RunTiming timing;
   bool arrived = false;
   {
     fleet::FleetRun run(s, o);
@@ -95,10 +104,14 @@ int main(int argc, char** argv) {
     if (const std::size_t lost = run.missing_ticks())
       std::fprintf(stderr, "fleet_launch: %zu agent ticks have no recorded state (lost, or skipped while the daemon held an agent as stale); metrics cover the first %d ticks\n",
                    lost, rec.ticks);
+    if (const std::size_t filled = run.interpolated_ticks())
+      std::fprintf(stderr, "fleet_launch: %zu agent ticks interpolated across gaps of at most 5 ticks (a real-time state that missed its tick takes the next one)\n",
+                   filled);
     for (std::size_t i = 0; i < s.agents.size(); ++i)
       if (run.samples(i) == 0)
         std::fprintf(stderr, "fleet_launch: agent '%s' never published a state\n", s.agents[i].id.c_str());
     run.shutdown();
+    timing = run.timing();  // the agents write their latencies as they exit
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rec.timed_out = !arrived;
@@ -120,6 +133,34 @@ int main(int argc, char** argv) {
   std::printf("  recording           %d ticks, %d samples per agent aligned, %d agent samples missing%s\n",
               rec.ticks, m.aligned_samples, m.missing_samples,
               m.missing_samples ? " (metrics over the aligned part; not a success)" : "");
+  std::printf("  daemon ticks        %llu, %llu overran, on-time ratio %.4f (compute up to %.1f ms, late up to %.1f ms, "
+              "barrier margin up to %.3f m)\n",
+              static_cast<unsigned long long>(timing.ticks), static_cast<unsigned long long>(timing.overruns),
+              timing.on_time_ratio, timing.max_compute_ms, timing.max_late_ms, timing.max_margin_m);
+  std::printf("  state-to-command    median %.2f ms, p99 %.2f ms, max %.2f ms over %zu commands\n",
+              timing.latency_median_ms, timing.latency_p99_ms, timing.latency_max_ms, timing.latency_samples);
+  if (!json_out.empty()) {
+    nlohmann::json j;
+    j["scenario"] = s.name;
+    j["mode"] = o.lockstep ? "lockstep" : "real-time";
+    j["agents"] = s.agents.size();
+    j["swarm"] = o.swarm;
+    j["wall_s"] = wall;
+    j["metrics"] = fleet::metrics_to_json(m);
+    j["ticks"] = timing.ticks;
+    j["overruns"] = timing.overruns;
+    j["on_time_ratio"] = timing.on_time_ratio;
+    j["max_compute_ms"] = timing.max_compute_ms;
+    j["max_late_ms"] = timing.max_late_ms;
+    j["max_margin_m"] = timing.max_margin_m;
+    j["latency_samples"] = timing.latency_samples;
+    j["latency_median_ms"] = timing.latency_median_ms;
+    j["latency_p99_ms"] = timing.latency_p99_ms;
+    j["latency_max_ms"] = timing.latency_max_ms;
+    std::ofstream out(json_out);
+    out << j.dump(2) << "\n";
+    if (!out) std::fprintf(stderr, "fleet_launch: cannot write %s\n", json_out.c_str());
+  }
   const std::string base = out_dir + "/" + s.name + "_dds_" + o.controller + "_s" + std::to_string(o.seed);
   std::string err;
   fleet::write_trajectory_csv_file(rec, base + ".csv", &err);

@@ -1,6 +1,10 @@
 #include "fleet_run.hpp"
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
+
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <sstream>
@@ -12,6 +16,11 @@
 namespace fleet {
 
 namespace {
+/// Ticks a recording fills by holding an agent at rest (its wait before the first command).
+constexpr std::uint64_t kMaxRestFill = 100000;
+/// Longest gap a recording interpolates across while the agent moves: a real-time
+/// state that missed its tick is relabelled to the next one (SimulatedAgent::align).
+constexpr std::uint64_t kMaxInterpolated = 5;
 std::string num(double v) {
   std::ostringstream os;
   os.precision(17);
@@ -31,6 +40,7 @@ FleetRun::FleetRun(const Scenario& scenario, FleetRunOptions options)
   // The scenario's agents only: another id on the domain takes no recorder slot.
   states_ = observer_->state_recorder_for(ids);
   statuses_ = observer_->status_reader();
+  diagnostics_ = observer_->diagnostics_reader();
   for (std::size_t i = 0; i < scenario_.agents.size(); ++i) index_[scenario_.agents[i].id] = i;
   tracks_.resize(scenario_.agents.size());
   agents_.assign(scenario_.agents.size(), -1);
@@ -70,6 +80,8 @@ void FleetRun::start_agent(std::size_t i) {
                                 "--domain", std::to_string(o_.domain), "--watchdog", num(o_.watchdog),
                                 "--capacity", std::to_string(o_.capacity)};
   if (o_.lockstep) argv.push_back("--lockstep");
+  if (o_.measure_latency && !o_.log_dir.empty())
+    argv.insert(argv.end(), {"--latency-out", o_.log_dir + "/latency_agent_" + a.id + ".txt"});
   agents_[i] = procs_.spawn(argv, o_.log_dir.empty() ? "" : o_.log_dir + "/agent_" + a.id + ".log");
 }
 
@@ -80,6 +92,8 @@ void FleetRun::start_swarm(int j) {
   std::vector<std::string> argv{o_.bin_dir + "/fleet_agent_swarm", o_.scenario_file, "--from", std::to_string(from),
                                 "--to", std::to_string(to), "--domain", std::to_string(o_.domain),
                                 "--capacity", std::to_string(o_.capacity), "--watchdog", num(o_.watchdog)};
+  if (o_.measure_latency && !o_.log_dir.empty())
+    argv.insert(argv.end(), {"--latency-out", o_.log_dir + "/latency_swarm_" + std::to_string(j) + ".txt"});
   swarms_.push_back(procs_.spawn(argv, o_.log_dir.empty() ? "" : o_.log_dir + "/swarm_" + std::to_string(j) + ".log"));
 }
 
@@ -99,16 +113,68 @@ void FleetRun::start_all() {
   }
 }
 
+void FleetRun::fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next) {
+  const auto [last, before] = *track.rbegin();
+  const std::uint64_t gap = tick - last;
+  // An agent first answered takes the coordinator's tick numbers; until then it sat
+  // at rest where it was.
+  const bool at_rest = before.velocity.norm() == 0.0;
+  if (!(at_rest ? gap <= kMaxRestFill : gap <= kMaxInterpolated)) return;
+  for (std::uint64_t k = last + 1; k < tick; ++k) {
+    const double w = static_cast<double>(k - last) / static_cast<double>(gap);
+    const AgentState s = at_rest ? before
+                                 : AgentState{(1 - w) * before.position + w * next.position,
+                                              (1 - w) * before.velocity + w * next.velocity};
+    track.emplace_hint(track.end(), k, s);
+    interpolated_ += !at_rest;
+  }
+}
+
 void FleetRun::poll(double seconds) {
   states_.wait(seconds);
   msg::AgentState s;
   while (states_.take(s)) {
     auto it = index_.find(s.agent_id());
     if (it == index_.end()) continue;
-    tracks_[it->second][s.tick()] = {dds::from_msg(s.position()), dds::from_msg(s.velocity())};
+    auto& track = tracks_[it->second];
+    const AgentState now{dds::from_msg(s.position()), dds::from_msg(s.velocity())};
+    if (!track.empty() && s.tick() > track.rbegin()->first + 1) fill_gap(track, s.tick(), now);
+    track[s.tick()] = now;
   }
   msg::AgentStatus st;
   while (statuses_.take(st)) status_[st.agent_id()] = st;
+  msg::TickDiagnostics d;
+  while (diagnostics_.take(d)) {
+    ++budget_.diagnostics;
+    budget_.ticks = d.ticks();
+    budget_.overruns = d.overruns();
+    budget_.on_time_ratio = d.on_time_ratio();
+    budget_.max_compute_ms = std::max(budget_.max_compute_ms, d.compute_ms());
+    budget_.max_late_ms = std::max(budget_.max_late_ms, d.late_ms());
+    budget_.max_margin_m = std::max(budget_.max_margin_m, d.max_margin_m());
+  }
+}
+
+RunTiming FleetRun::timing() const {
+  RunTiming t = budget_;
+  std::vector<double> ms;
+  if (o_.measure_latency && !o_.log_dir.empty() && std::filesystem::is_directory(o_.log_dir)) {
+    for (const auto& e : std::filesystem::directory_iterator(o_.log_dir)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("latency_", 0) != 0) continue;
+      std::ifstream in(e.path());
+      for (double v; in >> v;) ms.push_back(1e3 * v);
+    }
+  }
+  std::sort(ms.begin(), ms.end());
+  t.latency_samples = ms.size();
+  if (!ms.empty()) {
+    auto q = [&](double p) { return ms[std::min(ms.size() - 1, static_cast<std::size_t>(p * static_cast<double>(ms.size() - 1) + 0.5))]; };
+    t.latency_median_ms = q(0.5);
+    t.latency_p99_ms = q(0.99);
+    t.latency_max_ms = ms.back();
+  }
+  return t;
 }
 
 namespace {

@@ -31,6 +31,20 @@ struct FleetRunOptions {
   std::string log_dir;         ///< per-process logs (empty: inherit stdout)
   double watchdog = 0.5;       ///< agents' command watchdog, s
   std::vector<std::string> daemon_args;  ///< extra daemon arguments
+  bool measure_latency = false;  ///< agents write their state-to-command latencies into log_dir
+};
+
+/// The daemon's tick budget as its diagnostics said it, and the agents' latencies.
+struct RunTiming {
+  std::uint64_t ticks = 0;     ///< the daemon's ticks (from its last diagnostics)
+  std::uint64_t overruns = 0;  ///< ticks that did not finish within their period, and skipped periods
+  double on_time_ratio = 0.0;  ///< 1 - overruns / (ticks + skipped), 0 without diagnostics
+  double max_compute_ms = 0.0; ///< over the diagnostics received (the newest of each poll)
+  double max_late_ms = 0.0;
+  double max_margin_m = 0.0;
+  std::size_t diagnostics = 0; ///< samples received
+  std::size_t latency_samples = 0;
+  double latency_median_ms = 0.0, latency_p99_ms = 0.0, latency_max_ms = 0.0;
 };
 
 class FleetRun {
@@ -104,8 +118,14 @@ class FleetRun {
   /// stale and moved on (the agent then jumps to the daemon's tick). 0 for a
   /// complete recording; otherwise record() is cut short at the first gap.
   std::size_t missing_ticks() const;
+  /// Agent ticks filled by interpolation across a short gap while the agent moved.
+  std::size_t interpolated_ticks() const { return interpolated_; }
   /// Stops every process (SIGTERM, then SIGKILL after a grace period).
   void shutdown();
+  /// The tick budget from the diagnostics, and (after shutdown, with
+  /// measure_latency) the agents' state-to-command latencies: from publishing a
+  /// state to receiving the command computed from it, on the agent's clock.
+  RunTiming timing() const;
 
   dds::FleetParticipant& participant() { return *observer_; }
 
@@ -116,11 +136,15 @@ class FleetRun {
   std::unique_ptr<dds::FleetParticipant> observer_;
   dds::Reader<msg::AgentState> states_;
   dds::Reader<msg::AgentStatus> statuses_;
+  dds::Reader<msg::TickDiagnostics> diagnostics_;
+  RunTiming budget_;
   pid_t daemon_ = -1;
   std::vector<pid_t> agents_;
   std::vector<pid_t> swarms_;
   std::map<std::string, std::size_t> index_;
   std::vector<std::map<std::uint64_t, AgentState>> tracks_;
+  std::size_t interpolated_ = 0;
+  void fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next);
   std::map<std::string, msg::AgentStatus> status_;
 };
 
