@@ -3,6 +3,12 @@
 #include "dds_test_support.hpp"
 #include "fleet/metrics/run_metrics.hpp"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <vector>
+
 using namespace fleet;
 using namespace fleet::test;
 
@@ -19,3 +25,59 @@ TEST_F(DdsTest, NAgentVariantInRealTimeMode) {
                              << m.min_wall_clearance << " m";
 }
 
+
+namespace {
+/// Processes that keep every core busy at the run's own priority, killed on scope exit.
+class CpuHogs {
+ public:
+  explicit CpuHogs(int n) {
+    for (int i = 0; i < n; ++i) {
+      const pid_t pid = fork();
+      if (pid == 0) {
+        volatile std::uint64_t x = 0;
+        for (;;) x = x + 1;
+      }
+      if (pid > 0) pids_.push_back(pid);
+    }
+  }
+  ~CpuHogs() {
+    for (const pid_t p : pids_) kill(p, SIGKILL);
+    for (const pid_t p : pids_) waitpid(p, nullptr, 0);
+  }
+  std::size_t size() const { return pids_.size(); }
+
+ private:
+  std::vector<pid_t> pids_;
+};
+}  // namespace
+
+TEST_F(DdsTest, RealTimeUnderCpuStarvationHasNoCollisionNorOverspeed) {
+  // Both cores hogged by busy processes while ten agent processes and the daemon run
+  // the hallway in real time: ticks come late and commands miss their steps, and the
+  // fleet must stay safe: no collision, no speed above the limit, and every agent
+  // either arrives or brakes to rest.
+  const std::string name = "hallway_10";
+  const Scenario s = load_scenario(scenario_path(name));
+  const CpuHogs hogs(2);
+  ASSERT_EQ(hogs.size(), 2u);
+  FleetRun run(s, options(scenario_path(name), 107, scratch_dir("starved"), /*lockstep=*/false));
+  run.start_all();
+  run.poll_until([&] { return run.all_arrived(); }, s.run.time_limit + 20.0);
+  RunRecord r = run.record(run.settle());
+  std::vector<double> final_speed;
+  for (std::size_t i = 0; i < s.agents.size(); ++i) final_speed.push_back(run.latest(i).velocity.norm());
+  std::vector<bool> at_goal;
+  for (std::size_t i = 0; i < s.agents.size(); ++i) at_goal.push_back(run.at_goal(i));
+  run.shutdown();
+  const RunMetrics m = compute_metrics(s, r, {});
+  EXPECT_EQ(m.collisions, 0) << "min separation " << m.min_separation << " m, min wall clearance "
+                             << m.min_wall_clearance << " m";
+  EXPECT_GT(r.ticks, 100);
+  double top = 0.0;
+  for (std::size_t i = 0; i < r.agents.size(); ++i)
+    for (const Vec2& v : r.agents[i].velocity) top = std::max(top, v.norm() / s.agents[i].max_speed);
+  EXPECT_LE(top, 1.0 + 1e-9) << "fastest recorded speed over its limit (ratio)";
+  for (std::size_t i = 0; i < s.agents.size(); ++i)
+    EXPECT_TRUE(at_goal[i] || final_speed[i] < 1e-3) << s.agents[i].id << " neither arrived nor at rest: speed "
+                                                     << final_speed[i];
+}
