@@ -38,6 +38,7 @@ struct FleetController::Agent {
   std::size_t index = 0;
   bool has_goal = false;
   bool obstacle = false;
+  bool plan_around = true;  ///< an obstacle the others' paths avoid
   WaypointTracker tracker;
   AgentMode mode = AgentMode::Idle;
   DeadlockDetector detector;
@@ -117,7 +118,11 @@ bool FleetController::set_goal(std::size_t i, const Vec2& position, const Vec2& 
   return true;
 }
 
-void FleetController::set_obstacle(std::size_t i, bool obstacle) { agents_.at(i).obstacle = obstacle; }
+void FleetController::set_obstacle(std::size_t i, bool obstacle, bool plan_around) {
+  Agent& a = agents_.at(i);
+  a.obstacle = obstacle;
+  a.plan_around = plan_around;
+}
 
 void FleetController::set_command_delay(std::size_t i, double seconds) {
   agents_.at(i).delay = std::isfinite(seconds) ? std::max(0.0, seconds) : 0.0;
@@ -137,7 +142,7 @@ void FleetController::plan_to_goal(Agent& a, const Vec2& from) {
 void FleetController::replan_around_obstacles(const std::vector<AgentState>& states) {
   std::vector<std::pair<std::size_t, Vec2>> now;
   for (const Agent& a : agents_)
-    if (a.obstacle) now.push_back({a.index, states[a.index].position});
+    if (a.obstacle && a.plan_around) now.push_back({a.index, states[a.index].position});
   if (now == planned_obstacles_) return;
   planned_obstacles_ = now;
   std::vector<Polygon> shapes;

@@ -66,8 +66,11 @@ class FleetController {
   /// Plans from `position` to `goal`; on failure the agent keeps its old goal.
   bool set_goal(std::size_t i, const Vec2& position, const Vec2& goal, std::string* error);
   /// A dead agent stays in the world as a static obstacle: no share of braking in
-  /// the barrier rows, and the others' nominal paths are replanned around it.
-  void set_obstacle(std::size_t i, bool obstacle);
+  /// the barrier rows, and, with `plan_around`, the others' nominal paths are
+  /// replanned around it. An agent that has not shown up yet is an obstacle for the
+  /// barrier only: it appears within moments, and planning around every absent
+  /// agent of a crowded start could take the planner's whole time limit per agent.
+  void set_obstacle(std::size_t i, bool obstacle, bool plan_around = true);
   /// How much later than its measured state agent i may still act on a command, s
   /// (>= 0; BarrierAgent::delay): the real-time daemon sets it from the lags the agent
   /// reports, and the agent's barrier radius grows with it (delay_margin).
