@@ -83,10 +83,8 @@ void AgentNode::take_commands(double now) {
       }
       // The wait of the state just sent tells where the coordinator's tick is: move
       // the next sample now, before it is due.
-      if (cmd.state_tick() == sim_.tick()) {
-        next_step_ = phase_.next_sample(sampled_at_, cmd.state_wait());
-        sim_.align(cmd.tick());
-      }
+      if (cmd.state_tick() == sim_.tick()) next_step_ = phase_.next_sample(sampled_at_, cmd.state_wait());
+      sim_.answered(cmd.state_tick(), cmd.tick());
     }
     if (braking_) spdlog::info("agent '{}': commands are back", o_.id);
     braking_ = false;

@@ -132,15 +132,13 @@ int main(int argc, char** argv) {
       const fleet::Vec2 u = fleet::dds::from_msg(c.acceleration());
       if (agent.receive(u, c.state_tick(), c.valid_through_tick()) == fleet::SimulatedAgent::Receipt::Invalid) continue;
       it->second.last_command = now;
-      if (c.state_tick() == agent.tick()) {
-        if (c.state_wait() < shortest_wait) {
-          // Move the next sample now, before it is due, by the least waited state:
-          // the agent closest to missing its tick.
-          shortest_wait = c.state_wait();
-          next = phase.next_sample(sampled_at, shortest_wait);
-        }
-        agent.align(c.tick());
+      if (c.state_tick() == agent.tick() && c.state_wait() < shortest_wait) {
+        // Move the next sample now, before it is due, by the least waited state: the
+        // agent closest to missing its tick.
+        shortest_wait = c.state_wait();
+        next = phase.next_sample(sampled_at, shortest_wait);
       }
+      agent.answered(c.state_tick(), c.tick());
       if (auto at = sent_at.find(c.state_tick()); at != sent_at.end() && c.state_tick() > it->second.answered) {
         latencies.push_back(now - at->second);
         it->second.answered = c.state_tick();

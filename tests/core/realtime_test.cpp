@@ -139,6 +139,42 @@ TEST(SimulatedAgent, ACommandDrivesItsValidStepsThenTheAgentBrakes) {
   EXPECT_EQ(a.tick(), 4u);
 }
 
+TEST(SimulatedAgent, RealignsOnlyOnAnOffsetThatPersists) {
+  SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
+  a.answered(0, 10);  // the first answer aligns
+  EXPECT_EQ(a.tick(), 10u);
+  for (int k = 0; k < 5; ++k) a.step();  // ticks 11 .. 15
+  a.answered(14, 15);  // one state missed its tick: nothing moves
+  a.answered(15, 15);
+  a.answered(15, 16);
+  a.answered(15, 16);
+  EXPECT_EQ(a.tick(), 15u);
+  a.answered(15, 16);  // the third in a row
+  EXPECT_EQ(a.tick(), 16u);
+  a.answered(16, 14);  // a restarted coordinator behind us
+  a.answered(16, 14);
+  a.answered(16, 14);
+  EXPECT_EQ(a.tick(), 14u);
+}
+
+TEST(SimulatedAgent, TakesTheCoordinatorsTickNumbersWithItsHeldCommand) {
+  SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
+  a.step();
+  a.step();  // published states 0, 1, 2 on its own count
+  ASSERT_EQ(a.receive(Vec2(1.0, 0.0), 0, 3), SimulatedAgent::Receipt::Taken);
+  a.align(0, 40);  // the coordinator answered state 0 at its tick 40
+  EXPECT_EQ(a.tick(), 42u);
+  EXPECT_EQ(a.step(), 2u);  // the command (now for state 40, through 43) drives step 42
+  EXPECT_EQ(a.step(), 3u);
+  EXPECT_EQ(a.step(), kNoCommandLag);  // 44 is past it
+  a.align(44, 44);  // answered at its own tick: nothing moves
+  EXPECT_EQ(a.tick(), 45u);
+  a.align(45, 44);  // a state sent just before a tick after one had been missed
+  EXPECT_EQ(a.tick(), 44u);
+  a.align(50, 3);   // ahead of the state it answered: ignored
+  EXPECT_EQ(a.tick(), 44u);
+}
+
 TEST(SimulatedAgent, DropsInvalidAndOlderCommands) {
   SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
   a.set_tick(10);

@@ -1,5 +1,7 @@
 #include "fleet/realtime/simulated_agent.hpp"
 
+#include <algorithm>
+
 namespace fleet {
 
 SimulatedAgent::SimulatedAgent(const AgentState& start, double max_accel, double max_speed, double dt)
@@ -16,10 +18,31 @@ SimulatedAgent::Receipt SimulatedAgent::receive(const Vec2& u, std::uint64_t sta
   return Receipt::Taken;
 }
 
-void SimulatedAgent::align(std::uint64_t k) {
-  if (k <= tick_) return;
-  const std::uint64_t shift = k - tick_;
-  tick_ = k;
+void SimulatedAgent::answered(std::uint64_t state_tick, std::uint64_t k) {
+  const auto offset = static_cast<std::int64_t>(k - state_tick);  // two's complement: signed difference
+  if (!aligned_) {
+    aligned_ = true;
+    align(state_tick, k);
+    return;
+  }
+  if (offset == 0) {
+    same_offset_ = 0;
+    return;
+  }
+  same_offset_ = offset == offset_ ? same_offset_ + 1 : 1;
+  offset_ = offset;
+  if (same_offset_ >= kRealignAfter) {
+    align(state_tick, k);
+    same_offset_ = 0;
+  }
+}
+
+void SimulatedAgent::align(std::uint64_t state_tick, std::uint64_t k) {
+  if (k == state_tick || state_tick > tick_) return;
+  // Unsigned arithmetic wraps consistently: every tick moves by the same k - state_tick.
+  const std::uint64_t shift = k - state_tick;
+  if (k < state_tick && state_tick - k > std::min(tick_, held_ ? state_tick_ : tick_)) return;  // would go below 0
+  tick_ += shift;
   state_tick_ += shift;
   valid_through_ += shift;
 }

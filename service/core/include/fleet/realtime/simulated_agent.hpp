@@ -31,10 +31,16 @@ class SimulatedAgent {
   void step_braking();
   /// A restarted coordinator may be ahead: continue from its tick.
   void set_tick(std::uint64_t tick) { tick_ = tick; }
-  /// Real time: the coordinator answered the newest state at its tick `k`; from now on
-  /// this agent's steps carry the coordinator's tick numbers (so that recordings of
-  /// all agents line up by tick). Moves forward only, the held command with it.
-  void align(std::uint64_t k);
+  /// Real time: the coordinator answered this agent's state `state_tick` at its own
+  /// tick `k`. The agent's steps carry the coordinator's tick numbers (so that
+  /// recordings of all agents line up by tick): the first answer aligns them, and
+  /// so does an offset k - state_tick that stays the same over kRealignAfter answers
+  /// in a row (a restarted coordinator, or a phase settled just after the tick). A
+  /// single state that missed its tick moves nothing: it was sampled for that tick.
+  void answered(std::uint64_t state_tick, std::uint64_t k);
+  static constexpr int kRealignAfter = 3;
+  /// Moves every tick, the held command's with them, by k - state_tick.
+  void align(std::uint64_t state_tick, std::uint64_t k);
 
   const AgentState& state() const { return state_; }
   std::uint64_t tick() const { return tick_; }
@@ -47,6 +53,9 @@ class SimulatedAgent {
   bool held_ = false;
   Vec2 u_{0.0, 0.0};
   std::uint64_t state_tick_ = 0, valid_through_ = 0;
+  bool aligned_ = false;
+  std::int64_t offset_ = 0;  ///< k - state_tick of the last answers
+  int same_offset_ = 0;      ///< how many in a row
 };
 
 }  // namespace fleet
