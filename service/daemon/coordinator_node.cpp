@@ -24,9 +24,12 @@ std::string fmt_point(const Vec2& p) {
   return os.str();
 }
 using GuidPrefix = eprosima::fastrtps::rtps::GuidPrefix_t;
-/// Real time: periods of travel always in every barrier radius (a state one period
-/// old, its command applied one period late).
-constexpr double kBaseDelaySteps = 2.0;
+/// Real time: periods of travel always in every barrier radius: a command answers a
+/// state up to a period old (the agents' phase locks keep it a few ms old). The rest
+/// of the measured delay is added where the state leaves room (BarrierAgent::delay).
+constexpr double kBaseDelaySteps = 1.0;
+/// An unchanged status is sent again after this many ticks.
+constexpr std::uint64_t kStatusRefreshTicks = 20;
 }  // namespace
 
 struct CoordinatorNode::Slot {
@@ -43,6 +46,8 @@ struct CoordinatorNode::Slot {
   double received_at = 0.0;    ///< wall-clock s the current state arrived
   bool commanded = false;      ///< a command was sent (its lag reports count from then)
   CommandValidity validity;    ///< real time: steps a command may drive, and the margin
+  msg::AgentStatus last_status;  ///< the last one published
+  bool status_sent = false;
   double delay = 0.0;          ///< s, the command delay the barrier covers (follows validity, slew-limited)
 };
 
@@ -50,8 +55,8 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
     : scenario_(scenario),
       options_(options),
       controller_(scenario.world, scenario.controller, [&] {
-        // Real time: two periods of travel are always in the radius; measured delay
-        // beyond them is added where the state leaves room (BarrierAgent::delay).
+        // Real time: one period of travel is always in the radius; measured delay
+        // beyond it is added where the state leaves room (BarrierAgent::delay).
         FleetControllerOptions c = options.controller;
         if (!options.lockstep) c.barrier_margin_ticks = kBaseDelaySteps;
         return c;
@@ -81,7 +86,7 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
     s.state = {a.start, Vec2::Zero()};
     s.validity = CommandValidity(options_.validity);
     slots_.push_back(s);
-    controller_.set_obstacle(i, true);  // until it shows up
+    controller_.set_obstacle(i, true, /*plan_around=*/false);  // until it shows up
   }
   world_writer_.write(dds::world_to_msg(scenario_.name, scenario_.world, scenario_.controller.dt));
   spdlog::info("daemon up: domain {}, world '{}' ({} walls), {} expected agents, capacity {}, {} mode, controller {}",
@@ -215,7 +220,7 @@ std::size_t CoordinatorNode::join(const std::string& id, const Vec2& at, double 
   s.last_seen = wall_now;
   s.state = {at, Vec2::Zero()};
   slots_.push_back(s);
-  controller_.set_obstacle(i, true);  // until the state is accepted
+  controller_.set_obstacle(i, true, /*plan_around=*/false);  // until the state is accepted
   pending_joins_.erase(pj);
   spdlog::info("agent '{}' joined at {}", id, fmt_point(at));
   return i;
@@ -341,7 +346,7 @@ bool CoordinatorNode::tick_ready(std::uint64_t k) const {
 }
 
 void CoordinatorNode::publish_status(std::size_t i, std::uint64_t k, AgentMode mode) {
-  const Slot& s = slots_[i];
+  Slot& s = slots_[i];
   msg::AgentStatus st;
   st.agent_id(controller_.spec(i).id);
   st.tick(k);
@@ -350,7 +355,15 @@ void CoordinatorNode::publish_status(std::size_t i, std::uint64_t k, AgentMode m
   st.has_pseudo_goal(controller_.perturbing(i));
   st.pseudo_goal(dds::to_msg(controller_.pseudo_goal(i)));
   st.reason(s.reason);
+  // On a change, and once a second otherwise: a status per agent and tick was half
+  // of the daemon's DDS writes, and nobody needs it at 20 Hz.
+  const bool changed = !s.status_sent || st.mode() != s.last_status.mode() || st.reason() != s.last_status.reason() ||
+                       st.has_pseudo_goal() != s.last_status.has_pseudo_goal() ||
+                       !(st.goal() == s.last_status.goal()) || !(st.pseudo_goal() == s.last_status.pseudo_goal());
+  if (!changed && k < s.last_status.tick() + kStatusRefreshTicks) return;
   status_writer_.write(st);
+  s.last_status = st;
+  s.status_sent = true;
 }
 
 void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, msg::TickDiagnostics& d) {
@@ -366,7 +379,7 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, ms
     if (options_.lockstep || !s.have_state || s.stale) continue;
     // Real time: a command may act on a state up to (L - 1) dt newer than it saw.
     Slot& m = slots_[i];
-    m.delay = std::max(0.0, m.validity.delay(dt) - (kBaseDelaySteps - 1) * dt);
+    m.delay = std::max(0.0, m.validity.delay(dt) - kBaseDelaySteps * dt);
     controller_.set_command_delay(i, m.delay);
     BarrierAgent b{s.state, controller_.spec(i).radius, controller_.spec(i).max_accel, controller_.spec(i).max_speed, m.delay};
     max_margin = std::max(max_margin, kBaseDelaySteps * dt * b.max_speed + delay_margin(b));
