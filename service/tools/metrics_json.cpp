@@ -34,6 +34,8 @@ void for_each_field(RunMetrics& m, F&& f) {
   f("filter_cpu_ms_per_tick", m.filter_cpu_ms_per_tick);
   f("fallbacks", m.fallbacks);
   f("sim_time", m.sim_time);
+  f("aligned_samples", m.aligned_samples);
+  f("missing_samples", m.missing_samples);
 }
 
 nlohmann::json metrics_to_json(const RunMetrics& metrics) {

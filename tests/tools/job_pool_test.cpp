@@ -69,9 +69,12 @@ TEST(MetricsJson, RoundTripsEveryField) {
   m.path_deviation = 0.625;
   m.perturbations = 4;
   m.filter_cpu_ms_per_tick = 1.5;
+  m.aligned_samples = 40;
+  m.missing_samples = 2;
   const RunMetrics back = metrics_from_json(metrics_to_json(m));
   EXPECT_EQ(metrics_to_json(back), metrics_to_json(m));
   EXPECT_DOUBLE_EQ(back.mean_time_to_goal, 18.25);
+  EXPECT_EQ(back.missing_samples, 2);
   EXPECT_THROW(metrics_from_json(nlohmann::json::object()), nlohmann::json::exception);
 }
 
@@ -112,8 +115,11 @@ TEST(MetricsJson, MetricsOfAnIncompleteRecordingRoundTrip) {
   const RunMetrics m = compute_metrics(s, r, {{{0, 0}}, {}});
   ASSERT_EQ(m.aligned_samples, 0);
   const nlohmann::json j = nlohmann::json::parse(metrics_to_json(m).dump());
-  for (const auto& [name, value] : j.items())
-    if (value.is_number_float()) EXPECT_TRUE(std::isfinite(value.get<double>())) << name;
+  for (const auto& [name, value] : j.items()) {
+    if (value.is_number_float()) {
+      EXPECT_TRUE(std::isfinite(value.get<double>())) << name;
+    }
+  }
   const RunMetrics back = metrics_from_json(j);
   EXPECT_TRUE(std::isinf(back.min_separation));
   EXPECT_FALSE(back.success);
