@@ -201,7 +201,9 @@ TEST(BarrierConstraints, ADelayMarginNeverTakesAStateOutOfItsSafeSet) {
                                   [&] { BarrierAgent c = b0; c.radius += delay_margin(b); return c; }(), p) + 1e-9;
     }
     const Vec2 wall(1.0, a.state.position.y());
-    if (wall_barrier(a0, wall, p) >= 0.0) EXPECT_GE(wall_barrier(a, wall, p), -1e-12);
+    if (wall_barrier(a0, wall, p) >= 0.0) {
+      EXPECT_GE(wall_barrier(a, wall, p), -1e-12);
+    }
   }
   EXPECT_GT(safe, 500);
   EXPECT_GT(clamped, 50);  // the clamp was exercised
