@@ -25,7 +25,9 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${FLEET_MSGS_GEN_DIR}
   COMMAND ${FASTDDSGEN_EXECUTABLE} -typeobject -replace -d ${FLEET_MSGS_GEN_DIR}
           ${FLEET_MSGS_IDL}
-  DEPENDS ${FLEET_MSGS_IDL}
+  COMMAND ${CMAKE_COMMAND} -DFILE=${FLEET_MSGS_GEN_DIR}/FleetMsgsTypeObject.cxx
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/register_types_once.cmake
+  DEPENDS ${FLEET_MSGS_IDL} ${CMAKE_CURRENT_SOURCE_DIR}/register_types_once.cmake
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
   COMMENT "Generating Fast DDS types from FleetMsgs.idl"
   VERBATIM)
