@@ -11,6 +11,7 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
+#include <deque>
 #include <map>
 #include <vector>
 #include <thread>
@@ -31,6 +32,7 @@ struct Sim {
   fleet::SimulatedAgent agent;
   double last_command = 0.0;
   std::uint64_t answered = 0;  ///< newest state tick whose command latency was counted
+  std::deque<std::pair<std::uint64_t, double>> sent;  ///< recent (state tick, when published)
 };
 }  // namespace
 
@@ -87,7 +89,7 @@ int main(int argc, char** argv) {
   std::map<std::string, Sim> sims;
   for (std::size_t i = from; i < to; ++i) {
     const fleet::AgentSpec& a = s.agents[i];
-    sims.emplace(a.id, Sim{fleet::SimulatedAgent({a.start, fleet::Vec2::Zero()}, a.max_accel, a.max_speed, dt), 0.0, 0});
+    sims.emplace(a.id, Sim{fleet::SimulatedAgent({a.start, fleet::Vec2::Zero()}, a.max_accel, a.max_speed, dt), 0.0, 0, {}});
     fleet::msg::AgentInfo m;
     m.agent_id(a.id);
     m.radius(a.radius);
@@ -100,7 +102,7 @@ int main(int argc, char** argv) {
   const double t0 = wall_clock();
   while (!g_stop.load() && commands.matched() == 0 && wall_clock() - t0 < 30.0)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  auto publish = [&](const std::string& id, const Sim& sim, std::uint32_t lag) {
+  auto publish = [&](const std::string& id, Sim& sim, std::uint32_t lag) {
     fleet::msg::AgentState m;
     m.agent_id(id);
     m.position(fleet::dds::to_msg(sim.agent.state().position));
@@ -109,6 +111,10 @@ int main(int argc, char** argv) {
     m.tick(sim.agent.tick());
     m.command_lag(lag);
     state.write(m);
+    if (!latency_out.empty()) {
+      sim.sent.emplace_back(sim.agent.tick(), wall_clock());
+      if (sim.sent.size() > 8) sim.sent.pop_front();
+    }
   };
   const double start = wall_clock();
   for (auto& [id, sim] : sims) {
@@ -116,11 +122,15 @@ int main(int argc, char** argv) {
     publish(id, sim, fleet::kNoCommandLag);  // tick 0: where it starts
   }
   spdlog::info("{} agents on domain {}, capacity {}", sims.size(), domain, capacity);
-  fleet::SamplePhaseLock phase(dt, fleet::kTargetStateWait);
+  // The wait aimed at grows while some of our states miss their tick (a burst of many
+  // states spreads out: locking on the least waited one is not enough) and shrinks
+  // back slowly once none does.
+  double target = fleet::kTargetStateWait;
+  bool missed = false;
+  auto phase = [&] { return fleet::SamplePhaseLock(dt, target); };
   std::size_t braking = 0;
-  double sampled_at = start, next = phase.next_sample(start);
+  double sampled_at = start, next = phase().next_sample(start);
   double shortest_wait = 1e9;  // over the commands answering our newest states
-  std::map<std::uint64_t, double> sent_at;  // tick -> when every agent published it
   std::vector<double> latencies;
   fleet::msg::AgentCommand c;
   while (!g_stop.load()) {
@@ -136,13 +146,15 @@ int main(int argc, char** argv) {
         // Move the next sample now, before it is due, by the least waited state: the
         // agent closest to missing its tick.
         shortest_wait = c.state_wait();
-        next = phase.next_sample(sampled_at, shortest_wait);
+        next = phase().next_sample(sampled_at, shortest_wait);
       }
+      missed |= c.tick() > c.state_tick();  // answered a tick late
       agent.answered(c.state_tick(), c.tick());
-      if (auto at = sent_at.find(c.state_tick()); at != sent_at.end() && c.state_tick() > it->second.answered) {
-        latencies.push_back(now - at->second);
-        it->second.answered = c.state_tick();
-      }
+      for (const auto& [tick, at] : it->second.sent)
+        if (tick == c.state_tick() && tick >= it->second.answered) {
+          latencies.push_back(now - at);
+          it->second.answered = tick + 1;
+        }
     }
     if (now < next) {
       commands.wait(std::min(next - now, 0.005));
@@ -151,7 +163,6 @@ int main(int argc, char** argv) {
     shortest_wait = 1e9;
     const int due = fleet::steps_due(now, next, dt);
     std::size_t braking_now = 0;
-    const double stepped_at = wall_clock();  // each state is sampled (and sent) from here on
     // Every step that fell due (a late process catches up: its robots did not stop).
     for (int k = 0; k < std::min(due, fleet::kMaxCatchUpSteps); ++k) {
       braking_now = 0;
@@ -166,16 +177,14 @@ int main(int argc, char** argv) {
         publish(id, sim, lag);
       }
       sampled_at = next;
-      next = phase.next_sample(sampled_at);
+      next = phase().next_sample(sampled_at);
     }
     if (due > fleet::kMaxCatchUpSteps) {  // suspended: start again from now
       sampled_at = now;
-      next = phase.next_sample(now);
+      next = phase().next_sample(now);
     }
-    if (!latency_out.empty() && !sims.empty()) {
-      sent_at[sims.begin()->second.agent.tick()] = stepped_at;
-      while (sent_at.size() > 256) sent_at.erase(sent_at.begin());
-    }
+    target = missed ? std::min(target + 0.001, 0.25 * dt) : std::max(fleet::kTargetStateWait, target - 0.0001);
+    missed = false;
     if (braking_now != braking)
       spdlog::log(braking_now > braking ? spdlog::level::warn : spdlog::level::info,
                   "{} of {} agents without a command for {} s, braking to rest", braking_now, sims.size(), watchdog);
