@@ -518,6 +518,13 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
         state_reader_.wait(std::clamp(schedule_.scheduled() - now, 0.0002, 0.002));  // or a state arrives
         continue;
       }
+      // A state of this period still on its way is waited for a little: answered a
+      // tick later, it would cost its agent a whole period and a step of lag.
+      const double grace_end = schedule_.scheduled() + options_.state_grace;
+      if (now < grace_end && !tick_ready(schedule_.next_tick())) {
+        state_reader_.wait(std::clamp(grace_end - now, 0.0002, 0.001));
+        continue;
+      }
       const double start = wall_clock();
       update_staleness(start);
       msg::TickDiagnostics d;
