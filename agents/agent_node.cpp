@@ -21,7 +21,7 @@ AgentNode::AgentNode(AgentNodeOptions options)
     : o_(std::move(options)),
       participant_(o_.domain, "fleet_agent_" + o_.id, o_.capacity),
       sim_({o_.start, Vec2::Zero()}, o_.max_accel, o_.max_speed, o_.dt),
-      phase_(o_.dt, o_.target_wait) {
+      clock_(o_.dt, o_.target_wait) {
   info_writer_ = participant_.info_writer();
   state_writer_ = participant_.state_writer();
   command_reader_ = participant_.command_reader_for(o_.id);
@@ -83,7 +83,7 @@ void AgentNode::take_commands(double now) {
       }
       // The wait of the state just sent tells where the coordinator's tick is: move
       // the next sample now, before it is due.
-      if (cmd.state_tick() == sim_.tick()) next_step_ = phase_.next_sample(sampled_at_, cmd.state_wait());
+      if (cmd.state_tick() == sim_.tick()) clock_.correct(cmd.state_wait());
       sim_.answered(cmd.state_tick(), cmd.tick());
     }
     if (braking_) spdlog::info("agent '{}': commands are back", o_.id);
@@ -104,15 +104,14 @@ int AgentNode::run(const std::atomic<bool>& stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   publish_state(kNoCommandLag);
   last_command_ = last_publish_ = wall_clock();
-  sampled_at_ = last_command_;
-  next_step_ = phase_.next_sample(sampled_at_);
+  clock_.start(last_command_);
   double last_slow_note = 0.0;
   while (!stop.load()) {
     // Sleep until a command arrives or the next thing to do: a step (real time,
     // or braking), a repeat of an unanswered lockstep state, the watchdog. Polling
     // every 2 ms instead cost each agent process about half of its CPU.
     double deadline = wall_clock() + 0.1;  // and look at `stop` now and then
-    deadline = std::min(deadline, (!o_.lockstep || braking_) ? next_step_ : last_publish_ + o_.republish);
+    deadline = std::min(deadline, (!o_.lockstep || braking_) ? clock_.next() : last_publish_ + o_.republish);
     if (!braking_) deadline = std::min(deadline, last_command_ + o_.watchdog);
     command_reader_.wait(std::max(0.0, deadline - wall_clock()));
     double now = wall_clock();
@@ -136,13 +135,14 @@ int AgentNode::run(const std::atomic<bool>& stop) {
         publish_state(0);
         last_publish_ = now;
       }
-      next_step_ = now + o_.dt;
+      clock_.start(now);
       continue;
     }
-    const int due = steps_due(now, next_step_, o_.dt);
     // Every step that fell due (a late process catches up: its robot did not stop),
     // each with the held command if it may drive that step, else braking.
-    for (int k = 0; k < std::min(due, kMaxCatchUpSteps); ++k) {
+    const int due = clock_.take_due(now);
+    if (due == 0) continue;
+    for (int k = 0; k < due; ++k) {
       std::uint32_t lag = kNoCommandLag;
       if (braking_) {
         sim_.step_braking();
@@ -150,14 +150,8 @@ int AgentNode::run(const std::atomic<bool>& stop) {
         lag = sim_.step();
       }
       publish_state(lag);
-      sampled_at_ = next_step_;
-      next_step_ = phase_.next_sample(sampled_at_);
     }
     last_publish_ = now;
-    if (due > kMaxCatchUpSteps) {  // suspended: start again from now
-      sampled_at_ = now;
-      next_step_ = phase_.next_sample(now);
-    }
   }
   if (!o_.latency_out.empty()) {
     std::ofstream out(o_.latency_out);

@@ -52,11 +52,9 @@ class AgentNode {
   dds::Reader<msg::AgentCommand> command_reader_;
   dds::Reader<msg::World> world_reader_;  ///< only for the daemon's liveliness
   SimulatedAgent sim_;
-  SamplePhaseLock phase_;
+  SampleClock clock_;  ///< real time: when to step (and braking, in lockstep too)
   bool braking_ = false;
   double last_command_ = 0.0, last_publish_ = 0.0, last_invalid_note_ = -1e9;
-  double sampled_at_ = 0.0;  ///< real time: when the newest state's sample was due
-  double next_step_ = 0.0;   ///< ... and when the next one is
   std::map<std::uint64_t, double> sent_at_;  ///< tick -> wall time it was published
   std::vector<double> latencies_;
 };

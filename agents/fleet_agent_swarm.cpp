@@ -127,9 +127,9 @@ int main(int argc, char** argv) {
   // back slowly once none does.
   double target = fleet::kTargetStateWait;
   bool missed = false;
-  auto phase = [&] { return fleet::SamplePhaseLock(dt, target); };
+  fleet::SampleClock clock(dt, target);
+  clock.start(start);
   std::size_t braking = 0;
-  double sampled_at = start, next = phase().next_sample(start);
   double shortest_wait = 1e9;  // over the commands answering our newest states
   std::vector<double> latencies;
   fleet::msg::AgentCommand c;
@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
         // Move the next sample now, before it is due, by the least waited state: the
         // agent closest to missing its tick.
         shortest_wait = c.state_wait();
-        next = phase().next_sample(sampled_at, shortest_wait);
+        clock.correct(shortest_wait);
       }
       missed |= c.tick() > c.state_tick();  // answered a tick late
       agent.answered(c.state_tick(), c.tick());
@@ -156,15 +156,15 @@ int main(int argc, char** argv) {
           it->second.answered = tick + 1;
         }
     }
-    if (now < next) {
-      commands.wait(std::min(next - now, 0.005));
+    // Every step that fell due (a late process catches up: its robots did not stop).
+    const int due = clock.take_due(now);
+    if (due == 0) {
+      commands.wait(std::min(clock.next() - now, 0.005));
       continue;
     }
     shortest_wait = 1e9;
-    const int due = fleet::steps_due(now, next, dt);
     std::size_t braking_now = 0;
-    // Every step that fell due (a late process catches up: its robots did not stop).
-    for (int k = 0; k < std::min(due, fleet::kMaxCatchUpSteps); ++k) {
+    for (int k = 0; k < due; ++k) {
       braking_now = 0;
       for (auto& [id, sim] : sims) {
         const bool gone = now - sim.last_command > watchdog;
@@ -176,14 +176,9 @@ int main(int argc, char** argv) {
           lag = sim.agent.step();
         publish(id, sim, lag);
       }
-      sampled_at = next;
-      next = phase().next_sample(sampled_at);
-    }
-    if (due > fleet::kMaxCatchUpSteps) {  // suspended: start again from now
-      sampled_at = now;
-      next = phase().next_sample(now);
     }
     target = missed ? std::min(target + 0.001, 0.25 * dt) : std::max(fleet::kTargetStateWait, target - 0.0001);
+    clock.set_target(target);
     missed = false;
     if (braking_now != braking)
       spdlog::log(braking_now > braking ? spdlog::level::warn : spdlog::level::info,

@@ -48,7 +48,6 @@ struct CoordinatorNode::Slot {
   CommandValidity validity;    ///< real time: steps a command may drive, and the margin
   msg::AgentStatus last_status;  ///< the last one published
   bool status_sent = false;
-  double delay = 0.0;          ///< s, the command delay the barrier covers (follows validity, slew-limited)
 };
 
 CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options)
@@ -377,12 +376,11 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, ms
     states.push_back(s.state);
     stale += s.have_state && s.stale;
     if (options_.lockstep || !s.have_state || s.stale) continue;
-    // Real time: a command may act on a state up to (L - 1) dt newer than it saw.
-    Slot& m = slots_[i];
-    m.delay = std::max(0.0, m.validity.delay(dt) - kBaseDelaySteps * dt);
-    controller_.set_command_delay(i, m.delay);
-    BarrierAgent b{s.state, controller_.spec(i).radius, controller_.spec(i).max_accel, controller_.spec(i).max_speed, m.delay};
-    max_margin = std::max(max_margin, kBaseDelaySteps * dt * b.max_speed + delay_margin(b));
+    // Real time: a command may act on a state up to (L - 1) dt newer than it saw;
+    // the first period is in every radius already.
+    const double delay = s.validity.delay(dt);
+    controller_.set_command_delay(i, std::max(0.0, delay - kBaseDelaySteps * dt));
+    max_margin = std::max(max_margin, std::max(delay, kBaseDelaySteps * dt) * controller_.spec(i).max_speed);
     oldest = std::max(oldest, tick_start - s.received_at);
   }
   const FleetTick& t = controller_.tick(static_cast<double>(k) * dt, states);

@@ -84,6 +84,20 @@ TEST(SamplePhaseLock, MovesTheShortWayRoundAtMostAQuarterPeriod) {
   EXPECT_NEAR(lock.next_sample(1.0, std::nan("")), 1.0 + kDt, 1e-12);
 }
 
+TEST(SampleClock, CatchesUpLateStepsThenStartsAgainAfterASuspension) {
+  SampleClock c(kDt, 0.002);
+  c.start(10.0);
+  EXPECT_EQ(c.take_due(10.0 + 0.5 * kDt), 0);
+  EXPECT_EQ(c.take_due(10.0 + kDt), 1);
+  EXPECT_NEAR(c.next(), 10.0 + 2 * kDt, 1e-12);
+  EXPECT_EQ(c.take_due(10.0 + 4.5 * kDt), 3);  // late by 2.5 periods: steps 2, 3, 4
+  EXPECT_NEAR(c.next(), 10.0 + 5 * kDt, 1e-12);
+  c.correct(0.012);  // the newest state waited 10 ms too long: the next sample moves later
+  EXPECT_NEAR(c.next(), 10.0 + 5 * kDt + 0.005, 1e-12);
+  EXPECT_EQ(c.take_due(20.0), kMaxCatchUpSteps);  // suspended: at most the cap, then from now
+  EXPECT_NEAR(c.next(), 20.0 + kDt, 1e-12);
+}
+
 TEST(CommandValidity, FollowsTheWorstRecentLagWithinItsBounds) {
   CommandValidityParams p;
   p.window = 5;

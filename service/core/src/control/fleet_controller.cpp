@@ -128,7 +128,6 @@ void FleetController::set_command_delay(std::size_t i, double seconds) {
   agents_.at(i).delay = std::isfinite(seconds) ? std::max(0.0, seconds) : 0.0;
 }
 
-double FleetController::command_delay(std::size_t i) const { return agents_.at(i).delay; }
 
 void FleetController::plan_to_goal(Agent& a, const Vec2& from) {
   const PlanResult plan = planner_->plan(from, a.spec.goal, a.spec.radius,

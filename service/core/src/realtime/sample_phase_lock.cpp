@@ -17,4 +17,21 @@ double SamplePhaseLock::next_sample(double last_sample, double wait) const {
   return last_sample + dt_ + std::clamp(gain_ * error, -max_shift_, max_shift_);
 }
 
+void SampleClock::start(double now) {
+  sampled_at_ = now;
+  next_ = lock_.next_sample(now);
+}
+
+int SampleClock::take_due(double now) {
+  if (now < next_) return 0;
+  const double late = (now - next_) / dt_;
+  if (late >= kMaxCatchUpSteps) {
+    start(now);
+    return kMaxCatchUpSteps;
+  }
+  const int steps = 1 + static_cast<int>(late);
+  for (int k = 0; k < steps; ++k) start(next_);
+  return steps;
+}
+
 }  // namespace fleet

@@ -75,7 +75,6 @@ class FleetController {
   /// (>= 0; BarrierAgent::delay): the real-time daemon sets it from the lags the agent
   /// reports, and the agent's barrier radius grows with it (delay_margin).
   void set_command_delay(std::size_t i, double seconds);
-  double command_delay(std::size_t i) const;
 
   std::size_t size() const;
   const AgentSpec& spec(std::size_t i) const;

@@ -22,18 +22,21 @@ inline constexpr std::uint32_t kNoCommandLag = 0xFFFFFFFFu;  ///< braked on its 
 
 class CommandValidity {
  public:
-  explicit CommandValidity(CommandValidityParams p = {}) : p_(p) {}
+  explicit CommandValidity(CommandValidityParams p = {}) : p_(p), steps_(worst_steps()) {}
   /// A reported lag; kNoCommandLag (the agent found no valid command) counts as
   /// more than any validity.
   void report(std::uint32_t lag);
   /// L, in [min_steps, max_steps].
-  int steps() const;
+  int steps() const { return steps_; }
   /// The delay a command may act with, (L - 1) dt, s.
   double delay(double dt) const { return (steps() - 1) * dt; }
 
  private:
+  int worst_steps() const;  ///< from the remembered lags (once per report, not per use)
+
   CommandValidityParams p_;
   std::deque<std::uint32_t> lags_;
+  int steps_;
 };
 
 }  // namespace fleet

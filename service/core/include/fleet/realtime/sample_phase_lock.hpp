@@ -20,13 +20,6 @@ inline constexpr double kTargetStateWait = 0.002;
 /// does not wait for a slow process); later than that (suspended), it resynchronises.
 inline constexpr int kMaxCatchUpSteps = 20;
 
-/// How many steps are due at `now` for a sample scheduled at `next` (>= 1 when due).
-inline int steps_due(double now, double next, double dt) {
-  if (now < next) return 0;
-  const double late = (now - next) / dt;
-  return late >= kMaxCatchUpSteps ? kMaxCatchUpSteps + 1 : 1 + static_cast<int>(late);
-}
-
 class SamplePhaseLock {
  public:
   SamplePhaseLock(double dt, double target_wait, double gain = 0.5, double max_shift_fraction = 0.25);
@@ -38,6 +31,29 @@ class SamplePhaseLock {
 
  private:
   double dt_, target_, gain_, max_shift_;
+};
+
+/// When a real-time agent (or a swarm process for all its agents) samples: one step
+/// per period, moved by the phase lock, catching up steps that fell due while the
+/// process was late. Steady-clock seconds.
+class SampleClock {
+ public:
+  SampleClock(double dt, double target_wait) : dt_(dt), lock_(dt, target_wait) {}
+
+  /// The first sample was taken at `now` (or the clock starts again from it).
+  void start(double now);
+  double next() const { return next_; }
+  /// The coordinator reported `wait` for the newest sample's state: move the next one.
+  void correct(double wait) { next_ = lock_.next_sample(sampled_at_, wait); }
+  void set_target(double target_wait) { lock_ = SamplePhaseLock(dt_, target_wait); }
+  /// The steps to take at `now` (0 when not due, at most kMaxCatchUpSteps); the clock
+  /// moves past them, and starts again from `now` after a longer suspension.
+  int take_due(double now);
+
+ private:
+  double dt_;
+  SamplePhaseLock lock_;
+  double sampled_at_ = 0.0, next_ = 0.0;
 };
 
 }  // namespace fleet

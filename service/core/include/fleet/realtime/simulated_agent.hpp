@@ -44,7 +44,6 @@ class SimulatedAgent {
 
   const AgentState& state() const { return state_; }
   std::uint64_t tick() const { return tick_; }
-  bool holds_command() const { return held_; }
 
  private:
   AgentState state_;
