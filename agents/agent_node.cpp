@@ -90,7 +90,7 @@ void AgentNode::take_commands(double now) {
     braking_ = false;
     last_command_ = now;
     if (auto it = sent_at_.find(cmd.state_tick()); it != sent_at_.end()) {
-      latencies_.push_back(wall_clock() - it->second);
+      latencies_.push_back({wall_clock() - it->second, cmd.state_wait()});
       sent_at_.erase(it);  // count each state once
     }
   }
@@ -153,10 +153,8 @@ int AgentNode::run(const std::atomic<bool>& stop) {
     }
     last_publish_ = now;
   }
-  if (!o_.latency_out.empty()) {
-    std::ofstream out(o_.latency_out);
-    for (double l : latencies_) out << l << "\n";
-  }
+  if (!o_.latency_out.empty() && !write_latency_log(o_.latency_out, latencies_))
+    spdlog::error("agent '{}': cannot write {}", o_.id, o_.latency_out);
   return 0;
 }
 

@@ -13,6 +13,7 @@
 
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dynamics/double_integrator.hpp"
+#include "fleet/realtime/latency_log.hpp"
 #include "fleet/realtime/sample_phase_lock.hpp"
 #include "fleet/realtime/simulated_agent.hpp"
 
@@ -31,7 +32,7 @@ struct AgentNodeOptions {
   double watchdog = 0.5;     ///< s without a command before braking on its own (lockstep:
                              ///< and the daemon's World writer is not alive)
   double republish = 0.2;    ///< s between repeats of an unanswered lockstep state
-  std::string latency_out;   ///< write state-to-command latencies (s), one per line
+  std::string latency_out;   ///< write state-to-command latencies here at exit (fleet/realtime/latency_log.hpp)
   double target_wait = kTargetStateWait;  ///< s a state should wait at the coordinator (real time)
 };
 
@@ -56,7 +57,7 @@ class AgentNode {
   bool braking_ = false;
   double last_command_ = 0.0, last_publish_ = 0.0, last_invalid_note_ = -1e9;
   std::map<std::uint64_t, double> sent_at_;  ///< tick -> wall time it was published
-  std::vector<double> latencies_;
+  std::vector<LatencySample> latencies_;
 };
 
 }  // namespace fleet

@@ -18,6 +18,7 @@
 
 #include "fleet/dds/convert.hpp"
 #include "fleet/dds/fleet_participant.hpp"
+#include "fleet/realtime/latency_log.hpp"
 #include "fleet/realtime/sample_phase_lock.hpp"
 #include "fleet/realtime/simulated_agent.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
@@ -131,7 +132,7 @@ int main(int argc, char** argv) {
   clock.start(start);
   std::size_t braking = 0;
   double shortest_wait = 1e9;  // over the commands answering our newest states
-  std::vector<double> latencies;
+  std::vector<fleet::LatencySample> latencies;
   fleet::msg::AgentCommand c;
   while (!g_stop.load()) {
     const double now = wall_clock();
@@ -152,7 +153,7 @@ int main(int argc, char** argv) {
       agent.answered(c.state_tick(), c.tick());
       for (const auto& [tick, at] : it->second.sent)
         if (tick == c.state_tick() && tick >= it->second.answered) {
-          latencies.push_back(now - at);
+          latencies.push_back({now - at, c.state_wait()});
           it->second.answered = tick + 1;
         }
     }
@@ -185,9 +186,7 @@ int main(int argc, char** argv) {
                   "{} of {} agents without a command for {} s, braking to rest", braking_now, sims.size(), watchdog);
     braking = braking_now;
   }
-  if (!latency_out.empty()) {
-    std::ofstream out(latency_out);
-    for (const double l : latencies) out << l << "\n";
-  }
+  if (!latency_out.empty() && !fleet::write_latency_log(latency_out, latencies))
+    spdlog::error("cannot write {}", latency_out);
   return 0;
 }

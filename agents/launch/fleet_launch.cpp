@@ -133,12 +133,15 @@ int main(int argc, char** argv) {
   std::printf("  recording           %d ticks, %d samples per agent aligned, %d agent samples missing%s\n",
               rec.ticks, m.aligned_samples, m.missing_samples,
               m.missing_samples ? " (metrics over the aligned part; not a success)" : "");
-  std::printf("  daemon ticks        %llu, %llu overran, on-time ratio %.4f (compute up to %.1f ms, late up to %.1f ms, "
-              "barrier margin up to %.3f m)\n",
+  std::printf("  daemon ticks        %llu, %llu overran, on-time ratio %.4f (compute median %.2f ms, up to %.1f ms, "
+              "late up to %.1f ms, barrier margin up to %.3f m)\n",
               static_cast<unsigned long long>(timing.ticks), static_cast<unsigned long long>(timing.overruns),
-              timing.on_time_ratio, timing.max_compute_ms, timing.max_late_ms, timing.max_margin_m);
-  std::printf("  state-to-command    median %.2f ms, p99 %.2f ms, max %.2f ms over %zu commands\n",
-              timing.latency_median_ms, timing.latency_p99_ms, timing.latency_max_ms, timing.latency_samples);
+              timing.on_time_ratio, timing.median_compute_ms, timing.max_compute_ms, timing.max_late_ms,
+              timing.max_margin_m);
+  std::printf("  state-to-command    median %.2f ms, p99 %.2f ms, max %.2f ms over %zu commands (states in before "
+              "their tick was due: median %.2f ms, p99 %.2f ms)\n",
+              timing.latency_median_ms, timing.latency_p99_ms, timing.latency_max_ms, timing.latency_samples,
+              timing.state_wait_median_ms, timing.state_wait_p99_ms);
   if (!json_out.empty()) {
     nlohmann::json j;
     j["scenario"] = s.name;
@@ -151,12 +154,15 @@ int main(int argc, char** argv) {
     j["overruns"] = timing.overruns;
     j["on_time_ratio"] = timing.on_time_ratio;
     j["max_compute_ms"] = timing.max_compute_ms;
+    j["median_compute_ms"] = timing.median_compute_ms;
     j["max_late_ms"] = timing.max_late_ms;
     j["max_margin_m"] = timing.max_margin_m;
     j["latency_samples"] = timing.latency_samples;
     j["latency_median_ms"] = timing.latency_median_ms;
     j["latency_p99_ms"] = timing.latency_p99_ms;
     j["latency_max_ms"] = timing.latency_max_ms;
+    j["state_wait_median_ms"] = timing.state_wait_median_ms;
+    j["state_wait_p99_ms"] = timing.state_wait_p99_ms;
     std::ofstream out(json_out);
     out << j.dump(2) << "\n";
     if (!out) std::fprintf(stderr, "fleet_launch: cannot write %s\n", json_out.c_str());

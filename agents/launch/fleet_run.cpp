@@ -12,6 +12,7 @@
 
 #include "fleet/control/fleet_controller.hpp"
 #include "fleet/dds/convert.hpp"
+#include "fleet/realtime/latency_log.hpp"
 
 namespace fleet {
 
@@ -150,30 +151,42 @@ void FleetRun::poll(double seconds) {
     budget_.overruns = d.overruns();
     budget_.on_time_ratio = d.on_time_ratio();
     budget_.max_compute_ms = std::max(budget_.max_compute_ms, d.compute_ms());
+    compute_ms_.push_back(d.compute_ms());
     budget_.max_late_ms = std::max(budget_.max_late_ms, d.late_ms());
     budget_.max_margin_m = std::max(budget_.max_margin_m, d.max_margin_m());
   }
 }
 
+namespace {
+/// The q-quantile (nearest rank) of `v`, 0 when empty.
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+}
+}  // namespace
+
 RunTiming FleetRun::timing() const {
   RunTiming t = budget_;
-  std::vector<double> ms;
+  std::vector<LatencySample> samples;
   if (o_.measure_latency && !o_.log_dir.empty() && std::filesystem::is_directory(o_.log_dir)) {
     for (const auto& e : std::filesystem::directory_iterator(o_.log_dir)) {
       const std::string name = e.path().filename().string();
-      if (name.rfind("latency_", 0) != 0) continue;
-      std::ifstream in(e.path());
-      for (double v; in >> v;) ms.push_back(1e3 * v);
+      if (name.rfind("latency_", 0) == 0) read_latency_log(e.path().string(), samples);
     }
   }
-  std::sort(ms.begin(), ms.end());
-  t.latency_samples = ms.size();
-  if (!ms.empty()) {
-    auto q = [&](double p) { return ms[std::min(ms.size() - 1, static_cast<std::size_t>(p * static_cast<double>(ms.size() - 1) + 0.5))]; };
-    t.latency_median_ms = q(0.5);
-    t.latency_p99_ms = q(0.99);
-    t.latency_max_ms = ms.back();
+  std::vector<double> ms, wait_ms;
+  for (const LatencySample& s : samples) {
+    ms.push_back(1e3 * s.latency);
+    wait_ms.push_back(1e3 * s.state_wait);
   }
+  t.latency_samples = ms.size();
+  t.latency_median_ms = quantile(ms, 0.5);
+  t.latency_p99_ms = quantile(ms, 0.99);
+  t.latency_max_ms = quantile(ms, 1.0);
+  t.state_wait_median_ms = quantile(wait_ms, 0.5);
+  t.state_wait_p99_ms = quantile(wait_ms, 0.99);
+  t.median_compute_ms = quantile(compute_ms_, 0.5);
   return t;
 }
 

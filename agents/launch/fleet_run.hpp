@@ -40,11 +40,15 @@ struct RunTiming {
   std::uint64_t overruns = 0;  ///< ticks that did not finish within their period, and skipped periods
   double on_time_ratio = 0.0;  ///< 1 - overruns / (ticks + skipped), 0 without diagnostics
   double max_compute_ms = 0.0; ///< over the diagnostics received (the newest of each poll)
+  double median_compute_ms = 0.0;  ///< the same ticks' median
   double max_late_ms = 0.0;
   double max_margin_m = 0.0;
   std::size_t diagnostics = 0; ///< samples received
   std::size_t latency_samples = 0;
   double latency_median_ms = 0.0, latency_p99_ms = 0.0, latency_max_ms = 0.0;
+  /// How long before their tick was due (T_k) the states reached the daemon (what
+  /// the agents' phase locks aim at).
+  double state_wait_median_ms = 0.0, state_wait_p99_ms = 0.0;
 };
 
 class FleetRun {
@@ -138,6 +142,7 @@ class FleetRun {
   dds::Reader<msg::AgentStatus> statuses_;
   dds::Reader<msg::TickDiagnostics> diagnostics_;
   RunTiming budget_;
+  std::vector<double> compute_ms_;  ///< of the diagnostics received
   pid_t daemon_ = -1;
   std::vector<pid_t> agents_;
   std::vector<pid_t> swarms_;

@@ -4,10 +4,14 @@
 //    prints the median and p99 over all agents' samples;
 //  * memory: the daemon's resident set (VmRSS, VmHWM) with M agents simulated by
 //    four fleet_agent_swarm processes, after `--seconds` of running;
+//  * hop: the transport alone, a state answered by an echo process at once (the
+//    round trip), and how late a sleeping thread wakes (the jitter the phase lock
+//    absorbs), alone or (--hop-under-load) beside each latency run;
 //  * cost: what each agent process costs (CPU, threads, shared-memory files) with
 //    N agents as N fleet_agent processes and as K fleet_agent_swarm processes.
 //   fleet_bench_dds [--latency 10,50] [--memory 1000] [--cost 20] [--cost-swarms 1,4]
-//                   [--seconds 20] [--domain 120] [--capacity 2000]
+//                   [--hop 20] [--hop-under-load] [--seconds 20] [--domain 120] [--capacity 2000]
+#include <atomic>
 #include <csignal>
 
 #include <CLI/CLI.hpp>
@@ -22,8 +26,10 @@
 
 #include <unistd.h>
 
+#include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dds/profiles.hpp"
 #include "fleet/dds/topics.hpp"
+#include "fleet/realtime/latency_log.hpp"
 #include "fleet/scenario/scenario_generator.hpp"
 #include "fleet/scenario/scenario_writer.hpp"
 #include "process_group.hpp"
@@ -98,7 +104,73 @@ std::size_t shm_files() {
   return n;
 }
 
-void latency(const std::string& bin, const std::string& dir, std::size_t n, double seconds, int domain) {
+/// The transport alone: a state written by this process, answered by a command from
+/// an echo process (this binary with --hop-echo) that takes it the way the daemon
+/// does; `seconds` of samples at the control period. Prints the round trip and how
+/// late this thread woke for each sample (the jitter the agents' 2 ms target wait
+/// absorbs), both as median / p99.
+void hop(const std::string& bin, const std::string& dir, double seconds, int domain, const char* label) {
+  ProcessGroup procs;
+  procs.spawn({bin + "/fleet_bench_dds", "--hop-echo", "--domain", std::to_string(domain)}, dir + "/hop_echo.log");
+  fleet::dds::FleetParticipant p(domain, "fleet_bench_hop");
+  auto states = p.state_writer();
+  auto commands = p.command_reader_for("hop");
+  for (int i = 0; i < 4000 && commands.matched() < 1; ++i) sleep_s(0.005);
+  if (!states.wait_matched(1, 20.0) || commands.matched() < 1) {
+    std::printf("hop      echo process not matched within 20 s\n");
+    return;
+  }
+  fleet::msg::AgentState s;
+  s.agent_id("hop");
+  fleet::msg::AgentCommand c;
+  std::vector<double> rtt, late;
+  const double period = 0.05;
+  auto due = std::chrono::steady_clock::now();
+  for (std::uint64_t k = 0; static_cast<double>(k) * period < seconds; ++k) {
+    due += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period));
+    std::this_thread::sleep_until(due);
+    const auto t0 = std::chrono::steady_clock::now();
+    late.push_back(1e3 * std::chrono::duration<double>(t0 - due).count());
+    s.tick(k);
+    states.write(s);
+    bool answered = false;
+    while (!answered && std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(40)) {
+      commands.wait(0.04);
+      while (commands.take(c)) answered = answered || c.state_tick() == k;
+    }
+    if (answered) rtt.push_back(1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::printf("hop      %-22s %5zu samples  round trip median %5.2f ms  p99 %5.2f ms  "
+              "wake-up lateness median %5.2f ms  p99 %5.2f ms\n",
+              label, rtt.size(), percentile(rtt, 0.5), percentile(rtt, 0.99), percentile(late, 0.5),
+              percentile(late, 0.99));
+  std::fflush(stdout);
+  procs.terminate_all();
+}
+
+/// The echo side of `hop`: answers every state with a command for its tick.
+int hop_echo(int domain) {
+  fleet::dds::FleetParticipant p(domain, "fleet_bench_hop_echo");
+  auto states = p.state_reader();
+  auto commands = p.command_writer();
+  fleet::msg::AgentState s;
+  fleet::msg::AgentCommand c;
+  c.agent_id("hop");
+  static std::atomic<bool> stop{false};
+  std::signal(SIGTERM, [](int) { stop = true; });
+  while (!stop) {
+    states.wait(0.1);
+    while (states.take(s)) {
+      c.state_tick(s.tick());
+      c.tick(s.tick());
+      commands.write(c);
+    }
+  }
+  return 0;
+}
+
+void latency(const std::string& bin, const std::string& dir, std::size_t n, double seconds, int domain,
+             bool hop_under_load) {
   const Scenario s = field(n);
   const std::string file = dir + "/field_" + std::to_string(n) + ".yaml";
   std::ofstream(file) << scenario_to_yaml(s);
@@ -117,17 +189,26 @@ void latency(const std::string& bin, const std::string& dir, std::size_t n, doub
                                   "--log-level", "warn"}),
                                  dir + "/agents_" + std::to_string(n) + ".log"));
   }
-  sleep_s(seconds);
+  if (hop_under_load && seconds > 10.0) {  // after start-up, beside the loaded fleet
+    sleep_s(5.0);
+    hop(bin, dir, seconds - 5.0, domain + 1, ("beside " + std::to_string(n) + " agents").c_str());
+  } else {
+    sleep_s(seconds);
+  }
   for (pid_t pid : agents) procs.signal(pid, SIGTERM);
   for (pid_t pid : agents) procs.wait(pid, 10.0);
   procs.terminate_all();
-  std::vector<double> all;
-  for (const std::string& f : outs) {
-    std::ifstream in(f);
-    for (double v; in >> v;) all.push_back(1e3 * v);
+  std::vector<LatencySample> samples;
+  for (const std::string& f : outs) read_latency_log(f, samples);
+  std::vector<double> all, lead;
+  for (const LatencySample& l : samples) {
+    all.push_back(1e3 * l.latency);
+    lead.push_back(1e3 * l.state_wait);
   }
-  std::printf("latency  %4zu agent processes  %7zu samples  median %7.2f ms  p99 %7.2f ms\n", n, all.size(),
-              percentile(all, 0.5), percentile(all, 0.99));
+  std::printf("latency  %4zu agent processes  %7zu samples  median %7.2f ms  p99 %7.2f ms  "
+              "(states in before their tick was due: median %5.2f ms, p99 %5.2f ms)\n",
+              n, all.size(), percentile(all, 0.5), percentile(all, 0.99), percentile(lead, 0.5),
+              percentile(lead, 0.99));
   std::fflush(stdout);
 }
 
@@ -224,7 +305,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, fleet::dds::kMaxCapacity));
   app.add_option("--seconds", seconds, "Seconds per run");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  double hop_seconds = 0.0;
+  bool hop_under_load = false, hop_echo_mode = false;
+  app.add_option("--hop", hop_seconds, "Seconds of the transport round trip alone (0: skip)");
+  app.add_flag("--hop-under-load", hop_under_load,
+               "Also measure the round trip during each latency run (domain + 1), after 5 s");
+  app.add_flag("--hop-echo", hop_echo_mode, "Internal: the echo process of --hop")->group("");
   CLI11_PARSE(app, argc, argv);
+  if (hop_echo_mode) return hop_echo(domain);
   // Keep the benchmark's traffic on this host (children inherit the variable).
   const std::string profile = fleet::dds::use_profile_unless_set(fleet::dds::local_host_profile());
   std::printf("Fast DDS profile: %s\n", profile.c_str());
@@ -233,7 +321,8 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(dir);
   if (app.count("--capacity")) g_capacity_args = {"--capacity", std::to_string(capacity)};
   for (std::size_t n : lat)
-    if (n > 0) latency(bin, dir, n, seconds, domain);
+    if (n > 0) latency(bin, dir, n, seconds, domain, hop_under_load);
+  if (hop_seconds > 0) hop(bin, dir, hop_seconds, domain, "alone");
   if (mem > 0) memory(bin, dir, mem, seconds, domain);
   for (int k : cost_swarms)
     if (cost > 0) process_cost(bin, dir, cost, k, seconds, domain);

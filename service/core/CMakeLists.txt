@@ -24,6 +24,7 @@ add_library(fleet_core STATIC
   src/realtime/sample_phase_lock.cpp
   src/realtime/command_validity.cpp
   src/realtime/simulated_agent.cpp
+  src/realtime/latency_log.cpp
   src/qp/safety_filter.cpp
   src/barrier/barrier_constraints.cpp
   src/control/nominal_controller.cpp

@@ -1,10 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <random>
 
 #include "fleet/dynamics/double_integrator.hpp"
 #include "fleet/realtime/command_validity.hpp"
+#include "fleet/realtime/latency_log.hpp"
 #include "fleet/realtime/sample_phase_lock.hpp"
 #include "fleet/realtime/simulated_agent.hpp"
 #include "fleet/realtime/tick_schedule.hpp"
@@ -211,6 +214,25 @@ TEST(SimulatedAgent, NeverExceedsItsSpeedWhateverItIsCommanded) {
     a.step();
     ASSERT_LE(a.state().velocity.norm(), 0.5 * (1 + 1e-9));
   }
+}
+
+TEST(LatencyLog, RoundTripsBothColumnsAndReadsTheOneColumnFormat) {
+  const std::string path = ::testing::TempDir() + "/latency_log_test.txt";
+  const std::vector<fleet::LatencySample> written{{0.0031, 0.0020}, {0.052, 0.049}};
+  ASSERT_TRUE(fleet::write_latency_log(path, written));
+  std::vector<fleet::LatencySample> read;
+  fleet::read_latency_log(path, read);
+  ASSERT_EQ(read.size(), 2u);
+  EXPECT_DOUBLE_EQ(read[1].latency, 0.052);
+  EXPECT_DOUBLE_EQ(read[1].state_wait, 0.049);
+
+  std::ofstream(path) << "0.004\n0.005\nnot-a-number\n0.006\n";
+  read.clear();
+  fleet::read_latency_log(path, read);
+  ASSERT_EQ(read.size(), 2u) << "a malformed line ends the read";
+  EXPECT_DOUBLE_EQ(read[0].latency, 0.004);
+  EXPECT_DOUBLE_EQ(read[0].state_wait, 0.0);
+  std::remove(path.c_str());
 }
 
 }  // namespace
