@@ -25,6 +25,7 @@ add_library(fleet_core STATIC
   src/realtime/command_validity.cpp
   src/realtime/simulated_agent.cpp
   src/realtime/latency_log.cpp
+  src/realtime/possible_travel.cpp
   src/qp/safety_filter.cpp
   src/barrier/barrier_constraints.cpp
   src/control/nominal_controller.cpp

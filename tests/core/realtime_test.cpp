@@ -8,6 +8,7 @@
 #include "fleet/dynamics/double_integrator.hpp"
 #include "fleet/realtime/command_validity.hpp"
 #include "fleet/realtime/latency_log.hpp"
+#include "fleet/realtime/possible_travel.hpp"
 #include "fleet/realtime/sample_phase_lock.hpp"
 #include "fleet/realtime/simulated_agent.hpp"
 #include "fleet/realtime/tick_schedule.hpp"
@@ -233,6 +234,38 @@ TEST(LatencyLog, RoundTripsBothColumnsAndReadsTheOneColumnFormat) {
   EXPECT_DOUBLE_EQ(read[0].latency, 0.004);
   EXPECT_DOUBLE_EQ(read[0].state_wait, 0.0);
   std::remove(path.c_str());
+}
+
+TEST(PossibleTravel, BoundsEveryMotionWithinLimitsThenBrakingAndStopsGrowingAtRest) {
+  const TravelLimits l{1.0, 0.5, kDt};
+  const double drive = 3 * kDt;  // the validity of the commands it holds
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  double tightest = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    AgentState s{{0.0, 0.0}, {0.5 * unit(rng), 0.5 * unit(rng)}};
+    s.velocity = s.velocity.norm() > 0.5 ? Vec2(s.velocity.normalized() * 0.5) : s.velocity;
+    const double speed0 = s.velocity.norm();
+    // Half the trials drive flat out along their velocity (the worst case), the rest at random.
+    const Vec2 push = speed0 > 0 ? Vec2(s.velocity.normalized()) : Vec2(1.0, 0.0);
+    const double stop = must_have_stopped_after(speed0, drive, l);
+    for (int k = 1; k * kDt <= stop + 2.0; ++k) {
+      const bool driving = (k - 1) * kDt < drive - 1e-12;
+      const Vec2 wanted = trial % 2 ? Vec2(l.max_accel * Vec2(unit(rng), unit(rng)).normalized()) : Vec2(l.max_accel * push);
+      const Vec2 u = driving ? within_limits(s.velocity, wanted, l.max_accel, l.max_speed, kDt)
+                             : braking_acceleration(s.velocity, l.max_accel, kDt);
+      s = integrate(s, u, kDt);
+      const double bound = possible_travel(speed0, k * kDt, drive, l);
+      ASSERT_LE(s.position.norm(), bound + 1e-9) << "trial " << trial << " step " << k;
+      if (k * kDt >= stop) EXPECT_NEAR(s.velocity.norm(), 0.0, 1e-9) << "at rest once it must be";
+      if (trial % 2 == 0) tightest = std::max(tightest, s.position.norm() / std::max(bound, 1e-12));
+    }
+    EXPECT_DOUBLE_EQ(possible_travel(speed0, stop + 5.0, drive, l), possible_travel(speed0, stop, drive, l));
+  }
+  EXPECT_GT(tightest, 0.95) << "the bound is that of the fastest motion, not a loose one";
+  EXPECT_DOUBLE_EQ(possible_travel(0.0, 0.0, drive, l), 0.0);
+  EXPECT_NEAR(possible_travel(0.5, 10.0, 0.0, l), 0.125 + 0.125 * kDt * kDt, 1e-12)
+      << "v^2 / (2 alpha), and the last step's zero-order hold, with nothing to drive";
 }
 
 }  // namespace

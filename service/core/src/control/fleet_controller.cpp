@@ -47,6 +47,7 @@ struct FleetController::Agent {
   Vec2 pseudo_goal{0.0, 0.0};
   std::uint64_t replans = 0;
   double delay = 0.0;  ///< s, set_command_delay
+  double reach = 0.0;  ///< m, set_obstacle_reach
 };
 
 FleetController::FleetController(const WorldSpec& world, const ControllerParams& params,
@@ -122,6 +123,11 @@ void FleetController::set_obstacle(std::size_t i, bool obstacle, bool plan_aroun
   Agent& a = agents_.at(i);
   a.obstacle = obstacle;
   a.plan_around = plan_around;
+  if (!obstacle) a.reach = 0.0;
+}
+
+void FleetController::set_obstacle_reach(std::size_t i, double metres) {
+  agents_.at(i).reach = std::isfinite(metres) ? std::max(0.0, metres) : 0.0;
 }
 
 void FleetController::set_command_delay(std::size_t i, double seconds) {
@@ -199,7 +205,7 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
     const AgentState& s = states[i];
     if (a.obstacle) {
       // A static obstacle: at rest, no authority, so its neighbours do all the braking.
-      barrier[i] = {{s.position, Vec2::Zero()}, a.spec.radius, 0.0, a.spec.max_speed};
+      barrier[i] = {{s.position, Vec2::Zero()}, a.spec.radius + a.reach, 0.0, a.spec.max_speed};
       continue;
     }
     if (a.mode == AgentMode::Perturbing &&

@@ -71,6 +71,10 @@ class FleetController {
   /// barrier only: it appears within moments, and planning around every absent
   /// agent of a crowded start could take the planner's whole time limit per agent.
   void set_obstacle(std::size_t i, bool obstacle, bool plan_around = true);
+  /// An obstacle whose position is uncertain (an agent not heard from for a while)
+  /// is a disc this much wider than its body, m (>= 0; possible_travel): where it can
+  /// be, not where it was seen. Reset to 0 when it stops being an obstacle.
+  void set_obstacle_reach(std::size_t i, double metres);
   /// How much later than its measured state agent i may still act on a command, s
   /// (>= 0; BarrierAgent::delay): the real-time daemon sets it from the lags the agent
   /// reports, and the agent's barrier radius grows with it (delay_margin).
