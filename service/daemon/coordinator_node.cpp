@@ -11,6 +11,7 @@
 
 #include "FleetMsgsPubSubTypes.h"
 #include "fleet/dds/convert.hpp"
+#include "fleet/realtime/possible_travel.hpp"
 
 namespace fleet {
 
@@ -46,6 +47,8 @@ struct CoordinatorNode::Slot {
   double received_at = 0.0;    ///< wall-clock s the current state arrived
   bool commanded = false;      ///< a command was sent (its lag reports count from then)
   CommandValidity validity;    ///< real time: steps a command may drive, and the margin
+  bool unheard = false;        ///< real time: its newest state is older than any command could
+                               ///< drive; an obstacle where it can be (hold_if_unheard)
   msg::AgentStatus last_status;  ///< the last one published
   bool status_sent = false;
 };
@@ -62,7 +65,7 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
       }()),
       gate_(static_cast<std::size_t>(options.capacity)),
       participant_(options.domain, "fleet_daemon", options.capacity),
-      schedule_(scenario.controller.dt) {
+      schedule_(scenario.controller.dt, options.lockstep ? 0.0 : options.early_window) {
   if (scenario_.agents.size() > gate_.capacity())
     throw std::runtime_error("the scenario has " + std::to_string(scenario_.agents.size()) +
                              " agents, more than --capacity " + std::to_string(options.capacity));
@@ -276,6 +279,7 @@ void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fas
   s.received_at = wall_now;
   if (s.commanded) s.validity.report(m.command_lag());
   s.stale = false;
+  s.unheard = false;
   controller_.set_obstacle(i, false);
   if (was_stale && !first) spdlog::info("agent '{}' is back at {}", m.agent_id(), fmt_point(p));
   // A restarted daemon (or a late agent) finds it away from where its plan starts.
@@ -349,7 +353,7 @@ void CoordinatorNode::publish_status(std::size_t i, std::uint64_t k, AgentMode m
   msg::AgentStatus st;
   st.agent_id(controller_.spec(i).id);
   st.tick(k);
-  st.mode(s.stale ? msg::MODE_STALE : dds::to_msg(mode));
+  st.mode(s.stale || s.unheard ? msg::MODE_STALE : dds::to_msg(mode));
   st.goal(dds::to_msg(controller_.spec(i).goal));
   st.has_pseudo_goal(controller_.perturbing(i));
   st.pseudo_goal(dds::to_msg(controller_.pseudo_goal(i)));
@@ -365,17 +369,48 @@ void CoordinatorNode::publish_status(std::size_t i, std::uint64_t k, AgentMode m
   s.status_sent = true;
 }
 
-void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, msg::TickDiagnostics& d) {
+void CoordinatorNode::hold_if_unheard(std::size_t i, double tick_start) {
+  Slot& s = slots_[i];
+  const double dt = scenario_.controller.dt;
+  // Its age counts from its arrival (an agent's tick numbers are the daemon's only once
+  // it has aligned to its first command); a delay on the way in shows in the command
+  // lags it reports, and so in its validity.
+  const double age = tick_start - s.received_at;
+  const double drive = s.validity.steps() * dt;  // what its held commands may still drive
+  // A command of this tick answers that state; valid through its last step, it would
+  // reach the agent after it (half a period of slack against clock rounding).
+  const bool unheard = s.stale || age > drive - 0.5 * dt;
+  if (!unheard) {
+    s.unheard = false;
+    return;
+  }
+  const AgentSpec& spec = controller_.spec(i);
+  const TravelLimits limits{spec.max_accel, spec.max_speed, dt};
+  const double speed = s.state.velocity.norm();
+  if (!s.unheard && !s.stale)  // transient under loss: the status says STALE, the reason stays
+    spdlog::debug("agent '{}': no state for {:.3f} s, no command can reach it in time; held as an obstacle where "
+                  "it can be (a disc growing with its possible travel, at most {:.3f} m wider, at rest {:.2f} s after "
+                  "its last state)", spec.id, age, possible_travel(speed, 1e9, drive, limits),
+                  must_have_stopped_after(speed, drive, limits));
+  s.unheard = true;
+  controller_.set_obstacle(i, true, /*plan_around=*/s.stale);
+  // Where it can be by the end of this period, when the next tick sees it again.
+  controller_.set_obstacle_reach(i, possible_travel(speed, age + dt, drive, limits));
+}
+
+void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, double due_at,
+                                          msg::TickDiagnostics& d) {
   const double dt = scenario_.controller.dt;
   std::vector<AgentState> states;
   states.reserve(slots_.size());
   double max_margin = 0.0, oldest = 0.0;
   std::uint32_t stale = 0;
   for (std::size_t i = 0; i < slots_.size(); ++i) {
-    const Slot& s = slots_[i];
+    Slot& s = slots_[i];
     states.push_back(s.state);
     stale += s.have_state && s.stale;
-    if (options_.lockstep || !s.have_state || s.stale) continue;
+    if (!options_.lockstep && s.have_state) hold_if_unheard(i, tick_start);
+    if (options_.lockstep || !s.have_state || s.stale || s.unheard) continue;
     // Real time: a command may act on a state up to (L - 1) dt newer than it saw;
     // the first period is in every radius already.
     const double delay = s.validity.delay(dt);
@@ -390,7 +425,7 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, ms
   std::uint32_t served = 0;
   for (std::size_t i = 0; i < slots_.size(); ++i) {
     Slot& s = slots_[i];
-    if (s.have_state && !s.stale) {
+    if (s.have_state && !s.stale && !s.unheard) {
       msg::AgentCommand c;
       c.agent_id(controller_.spec(i).id);
       c.acceleration(dds::to_msg(t.agents[i].u));
@@ -400,7 +435,8 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, ms
       // Lockstep: the agent waits for exactly this command. Real time: it may also
       // drive the next L - 1 steps if their commands are late.
       c.valid_through_tick(options_.lockstep ? s.tick : s.tick + static_cast<std::uint64_t>(s.validity.steps() - 1));
-      c.state_wait(options_.lockstep ? 0.0 : tick_start - s.received_at);
+      // Against T_k, not the start: the agents' phase locks aim at the grid.
+      c.state_wait(options_.lockstep ? 0.0 : due_at - s.received_at);
       if (command_writer_.write(c)) {
         ++served;
       } else {  // logged by the writer; the agent must hear why
@@ -498,7 +534,7 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
       }
       const double start = wall_clock();
       msg::TickDiagnostics d;
-      compute_and_publish(k++, start, d);
+      compute_and_publish(k++, start, start, d);
       waiting_since = wall_clock();
       // Lockstep has no clock to keep: a tick is never late nor an overrun; the
       // schedule only counts it.
@@ -511,8 +547,9 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
         schedule_.start(now);
         started = true;
       }
-      // Due at T_k; the agents' phase locks put their states just before it.
-      if (!schedule_.due(now)) {
+      // Due at T_k; the agents' phase locks put their states just before it, and the
+      // tick starts as soon as the last of them is in.
+      if (!schedule_.due(now, tick_ready(schedule_.next_tick()))) {
         state_reader_.wait(std::clamp(schedule_.scheduled() - now, 0.0002, 0.002));  // or a state arrives
         continue;
       }
@@ -527,7 +564,7 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
       update_staleness(start);
       msg::TickDiagnostics d;
       k = schedule_.next_tick();
-      compute_and_publish(k, start, d);
+      compute_and_publish(k, start, schedule_.scheduled(), d);
       account(schedule_.finish(start, wall_clock()), d);
       k = schedule_.next_tick();
     }

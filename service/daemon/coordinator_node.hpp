@@ -26,6 +26,9 @@ struct DaemonOptions {
   double state_grace = 0.003;     ///< real time: s past T_k a tick waits for a state of its period
                                   ///< still on its way (a miss costs that agent a whole period)
                                   ///< (below the agents' 0.5 s watchdog)
+  double early_window = 0.0125;   ///< real time: s before T_k a tick may start once every live
+                                  ///< agent's state of its period is in (a quarter period at
+                                  ///< 20 Hz: the largest target wait of a swarm)
   double startup_timeout = 30.0;  ///< s lockstep waits for the scenario's agents at start
   double jump_margin = 0.5;       ///< m tolerated beyond what the dynamics allow
   double max_time = 0.0;          ///< simulated s after which the daemon exits (0: never)
@@ -58,7 +61,12 @@ class CoordinatorNode {
   bool any_live() const;
   void update_staleness(double wall_now);
   /// One tick: commands for every live agent, statuses; fills `d` (but the timing).
-  void compute_and_publish(std::uint64_t k, double tick_start, msg::TickDiagnostics& d);
+  /// Real time: holds agent i as an obstacle where it can be when its newest state is
+  /// older than its commands may drive (or it is stale); clears that when it is not.
+  void hold_if_unheard(std::size_t i, double tick_start);
+  /// Tick k, started at `tick_start`, due at `due_at` (T_k: the states' waits are
+  /// reported against it).
+  void compute_and_publish(std::uint64_t k, double tick_start, double due_at, msg::TickDiagnostics& d);
   void account(const TickTiming& timing, msg::TickDiagnostics& d);
   void publish_status(std::size_t i, std::uint64_t k, AgentMode mode);
 

@@ -55,6 +55,25 @@ TEST(TickSchedule, AnOverrunSkipsWholePeriodsInsteadOfBursting) {
   EXPECT_NEAR(s.on_time_ratio(), 2.0 / 5.0, 1e-12);
 }
 
+TEST(TickSchedule, StartsEarlyOnlyWithEveryStateInAndWithinItsWindow) {
+  TickSchedule s(kDt, 0.0125);
+  s.start(0.0);
+  s.finish(0.0, 0.001);  // tick 1 is due at 0.05
+  EXPECT_FALSE(s.due(0.037, true)) << "before the window (from 0.0375 on)";
+  EXPECT_FALSE(s.due(0.045, false)) << "a state of the period is missing";
+  ASSERT_TRUE(s.due(0.045, true));
+  const TickTiming early = s.finish(0.045, 0.046);
+  EXPECT_NEAR(early.late_s, -0.005, 1e-12);
+  EXPECT_FALSE(early.overran);
+  // The grid does not move: tick 2 is due at 0.10, not 0.095.
+  EXPECT_NEAR(s.scheduled(), 0.10, 1e-12);
+  EXPECT_EQ(s.next_tick(), 2u);
+  EXPECT_EQ(s.overruns(), 0u);
+  TickSchedule never(kDt);  // no window: the grid only
+  never.start(0.0);
+  EXPECT_FALSE(never.due(-0.001, true));
+}
+
 TEST(SamplePhaseLock, StatesSettleJustBeforeTheTick) {
   // Coordinator ticks at k dt; the agent starts at a random phase; transport 0.7 ms;
   // the answer to each state arrives before the next sample, which it then moves.
@@ -217,24 +236,6 @@ TEST(SimulatedAgent, NeverExceedsItsSpeedWhateverItIsCommanded) {
   }
 }
 
-TEST(LatencyLog, RoundTripsBothColumnsAndReadsTheOneColumnFormat) {
-  const std::string path = ::testing::TempDir() + "/latency_log_test.txt";
-  const std::vector<fleet::LatencySample> written{{0.0031, 0.0020}, {0.052, 0.049}};
-  ASSERT_TRUE(fleet::write_latency_log(path, written));
-  std::vector<fleet::LatencySample> read;
-  fleet::read_latency_log(path, read);
-  ASSERT_EQ(read.size(), 2u);
-  EXPECT_DOUBLE_EQ(read[1].latency, 0.052);
-  EXPECT_DOUBLE_EQ(read[1].state_wait, 0.049);
-
-  std::ofstream(path) << "0.004\n0.005\nnot-a-number\n0.006\n";
-  read.clear();
-  fleet::read_latency_log(path, read);
-  ASSERT_EQ(read.size(), 2u) << "a malformed line ends the read";
-  EXPECT_DOUBLE_EQ(read[0].latency, 0.004);
-  EXPECT_DOUBLE_EQ(read[0].state_wait, 0.0);
-  std::remove(path.c_str());
-}
 
 TEST(PossibleTravel, BoundsEveryMotionWithinLimitsThenBrakingAndStopsGrowingAtRest) {
   const TravelLimits l{1.0, 0.5, kDt};
@@ -270,3 +271,22 @@ TEST(PossibleTravel, BoundsEveryMotionWithinLimitsThenBrakingAndStopsGrowingAtRe
 
 }  // namespace
 }  // namespace fleet
+
+TEST(LatencyLog, RoundTripsBothColumnsAndReadsTheOneColumnFormat) {
+  const std::string path = ::testing::TempDir() + "/latency_log_test.txt";
+  const std::vector<fleet::LatencySample> written{{0.0031, 0.0020}, {0.052, 0.049}};
+  ASSERT_TRUE(fleet::write_latency_log(path, written));
+  std::vector<fleet::LatencySample> read;
+  fleet::read_latency_log(path, read);
+  ASSERT_EQ(read.size(), 2u);
+  EXPECT_DOUBLE_EQ(read[1].latency, 0.052);
+  EXPECT_DOUBLE_EQ(read[1].state_wait, 0.049);
+
+  std::ofstream(path) << "0.004\n0.005\nnot-a-number\n0.006\n";
+  read.clear();
+  fleet::read_latency_log(path, read);
+  ASSERT_EQ(read.size(), 2u) << "a malformed line ends the read";
+  EXPECT_DOUBLE_EQ(read[0].latency, 0.004);
+  EXPECT_DOUBLE_EQ(read[0].state_wait, 0.0);
+  std::remove(path.c_str());
+}

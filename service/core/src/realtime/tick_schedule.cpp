@@ -2,7 +2,7 @@
 
 namespace fleet {
 
-TickSchedule::TickSchedule(double dt) : dt_(dt) {}
+TickSchedule::TickSchedule(double dt, double early_window) : dt_(dt), early_(early_window) {}
 
 void TickSchedule::start(double now) {
   next_ = now;

@@ -12,9 +12,11 @@
 // late) the loop overshoots and wraps round the period. Steady-clock seconds.
 namespace fleet {
 
-/// The wait a real-time agent aims its states at, s: enough to absorb this machine's
-/// wake-up jitter (about a millisecond) so that a state rarely misses its tick.
-inline constexpr double kTargetStateWait = 0.002;
+/// How long before its tick (T_k) a real-time agent aims its state to arrive, s: more
+/// than this machine's wake-up jitter (p99 0.5-2 ms, `fleet_bench_dds --hop`) so that a
+/// state rarely misses its tick. It costs little latency: a tick starts as soon as the
+/// last state of its period is in (TickSchedule's early window).
+inline constexpr double kTargetStateWait = 0.003;
 
 /// Steps a late real-time agent takes at once to catch up with the clock (the world
 /// does not wait for a slow process); later than that (suspended), it resynchronises.
