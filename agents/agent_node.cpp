@@ -24,6 +24,8 @@ AgentNode::AgentNode(AgentNodeOptions options)
       clock_(o_.dt, o_.target_wait) {
   info_writer_ = participant_.info_writer();
   state_writer_ = participant_.state_writer();
+  // Real time: the newest command wins, a lost one is not waited for (commands expire).
+  if (!o_.lockstep) participant_.set_stream_delivery(dds::StreamDelivery::NewestWins);
   command_reader_ = participant_.command_reader_for(o_.id);
   world_reader_ = participant_.world_reader();
   msg::AgentInfo info;

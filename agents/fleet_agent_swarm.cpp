@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> ids;
   for (std::size_t i = from; i < to; ++i) ids.push_back(s.agents[i].id);
   // Only our agents' commands: the daemon's writer filters before sending.
+  p.set_stream_delivery(fleet::dds::StreamDelivery::NewestWins);  // real time: commands expire
   auto commands = p.command_reader_for(ids);
   std::map<std::string, Sim> sims;
   for (std::size_t i = from; i < to; ++i) {

@@ -9,6 +9,7 @@ PACKAGES=(
   libeigen3-dev coinor-libipopt-dev libompl-dev
   libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
   libspdlog-dev libcli11-dev nlohmann-json3-dev
+  iproute2 nftables  # deploy/netfault.sh: network namespaces, veth, packet loss
 )
 
 missing=()

@@ -35,3 +35,12 @@ gtest_discover_tests(core_allocation_tests DISCOVERY_TIMEOUT 60)
 add_subdirectory(tools)
 add_subdirectory(idl)
 add_subdirectory(dds)
+
+# Fault tests on a real network (deploy/netfault.sh): daemon and agents in two network
+# namespaces joined by a veth pair, 10% and 30% loss, a 3 s partition, a flood. Needs
+# root, iproute2 and nftables; skipped otherwise (exit 77, printing why).
+add_test(NAME NetFault.LossPartitionAndFloodAcrossNamespaces
+         COMMAND ${PROJECT_SOURCE_DIR}/deploy/netfault.sh --bin $<TARGET_FILE_DIR:fleet_daemon>
+                 --out ${CMAKE_BINARY_DIR}/netfault --domain 170)
+set_tests_properties(NetFault.LossPartitionAndFloodAcrossNamespaces PROPERTIES
+                     LABELS netfault SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE)

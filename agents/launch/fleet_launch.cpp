@@ -7,6 +7,7 @@
 #include <csignal>
 #include <chrono>
 #include <cstdio>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -50,8 +51,16 @@ int main(int argc, char** argv) {
   app.add_option("--out-dir", out_dir, "Directory for logs, CSV, JSON and SVG");
   std::string json_out;
   app.add_option("--json", json_out, "Write a summary (run metrics, tick budget, latency) to FILE");
+  std::string daemon_prefix;
+  app.add_option("--daemon-prefix", daemon_prefix,
+                 "Words (space-separated, the first an absolute path) run before the daemon's command, which "
+                 "they must exec, e.g. '/usr/sbin/ip netns exec NS' (deploy/netfault.sh)");
   CLI11_PARSE(app, argc, argv);
   o.lockstep = !realtime;
+  {
+    std::istringstream words(daemon_prefix);
+    for (std::string w; words >> w;) o.daemon_prefix.push_back(w);
+  }
   if (o.swarm > 0 && o.lockstep) {
     std::cerr << "fleet_launch: --swarm runs real time (swarm processes do not step in lockstep): add --realtime\n";
     return 1;

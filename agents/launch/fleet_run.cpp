@@ -56,6 +56,7 @@ void FleetRun::start_daemon() {
                                 "--capacity", std::to_string(o_.capacity)};
   if (o_.lockstep) argv.push_back("--lockstep");
   argv.insert(argv.end(), o_.daemon_args.begin(), o_.daemon_args.end());
+  argv.insert(argv.begin(), o_.daemon_prefix.begin(), o_.daemon_prefix.end());
   daemon_ = procs_.spawn(argv, o_.log_dir.empty() ? "" : o_.log_dir + "/daemon.log");
 }
 

@@ -31,6 +31,10 @@ struct FleetRunOptions {
   std::string log_dir;         ///< per-process logs (empty: inherit stdout)
   double watchdog = 0.5;       ///< agents' command watchdog, s
   std::vector<std::string> daemon_args;  ///< extra daemon arguments
+  /// Words run before the daemon's command line (e.g. `ip netns exec NS` to put it in
+  /// another network namespace); the prefix must exec the daemon, so that signals
+  /// reach it.
+  std::vector<std::string> daemon_prefix;
   bool measure_latency = false;  ///< agents write their state-to-command latencies into log_dir
 };
 

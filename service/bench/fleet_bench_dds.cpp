@@ -7,6 +7,8 @@
 //  * hop: the transport alone, a state answered by an echo process at once (the
 //    round trip), and how late a sleeping thread wakes (the jitter the phase lock
 //    absorbs), alone or (--hop-under-load) beside each latency run;
+//  * flood (--flood RATE): only a third participant publishing made-up agents'
+//    states at RATE samples/s for --seconds (deploy/netfault.sh);
 //  * cost: what each agent process costs (CPU, threads, shared-memory files) with
 //    N agents as N fleet_agent processes and as K fleet_agent_swarm processes.
 //   fleet_bench_dds [--latency 10,50] [--memory 1000] [--cost 20] [--cost-swarms 1,4]
@@ -26,6 +28,7 @@
 
 #include <unistd.h>
 
+#include "fleet/dds/convert.hpp"
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dds/profiles.hpp"
 #include "fleet/dds/topics.hpp"
@@ -167,6 +170,35 @@ int hop_echo(int domain) {
     }
   }
   return 0;
+}
+
+/// A third participant flooding the domain with states of made-up agent ids, at
+/// `rate` samples/s for `seconds` (the fault tests, deploy/netfault.sh). Prints what
+/// it sent.
+void flood(double rate, double seconds, int domain) {
+  fleet::dds::FleetParticipant p(domain, "fleet_bench_flood");
+  auto states = p.state_writer();
+  fleet::msg::AgentState s;
+  std::vector<std::string> ids;
+  for (int i = 0; i < 1000; ++i) ids.push_back("flood_" + std::to_string(i));
+  const auto t0 = std::chrono::steady_clock::now();
+  std::uint64_t sent = 0;
+  for (;;) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (elapsed >= seconds) break;
+    // Catch up to the rate, then sleep a millisecond.
+    for (; static_cast<double>(sent) < rate * elapsed; ++sent) {
+      s.agent_id(ids[sent % ids.size()]);
+      s.position(fleet::dds::to_msg(Vec2(0.01 * static_cast<double>(sent % 500), 1.0)));
+      s.tick(sent);
+      states.write(s);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("flood    %llu states of %zu made-up ids in %.1f s (%.0f samples/s)\n",
+              static_cast<unsigned long long>(sent), ids.size(), wall, static_cast<double>(sent) / wall);
+  std::fflush(stdout);
 }
 
 void latency(const std::string& bin, const std::string& dir, std::size_t n, double seconds, int domain,
@@ -311,8 +343,16 @@ int main(int argc, char** argv) {
   app.add_flag("--hop-under-load", hop_under_load,
                "Also measure the round trip during each latency run (domain + 1), after 5 s");
   app.add_flag("--hop-echo", hop_echo_mode, "Internal: the echo process of --hop")->group("");
+  double flood_rate = 0.0;
+  app.add_option("--flood", flood_rate,
+                 "Only flood the domain with made-up agents' states at this rate (samples/s) for --seconds");
   CLI11_PARSE(app, argc, argv);
   if (hop_echo_mode) return hop_echo(domain);
+  if (flood_rate > 0) {
+    fleet::dds::use_profile_unless_set(fleet::dds::local_host_profile());
+    flood(flood_rate, seconds, domain);
+    return 0;
+  }
   // Keep the benchmark's traffic on this host (children inherit the variable).
   const std::string profile = fleet::dds::use_profile_unless_set(fleet::dds::local_host_profile());
   std::printf("Fast DDS profile: %s\n", profile.c_str());

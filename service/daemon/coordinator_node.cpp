@@ -77,6 +77,8 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
   status_writer_ = participant_.status_writer();
   diagnostics_writer_ = participant_.diagnostics_writer();
   info_reader_ = participant_.info_reader(gate_, dds::GateMode::AdmitNew);
+  // Real time plans on the newest state of each agent: a lost one is not waited for.
+  if (!options_.lockstep) participant_.set_stream_delivery(dds::StreamDelivery::NewestWins);
   state_reader_ = participant_.state_reader(gate_);
   goal_reader_ = participant_.goal_reader(gate_);
   for (const AgentSpec& a : scenario_.agents) {

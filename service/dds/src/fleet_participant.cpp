@@ -1,5 +1,7 @@
 #include "fleet/dds/fleet_participant.hpp"
 
+#include <cstdlib>
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -182,6 +184,11 @@ FleetParticipant::~FleetParticipant() {
   edds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
+void FleetParticipant::set_stream_delivery(StreamDelivery d) {
+  const char* forced = std::getenv("FLEET_STREAM_DELIVERY");
+  streams_ = forced && std::string(forced) == "reliable" ? StreamDelivery::Reliable : d;
+}
+
 EndpointHealth* FleetParticipant::new_health() { return &listeners_->health.emplace_back(); }
 
 edds::DataWriter* FleetParticipant::make_writer(TopicId t, EndpointHealth*) {
@@ -195,7 +202,7 @@ edds::DataReader* FleetParticipant::make_reader(edds::TopicDescription* topic, T
   listeners_->readers.push_back(std::make_unique<ReaderHealthListener>(h, topic_name(t), keep_all, capacity_));
   const edds::StatusMask mask =
       edds::StatusMask::sample_rejected() << edds::StatusMask::sample_lost() << edds::StatusMask::liveliness_changed();
-  auto* r = subscriber_->create_datareader(topic, keep_all ? recorder_qos(t, capacity_) : reader_qos(t, capacity_),
+  auto* r = subscriber_->create_datareader(topic, keep_all ? recorder_qos(t, capacity_) : reader_qos(t, capacity_, streams_),
                                            listeners_->readers.back().get(), mask);
   if (!r) throw std::runtime_error(std::string("cannot create a reader on ") + topic_name(t));
   return r;

@@ -106,6 +106,8 @@ edds::DataWriterQos writer_qos(TopicId t, int capacity) {
     // 300-byte bound: a swarm process keeps 400 states of each of its agents.
     q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   }
+  if (t == TopicId::AgentState || t == TopicId::AgentCommand)
+    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(kStreamHeartbeatPeriod);
   size_history(q.resource_limits(), t, capacity, q.history().depth);
   q.writer_resource_limits().matched_subscriber_allocation = matched_allocation(capacity);
   // Writer-side content filtering (each agent's command reader filters on its id)
@@ -115,9 +117,11 @@ edds::DataWriterQos writer_qos(TopicId t, int capacity) {
   return q;
 }
 
-edds::DataReaderQos reader_qos(TopicId t, int capacity) {
+edds::DataReaderQos reader_qos(TopicId t, int capacity, StreamDelivery streams) {
   edds::DataReaderQos q = edds::DATAREADER_QOS_DEFAULT;
   apply(q, t);
+  if (streams == StreamDelivery::NewestWins && (t == TopicId::AgentState || t == TopicId::AgentCommand))
+    q.reliability().kind = edds::BEST_EFFORT_RELIABILITY_QOS;
   size_history(q.resource_limits(), t, capacity, q.history().depth);
   // A reliable reader refuses a sample while the samples it holds plus those it
   // has not yet received from that writer (a gap) reach max_samples, even in

@@ -132,6 +132,12 @@ class FleetParticipant {
   FleetParticipant& operator=(const FleetParticipant&) = delete;
 
   int capacity() const { return capacity_; }
+  /// How the stream readers created from now on receive states and commands
+  /// (StreamDelivery; Reliable unless set). Real-time programs set NewestWins.
+  /// FLEET_STREAM_DELIVERY=reliable in the environment keeps them reliable (to
+  /// measure the difference, docs/performance.md).
+  void set_stream_delivery(StreamDelivery d);
+  StreamDelivery stream_delivery() const { return streams_; }
 
   Writer<msg::World> world_writer() { return writer<msg::World>(TopicId::World); }
   Writer<msg::AgentInfo> info_writer() { return writer<msg::AgentInfo>(TopicId::AgentInfo); }
@@ -190,6 +196,7 @@ class FleetParticipant {
 
   struct Listeners;
   int capacity_;
+  StreamDelivery streams_ = StreamDelivery::Reliable;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

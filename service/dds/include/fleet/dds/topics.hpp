@@ -28,10 +28,21 @@ inline constexpr int kRejectedStatusSlots = 64;
 /// Coordinators whose tick diagnostics a reader keeps apart (one instance each).
 inline constexpr int kDiagnosticsInstances = 8;
 
-/// Writer and reader QoS for a topic (they always match each other), with every
-/// resource limit sized for `capacity` agents.
+/// How a reader of the streams (AgentState, AgentCommand) receives them.
+/// Reliable: every sample, in order; a lost one is repaired after the writer's next
+/// heartbeat (kStreamHeartbeatPeriod), and the samples behind it wait for it. That is
+/// what lockstep needs (every tick's state and command). NewestWins: best effort,
+/// no repair and no waiting: a lost sample is superseded by the next one a period
+/// later. That is what a real-time control loop needs; the daemon judges agents by
+/// their states' age and commands expire (docs/wire-protocol.md, "QoS").
+enum class StreamDelivery { Reliable, NewestWins };
+
+/// Writer and reader QoS for a topic (they always match each other: writers are
+/// reliable, so both kinds of stream reader match them), with every resource limit
+/// sized for `capacity` agents.
 eprosima::fastdds::dds::DataWriterQos writer_qos(TopicId t, int capacity);
-eprosima::fastdds::dds::DataReaderQos reader_qos(TopicId t, int capacity);
+eprosima::fastdds::dds::DataReaderQos reader_qos(TopicId t, int capacity,
+                                                 StreamDelivery streams = StreamDelivery::Reliable);
 /// A reader that keeps every sample (recorders, tests).
 eprosima::fastdds::dds::DataReaderQos recorder_qos(TopicId t, int capacity);
 /// Instances a reader or writer of `t` holds at most.
@@ -47,6 +58,11 @@ void size_participant(eprosima::fastdds::dds::DomainParticipantQos& qos, int cap
 /// DDS asserts it every lease / 8 from its own thread; 1 s ran out while a
 /// stopped daemon was only 0.8 s late, and a starved one must not look dead.
 inline constexpr double kDaemonLivelinessLease = 2.0;
+/// Heartbeat period of the stream writers, s: a reliable reader learns of a lost
+/// sample (and asks for it) within this. Fast DDS's default is 3 s; Fast DDS sends
+/// periodic heartbeats only while a reliable reader has not acknowledged a sample,
+/// so the short period costs nothing without loss.
+inline constexpr double kStreamHeartbeatPeriod = 0.05;
 /// Agent-state samples each agent's writer keeps (per instance) for recorders and late
 /// joiners.
 inline constexpr int kAgentStateHistory = 400;
