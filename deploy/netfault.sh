@@ -7,17 +7,21 @@
 # third participant can flood the domain. Everything made here is removed on exit.
 #
 #   deploy/netfault.sh [--case NAME]... [--scenario FILE] [--bin DIR] [--out DIR]
-#                      [--swarm K] [--domain D] [--delay-ms MS]
+#                      [--swarm K] [--domain D] [--delay-ms MS] [--loss-seconds S]
 #
-# Cases (default: all of them): loss10, loss30, partition (3 s, all packets, while
-# the agents drive), flood (20k made-up states/s from a third participant in the
-# agents' namespace, across the veth), clean (no fault). Each case runs the
-# scenario (default: a generated 4-agent doorway) in real time, with three times its
-# time limit, and passes when fleet_launch reports 0 collisions (agent-agent and
-# agent-wall) and every agent arrived. FLEET_STREAM_DELIVERY=reliable in the
-# environment runs the streams reliable instead of newest-wins (to compare). Exit 0 when every case
-# passed, 1 when one failed, 77 when this machine cannot run it (not root, no
-# `ip netns`, no nft), printing why.
+# Cases (default: loss10 loss30 partition flood):
+#   loss10, loss30  10 % or 30 % of the packets of each direction dropped for the
+#                   first 45 s (--loss-seconds), then the link heals;
+#   partition       every packet dropped for 3 s, 12 s into the run;
+#   flood           20k made-up agents' states/s for 10 s from a third participant
+#                   in the agents' namespace, across the veth;
+#   clean           no fault.
+# Each case runs the scenario (default: a generated 4-agent doorway) in real time
+# with three times its time limit, and passes when fleet_launch reports 0 collisions
+# (agent-agent and agent-wall) and every agent arrived. FLEET_STREAM_DELIVERY=reliable
+# in the environment makes the stream readers reliable instead of newest-wins (to
+# compare). Exit 0 when every case passed, 1 when one failed, 77 when this machine
+# cannot run it (not root, no `ip netns`, no nft), printing why.
 #
 # No packet leaves the namespaces: the DDS profile names only the two veth
 # addresses (unicast discovery, no multicast peers, UDP bound to the namespace's
@@ -54,6 +58,7 @@ out=""
 swarm=0
 domain=150
 delay_ms=0
+loss_s=45
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --case) cases+=("$2"); shift 2 ;;
@@ -63,7 +68,8 @@ while [[ $# -gt 0 ]]; do
     --swarm) swarm="$2"; shift 2 ;;
     --domain) domain="$2"; shift 2 ;;
     --delay-ms) delay_ms="$2"; shift 2 ;;
-    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
+    --loss-seconds) loss_s="$2"; shift 2 ;;
+    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
     *) echo "netfault: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -215,6 +221,9 @@ run_case() {
       --daemon-prefix "${in_d[*]}" --out-dir "$out/$name" --json "$json" > "$log" 2>&1 &
   local launch=$!
   case "$name" in
+    loss10|loss30)  # the fault lasts loss_s, then the link heals
+      for _ in $(seq "$loss_s"); do kill -0 "$launch" 2>/dev/null || break; sleep 1; done
+      set_faults ""; echo "netfault: $name: loss off after ${loss_s} s" ;;
     partition)
       sleep 12; set_faults "drop"; echo "netfault: partition on";
       sleep 3; set_faults ""; echo "netfault: partition off" ;;
