@@ -29,6 +29,9 @@ using GuidPrefix = eprosima::fastrtps::rtps::GuidPrefix_t;
 /// state up to a period old (the agents' phase locks keep it a few ms old). The rest
 /// of the measured delay is added where the state leaves room (BarrierAgent::delay).
 constexpr double kBaseDelaySteps = 1.0;
+/// Ticks beyond this are refused: 2^40 periods of 50 ms are 1700 years (a tick of
+/// 2^64 - 1 used to pass the jump check and end a lockstep daemon's run).
+constexpr std::uint64_t kMaxPlausibleTick = 1ULL << 40;
 /// An unchanged status is sent again after this many ticks.
 constexpr std::uint64_t kStatusRefreshTicks = 20;
 }  // namespace
@@ -47,6 +50,7 @@ struct CoordinatorNode::Slot {
   double received_at = 0.0;    ///< wall-clock s the current state arrived
   bool commanded = false;      ///< a command was sent (its lag reports count from then)
   CommandValidity validity;    ///< real time: steps a command may drive, and the margin
+  double last_refusal_log = -1e9;  ///< wall-clock s of the last refused-state log line
   bool unheard = false;        ///< real time: its newest state is older than any command could
                                ///< drive; an obstacle where it can be (hold_if_unheard)
   msg::AgentStatus last_status;  ///< the last one published
@@ -230,6 +234,53 @@ std::size_t CoordinatorNode::join(const std::string& id, const Vec2& at, double 
   return i;
 }
 
+std::string CoordinatorNode::implausible(const Slot& s, const AgentSpec& spec, const msg::AgentState& m,
+                                         const Vec2& p, const Vec2& v, double wall_now) const {
+  std::ostringstream os;
+  const Aabb& world = scenario_.world.bounds;
+  if (p.x() < world.min.x() || p.y() < world.min.y() || p.x() > world.max.x() || p.y() > world.max.y()) {
+    os << "position " << fmt_point(p) << " is outside the world";
+    return os.str();
+  }
+  // An agent keeps its own speed limit; a little over it is rounding.
+  if (v.norm() > spec.max_speed * 1.05 + 1e-6) {
+    os << "speed " << v.norm() << " m/s is above the agent's limit " << spec.max_speed << " m/s";
+    return os.str();
+  }
+  if (m.tick() > kMaxPlausibleTick) {
+    os << "tick " << m.tick() << " is implausible (above " << kMaxPlausibleTick << ")";
+    return os.str();
+  }
+  if (!s.have_state) return {};
+  const double dt = scenario_.controller.dt;
+  const double silence = wall_now - s.last_seen;
+  if (!s.stale) {  // a stale agent's id may be carried by a new process, counting afresh
+    // Ticks go forward (a repeated or older sample is not news), by at most what the
+    // time since the last state allows, or up to the coordinator's own tick numbers
+    // (a real-time agent takes them with its first command).
+    // Backwards only from another coordinator's numbering onto ours (an agent
+    // realigning to a restarted coordinator).
+    const bool ours = s.tick > latest_tick_ + 20 && m.tick() + 20 >= latest_tick_ && m.tick() <= latest_tick_ + 20;
+    if (m.tick() < s.tick && !ours) return "tick goes backwards (last accepted " + std::to_string(s.tick) + ")";
+    const double allowed = std::max(static_cast<double>(s.tick) + 2.0 * silence / dt + 20.0,
+                                    static_cast<double>(latest_tick_) + 20.0);
+    if (static_cast<double>(m.tick()) > allowed)
+      return "tick jumps ahead by " + std::to_string(m.tick() - s.tick) + " after " + std::to_string(silence) + " s";
+  }
+  // However long it was silent, it cannot have moved faster than its limits allow.
+  const double ticks = m.tick() > s.tick ? static_cast<double>(m.tick() - s.tick) : 0.0;
+  const double elapsed = s.stale ? silence : std::max(ticks * dt, silence);
+  const double reach = spec.max_speed * elapsed + 0.5 * spec.max_accel * elapsed * elapsed + options_.jump_margin;
+  const double reach_capped = std::min(reach, spec.max_speed * elapsed + options_.jump_margin +
+                                                  0.5 * spec.max_speed * spec.max_speed / spec.max_accel);
+  const double jump = (p - s.state.position).norm();
+  if (jump > reach_capped) {
+    os << "jumped " << jump << " m in " << elapsed << " s (at most " << reach_capped << " m possible)";
+    return os.str();
+  }
+  return {};
+}
+
 void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fastdds::dds::SampleInfo& info,
                                    double wall_now) {
   auto it = index_.find(m.agent_id());
@@ -258,22 +309,17 @@ void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fas
     return;
   }
   const AgentSpec& spec = controller_.spec(i);
-  if (s.have_state && !s.stale) {
-    const double ticks = m.tick() > s.tick ? static_cast<double>(m.tick() - s.tick) : 0.0;
-    const double elapsed = std::max(ticks * scenario_.controller.dt, wall_now - s.last_seen);
-    const double reach = spec.max_speed * elapsed + 0.5 * spec.max_accel * elapsed * elapsed + options_.jump_margin;
-    const double jump = (p - s.state.position).norm();
-    if (jump > reach) {
-      std::ostringstream os;
-      os << "state of tick " << m.tick() << " rejected: jumped " << jump << " m in " << elapsed
-         << " s (at most " << reach << " m possible)";
-      s.reason = os.str();
+  if (const std::string why = implausible(s, spec, m, p, v, wall_now); !why.empty()) {
+    s.reason = "state of tick " + std::to_string(m.tick()) + " rejected: " + why;
+    if (wall_now - s.last_refusal_log >= 1.0) {  // a stream of them is one line a second
       spdlog::warn("agent '{}': {}", m.agent_id(), s.reason);
-      return;
+      s.last_refusal_log = wall_now;
     }
+    return;
   }
   const bool first = !s.have_state;
   const bool was_stale = s.stale;
+  if (s.reason.rfind("state of tick ", 0) == 0) s.reason.clear();  // its states are good again
   s.state = {p, v};
   s.tick = m.tick();
   s.have_state = true;
@@ -420,6 +466,7 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, do
     max_margin = std::max(max_margin, std::max(delay, kBaseDelaySteps * dt) * controller_.spec(i).max_speed);
     oldest = std::max(oldest, tick_start - s.received_at);
   }
+  latest_tick_ = k;
   const FleetTick& t = controller_.tick(static_cast<double>(k) * dt, states);
   for (const auto& [i, e] : t.new_pseudo_goals)
     spdlog::info("agent '{}' deadlocked at {}: pseudo-goal {}", controller_.spec(i).id, fmt_point(e.from),

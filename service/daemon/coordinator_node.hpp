@@ -61,6 +61,11 @@ class CoordinatorNode {
   bool any_live() const;
   void update_staleness(double wall_now);
   /// One tick: commands for every live agent, statuses; fills `d` (but the timing).
+  /// Why a state sample cannot be true (outside the world, faster than the agent's
+  /// limit, an implausible or backward tick, a jump farther than its limits allow
+  /// since the last accepted state), or "" when it can.
+  std::string implausible(const Slot& s, const AgentSpec& spec, const msg::AgentState& m, const Vec2& p,
+                          const Vec2& v, double wall_now) const;
   /// Real time: holds agent i as an obstacle where it can be when its newest state is
   /// older than its commands may drive (or it is stale); clears that when it is not.
   void hold_if_unheard(std::size_t i, double tick_start);
@@ -99,6 +104,7 @@ class CoordinatorNode {
   TickSchedule schedule_;
   // Totals over the run, for the log and the diagnostics.
   std::uint64_t qp_components_ = 0, qp_fast_ = 0, qp_ipopt_ = 0, ipopt_calls_ = 0, fallbacks_ = 0;
+  std::uint64_t latest_tick_ = 0;   ///< the last tick computed
   std::uint64_t behind_ticks_ = 0;  ///< late or overran since the last warning
   double last_behind_log_ = -1e9, worst_late_ = 0.0, worst_compute_ = 0.0;
 };

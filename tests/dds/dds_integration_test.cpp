@@ -210,11 +210,11 @@ run: {time_limit: 60, seed: 1}
     m.max_speed(0.5);
     info.write(m);
   };
-  auto send_state = [&](const std::string& id, Vec2 p, std::uint64_t tick) {
+  auto send_state = [&](const std::string& id, Vec2 p, std::uint64_t tick, Vec2 v = Vec2::Zero()) {
     msg::AgentState m;
     m.agent_id(id);
     m.position(fleet::dds::to_msg(p));
-    m.velocity(fleet::dds::to_msg(Vec2::Zero()));
+    m.velocity(fleet::dds::to_msg(v));
     m.tick(tick);
     state.write(m);
   };
@@ -233,15 +233,37 @@ run: {time_limit: 60, seed: 1}
       return st && st->reason().find(fragment) != std::string::npos;
     }, 10.0);
   };
-  send_state("ghost", Vec2(-2, 2), 1);
-  send_state("nobody", Vec2(1, 1), 1);
-  EXPECT_TRUE(reason("nobody", "unknown agent id"));
-  send_state("ghost", Vec2(std::nan(""), 0), 2);
-  EXPECT_TRUE(reason("ghost", "non-finite"));
-  send_state("ghost", Vec2(-2, 2.05), 3);
-  send_state("ghost", Vec2(50, 2), 4);
-  EXPECT_TRUE(reason("ghost", "jumped"));
-  send_state("ghost", Vec2(-2, 2.05), 5);
+  // Real-time state readers are newest-wins (best effort): a single sample may be lost
+  // (just after matching) or superseded before it is taken, so each is sent again
+  // until the daemon's status shows what it made of it.
+  auto until = [&](const std::string& id, const std::function<bool(const std::string&)>& shown,
+                   const std::function<void()>& send) {
+    for (int k = 0; k < 50; ++k) {
+      send();
+      if (run.poll_until([&] {
+            const auto* st = run.status(id);
+            return st && shown(st->reason());
+          }, 0.2))
+        return true;
+    }
+    return false;
+  };
+  auto says = [](const std::string& fragment) {
+    return [fragment](const std::string& r) { return r.find(fragment) != std::string::npos; };
+  };
+  auto accepted = [](const std::string& r) { return r.find("rejected") == std::string::npos; };
+  EXPECT_TRUE(until("ghost", accepted, [&] { send_state("ghost", Vec2(-2, 2), 1); }));
+  EXPECT_TRUE(until("nobody", says("unknown agent id"), [&] { send_state("nobody", Vec2(1, 1), 1); }));
+  EXPECT_TRUE(until("ghost", says("non-finite"), [&] { send_state("ghost", Vec2(std::nan(""), 0), 2); }));
+  EXPECT_TRUE(until("ghost", says("jumped"), [&] { send_state("ghost", Vec2(3.5, 2), 4); }));
+  EXPECT_TRUE(until("ghost", says("outside the world"), [&] { send_state("ghost", Vec2(1e300, 0), 4); }));
+  EXPECT_TRUE(until("ghost", says("above the agent's limit"),
+                    [&] { send_state("ghost", Vec2(-2, 2.05), 4, Vec2(1e300, 0)); }));
+  EXPECT_TRUE(until("ghost", says("is implausible"),
+                    [&] { send_state("ghost", Vec2(-2, 2.05), std::numeric_limits<std::uint64_t>::max()); }));
+  // A good state clears the rejection reason; then an older tick is refused.
+  EXPECT_TRUE(until("ghost", accepted, [&] { send_state("ghost", Vec2(-2, 2.05), 5); }));
+  EXPECT_TRUE(until("ghost", says("tick goes backwards"), [&] { send_state("ghost", Vec2(-2, 2.05), 2); }));
   send_goal("ghost", Vec2(0, 2), 7);  // inside wall_upper
   EXPECT_TRUE(reason("ghost", "goal request 7 rejected"));
   send_goal("ghost", Vec2(100, 0), 8);  // out of bounds
