@@ -27,7 +27,10 @@ add_custom_command(
           ${FLEET_MSGS_IDL}
   COMMAND ${CMAKE_COMMAND} -DFILE=${FLEET_MSGS_GEN_DIR}/FleetMsgsTypeObject.cxx
           -P ${CMAKE_CURRENT_SOURCE_DIR}/register_types_once.cmake
+  COMMAND ${CMAKE_COMMAND} -DFILE=${FLEET_MSGS_GEN_DIR}/FleetMsgsPubSubTypes.cxx
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/long_keys.cmake
   DEPENDS ${FLEET_MSGS_IDL} ${CMAKE_CURRENT_SOURCE_DIR}/register_types_once.cmake
+          ${CMAKE_CURRENT_SOURCE_DIR}/long_keys.cmake
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
   COMMENT "Generating Fast DDS types from FleetMsgs.idl"
   VERBATIM)

@@ -227,6 +227,7 @@ std::size_t CoordinatorNode::join(const std::string& id, const Vec2& at, double 
   s.has_owner = true;
   s.last_seen = wall_now;
   s.state = {at, Vec2::Zero()};
+  s.reason = "joined at " + fmt_point(at);
   slots_.push_back(s);
   controller_.set_obstacle(i, true, /*plan_around=*/false);  // until the state is accepted
   pending_joins_.erase(pj);

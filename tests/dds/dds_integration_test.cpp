@@ -252,7 +252,7 @@ run: {time_limit: 60, seed: 1}
     return [fragment](const std::string& r) { return r.find(fragment) != std::string::npos; };
   };
   auto accepted = [](const std::string& r) { return r.find("rejected") == std::string::npos; };
-  EXPECT_TRUE(until("ghost", accepted, [&] { send_state("ghost", Vec2(-2, 2), 1); }));
+  EXPECT_TRUE(until("ghost", says("joined at (-2, 2)"), [&] { send_state("ghost", Vec2(-2, 2), 1); }));
   EXPECT_TRUE(until("nobody", says("unknown agent id"), [&] { send_state("nobody", Vec2(1, 1), 1); }));
   EXPECT_TRUE(until("ghost", says("non-finite"), [&] { send_state("ghost", Vec2(std::nan(""), 0), 2); }));
   EXPECT_TRUE(until("ghost", says("jumped"), [&] { send_state("ghost", Vec2(3.5, 2), 4); }));
@@ -264,6 +264,12 @@ run: {time_limit: 60, seed: 1}
   // A good state clears the rejection reason; then an older tick is refused.
   EXPECT_TRUE(until("ghost", accepted, [&] { send_state("ghost", Vec2(-2, 2.05), 5); }));
   EXPECT_TRUE(until("ghost", says("tick goes backwards"), [&] { send_state("ghost", Vec2(-2, 2.05), 2); }));
+  // An id longer than the generated key code's 255 bytes used to abort the daemon (and
+  // the writer) inside Fast DDS's key handling; now it is refused like any bad id, and
+  // the checks below show that the daemon is still there.
+  const std::string long_id(300, 'x');
+  announce(long_id);
+  send_state(long_id, Vec2(1, 1), 1);
   send_goal("ghost", Vec2(0, 2), 7);  // inside wall_upper
   EXPECT_TRUE(reason("ghost", "goal request 7 rejected"));
   send_goal("ghost", Vec2(100, 0), 8);  // out of bounds
