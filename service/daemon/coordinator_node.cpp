@@ -599,14 +599,15 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
       }
       // Due at T_k; the agents' phase locks put their states just before it, and the
       // tick starts as soon as the last of them is in.
-      if (!schedule_.due(now, tick_ready(schedule_.next_tick()))) {
+      const bool all_in = tick_ready(schedule_.next_tick());
+      if (!schedule_.due(now, all_in)) {
         state_reader_.wait(std::clamp(schedule_.scheduled() - now, 0.0002, 0.002));  // or a state arrives
         continue;
       }
       // A state of this period still on its way is waited for a little: answered a
       // tick later, it would cost its agent a whole period and a step of lag.
       const double grace_end = schedule_.scheduled() + options_.state_grace;
-      if (now < grace_end && !tick_ready(schedule_.next_tick())) {
+      if (now < grace_end && !all_in) {
         state_reader_.wait(std::clamp(grace_end - now, 0.0002, 0.001));
         continue;
       }
