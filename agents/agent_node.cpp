@@ -18,7 +18,9 @@ double wall_clock() {
 
 AgentNode::AgentNode(AgentNodeOptions options)
     : o_(std::move(options)),
-      participant_(o_.domain, "fleet_agent_" + o_.id, o_.capacity),
+      participant_(o_.domain, "fleet_agent_" + o_.id, o_.capacity,
+                   dds::Security{o_.security_dir, o_.identity.empty() ? dds::agent_identity(o_.id) : o_.identity,
+                                 dds::Role::Agents, {o_.id}}),
       sim_({o_.start, Vec2::Zero()}, o_.max_accel, o_.max_speed, o_.dt),
       clock_(o_.dt, o_.target_wait) {
   info_writer_ = participant_.info_writer();

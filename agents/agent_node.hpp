@@ -34,6 +34,8 @@ struct AgentNodeOptions {
   double republish = 0.2;    ///< s between repeats of an unanswered lockstep state
   std::string latency_out;   ///< write state-to-command latencies here at exit (fleet/realtime/latency_log.hpp)
   double target_wait = kTargetStateWait;  ///< s a state should wait at the coordinator (real time)
+  std::string security_dir;  ///< DDS Security credentials (make-fleet-pki.sh OUT); empty: off
+  std::string identity;      ///< identity to present (default: agent-ID)
 };
 
 class AgentNode {

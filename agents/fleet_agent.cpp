@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
   app.add_flag("--lockstep", o.lockstep, "Step once per command of the current tick");
   app.add_option("--watchdog", o.watchdog, "Seconds without a command before braking")->check(CLI::PositiveNumber);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  app.add_option("--security", o.security_dir,
+                 "DDS Security: the fleet's credentials (deploy/security/make-fleet-pki.sh OUT); off when unset");
+  app.add_option("--identity", o.identity, "Identity under DIR/identities to present (default: agent-ID)");
   app.add_option("--latency-out", o.latency_out, "Write state-to-command latencies (s) to this file at exit");
   CLI11_PARSE(app, argc, argv);
   if (!std::isfinite(start[0]) || !std::isfinite(start[1])) {

@@ -12,6 +12,7 @@
 #include <csignal>
 #include <fstream>
 #include <deque>
+#include <memory>
 #include <map>
 #include <vector>
 #include <thread>
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
   int domain = 0;
   int capacity = fleet::dds::kDefaultCapacity;
   double watchdog = 0.5;
-  std::string log_level = "info", latency_out;
+  std::string log_level = "info", latency_out, security_dir, identity;
   app.add_option("scenario", file, "Scenario YAML")->required();
   app.add_option("--from", from, "First agent index");
   app.add_option("--to", to, "One past the last agent index");
@@ -56,6 +57,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--latency-out", latency_out,
                  "Write every agent's state-to-command latencies (s) to this file at exit");
+  app.add_option("--security", security_dir,
+                 "DDS Security: the fleet's credentials (deploy/security/make-fleet-pki.sh OUT); off when unset");
+  app.add_option("--identity", identity, "Identity under DIR/identities to present (with --security: swarm-J)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   CLI11_PARSE(app, argc, argv);
@@ -80,14 +84,30 @@ int main(int argc, char** argv) {
   }
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e [swarm " + std::to_string(from) + "-" + std::to_string(to - 1) +
                       "] %l %v");
-  fleet::dds::FleetParticipant p(domain, "fleet_agent_swarm", capacity);
-  auto info = p.info_writer();
-  auto state = p.state_writer();
   std::vector<std::string> ids;
   for (std::size_t i = from; i < to; ++i) ids.push_back(s.agents[i].id);
-  // Only our agents' commands: the daemon's writer filters before sending.
-  p.set_stream_delivery(fleet::dds::StreamDelivery::NewestWins);  // real time: commands expire
-  auto commands = p.command_reader_for(ids);
+  if (!security_dir.empty() && identity.empty()) {
+    spdlog::error("--security needs --identity (the swarm-J identity whose permissions cover agents {}-{})", from,
+                  to - 1);
+    return 1;
+  }
+  std::unique_ptr<fleet::dds::FleetParticipant> participant;
+  fleet::dds::Writer<fleet::msg::AgentInfo> info;
+  fleet::dds::Writer<fleet::msg::AgentState> state;
+  fleet::dds::Reader<fleet::msg::AgentCommand> commands;
+  try {
+    participant = std::make_unique<fleet::dds::FleetParticipant>(
+        domain, "fleet_agent_swarm", capacity,
+        fleet::dds::Security{security_dir, identity, fleet::dds::Role::Agents, ids});
+    info = participant->info_writer();
+    state = participant->state_writer();
+    // Only our agents' commands: the daemon's writer filters before sending.
+    participant->set_stream_delivery(fleet::dds::StreamDelivery::NewestWins);  // real time: commands expire
+    commands = participant->command_reader_for(ids);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
   std::map<std::string, Sim> sims;
   for (std::size_t i = from; i < to; ++i) {
     const fleet::AgentSpec& a = s.agents[i];

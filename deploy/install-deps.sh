@@ -9,8 +9,12 @@ PACKAGES=(
   libeigen3-dev coinor-libipopt-dev libompl-dev
   libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
   libspdlog-dev libcli11-dev nlohmann-json3-dev
+  openssl libssl-dev  # DDS Security: deploy/security/make-fleet-pki.sh, credential checks
   iproute2 nftables  # deploy/netfault.sh: network namespaces, veth, packet loss
 )
+# Optional, only for deploy/fuzz.sh (libFuzzer needs clang), which passes --fuzz.
+FUZZ_PACKAGES=(clang-15 libfuzzer-15-dev)
+if [ "${1:-}" = "--fuzz" ]; then PACKAGES+=("${FUZZ_PACKAGES[@]}"); fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

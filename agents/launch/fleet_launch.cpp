@@ -48,6 +48,8 @@ int main(int argc, char** argv) {
   app.add_option("--swarm", o.swarm, "Run the agents in K fleet_agent_swarm processes (real time) instead of one "
                                      "fleet_agent process each")
       ->check(CLI::PositiveNumber);
+  app.add_option("--security", o.security_dir,
+                 "DDS Security: the fleet's credentials (deploy/security/make-fleet-pki.sh OUT) for every process");
   app.add_option("--out-dir", out_dir, "Directory for logs, CSV, JSON and SVG");
   std::string json_out;
   app.add_option("--json", json_out, "Write a summary (run metrics, tick budget, latency) to FILE");

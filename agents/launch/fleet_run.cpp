@@ -34,7 +34,9 @@ FleetRun::FleetRun(const Scenario& scenario, FleetRunOptions options)
   if (o_.bin_dir.empty()) o_.bin_dir = executable_dir();
   if (o_.swarm < 0 || (o_.swarm > 0 && o_.lockstep))
     throw std::invalid_argument("swarm processes run in real time only: use swarm > 0 without lockstep");
-  observer_ = std::make_unique<dds::FleetParticipant>(o_.domain, "fleet_observer", o_.capacity);
+  observer_ = std::make_unique<dds::FleetParticipant>(
+      o_.domain, "fleet_observer", o_.capacity,
+      dds::Security{o_.security_dir, "operator-launcher", dds::Role::Operator, {}});
   std::vector<std::string> ids;
   for (const AgentSpec& a : scenario_.agents) ids.push_back(a.id);
   // The scenario's agents only: another id on the domain takes no recorder slot.
@@ -54,6 +56,7 @@ void FleetRun::start_daemon() {
                                 "--qp-solver", o_.qp_solver, "--seed", std::to_string(o_.seed),
                                 "--capacity", std::to_string(o_.capacity)};
   if (o_.lockstep) argv.push_back("--lockstep");
+  if (!o_.security_dir.empty()) argv.insert(argv.end(), {"--security", o_.security_dir});
   argv.insert(argv.end(), o_.daemon_args.begin(), o_.daemon_args.end());
   argv.insert(argv.begin(), o_.daemon_prefix.begin(), o_.daemon_prefix.end());
   daemon_ = procs_.spawn(argv, o_.log_dir.empty() ? "" : o_.log_dir + "/daemon.log");
@@ -81,6 +84,7 @@ void FleetRun::start_agent(std::size_t i) {
                                 "--domain", std::to_string(o_.domain), "--watchdog", num(o_.watchdog),
                                 "--capacity", std::to_string(o_.capacity)};
   if (o_.lockstep) argv.push_back("--lockstep");
+  if (!o_.security_dir.empty()) argv.insert(argv.end(), {"--security", o_.security_dir});
   if (o_.measure_latency && !o_.log_dir.empty())
     argv.insert(argv.end(), {"--latency-out", o_.log_dir + "/latency_agent_" + a.id + ".txt"});
   agents_[i] = procs_.spawn(argv, o_.log_dir.empty() ? "" : o_.log_dir + "/agent_" + a.id + ".log");
@@ -93,6 +97,8 @@ void FleetRun::start_swarm(int j) {
   std::vector<std::string> argv{o_.bin_dir + "/fleet_agent_swarm", o_.scenario_file, "--from", std::to_string(from),
                                 "--to", std::to_string(to), "--domain", std::to_string(o_.domain),
                                 "--capacity", std::to_string(o_.capacity), "--watchdog", num(o_.watchdog)};
+  if (!o_.security_dir.empty())
+    argv.insert(argv.end(), {"--security", o_.security_dir, "--identity", "swarm-" + std::to_string(j)});
   if (o_.measure_latency && !o_.log_dir.empty())
     argv.insert(argv.end(), {"--latency-out", o_.log_dir + "/latency_swarm_" + std::to_string(j) + ".txt"});
   swarms_.push_back(procs_.spawn(argv, o_.log_dir.empty() ? "" : o_.log_dir + "/swarm_" + std::to_string(j) + ".log"));
@@ -134,9 +140,11 @@ void FleetRun::fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_
 void FleetRun::poll(double seconds) {
   states_.wait(seconds);
   msg::AgentState s;
-  while (states_.take(s)) {
+  eprosima::fastdds::dds::SampleInfo si;
+  while (states_.take(s, &si)) {
     auto it = index_.find(s.agent_id());
     if (it == index_.end()) continue;
+    if (!observer_->may_speak_for(si, s.agent_id())) continue;  // secured: another agent's certificate
     auto& track = tracks_[it->second];
     const AgentState now{dds::from_msg(s.position()), dds::from_msg(s.velocity())};
     if (!track.empty() && s.tick() > track.rbegin()->first + 1) fill_gap(track, s.tick(), now);

@@ -36,6 +36,10 @@ struct FleetRunOptions {
   /// reach it.
   std::vector<std::string> daemon_prefix;
   bool measure_latency = false;  ///< agents write their state-to-command latencies into log_dir
+  /// DDS Security credentials (make-fleet-pki.sh OUT) every process presents: the daemon
+  /// "daemon", agents "agent-ID", swarm J "swarm-J", this recorder "operator-launcher".
+  /// Empty: security off.
+  std::string security_dir;
 };
 
 /// The daemon's tick budget as its diagnostics said it, and the agents' latencies.

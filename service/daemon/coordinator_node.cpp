@@ -55,6 +55,7 @@ struct CoordinatorNode::Slot {
                                ///< drive; an obstacle where it can be (hold_if_unheard)
   msg::AgentStatus last_status;  ///< the last one published
   bool status_sent = false;
+  dds::Writer<msg::AgentCommand> commands;  ///< its commands' writer (its own when secured)
 };
 
 CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options)
@@ -68,7 +69,11 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
         return c;
       }()),
       gate_(static_cast<std::size_t>(options.capacity)),
-      participant_(options.domain, "fleet_daemon", options.capacity),
+      participant_(options.domain, "fleet_daemon", options.capacity, [&] {
+        dds::Security s = options.security;
+        s.role = dds::Role::Daemon;
+        return s;
+      }()),
       schedule_(scenario.controller.dt, options.lockstep ? 0.0 : options.early_window) {
   if (scenario_.agents.size() > gate_.capacity())
     throw std::runtime_error("the scenario has " + std::to_string(scenario_.agents.size()) +
@@ -77,13 +82,15 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
   // scenario can take only what is left.
   for (const AgentSpec& a : scenario_.agents) gate_.admit(a.id);
   world_writer_ = participant_.world_writer();
-  command_writer_ = participant_.command_writer();
+  // Secured, each agent's commands have a writer of their own in its partition.
+  if (!participant_.secured()) command_writer_ = participant_.command_writer();
   status_writer_ = participant_.status_writer();
   diagnostics_writer_ = participant_.diagnostics_writer();
   info_reader_ = participant_.info_reader(gate_, dds::GateMode::AdmitNew);
   // Real time plans on the newest state of each agent: a lost one is not waited for.
   if (!options_.lockstep) participant_.set_stream_delivery(dds::StreamDelivery::NewestWins);
-  state_reader_ = participant_.state_reader(gate_);
+  // Secured, each agent's states have a reader of their own (agent_state_reader).
+  if (!participant_.secured()) state_reader_ = participant_.state_reader(gate_);
   goal_reader_ = participant_.goal_reader(gate_);
   for (const AgentSpec& a : scenario_.agents) {
     std::string error;
@@ -93,7 +100,9 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
     Slot s;
     s.state = {a.start, Vec2::Zero()};
     s.validity = CommandValidity(options_.validity);
+    s.commands = participant_.command_writer_for(a.id, command_writer_);
     slots_.push_back(s);
+    listen_to_states_of(a.id);
     controller_.set_obstacle(i, true, /*plan_around=*/false);  // until it shows up
   }
   world_writer_.write(dds::world_to_msg(scenario_.name, scenario_.world, scenario_.controller.dt));
@@ -172,11 +181,26 @@ void CoordinatorNode::report_refused() {
   }
 }
 
+void CoordinatorNode::refuse_impostor(const std::string& id, const char* what) {
+  const std::string why = std::string(what) + " for '" + id + "' rejected: its writer is not in the partition " +
+                          dds::agent_partition(id) + " that only that agent's certificate is granted";
+  auto it = index_.find(id);
+  if (it == index_.end()) return reject_unknown(id, why);
+  Slot& s = slots_[it->second];
+  s.reason = why;
+  const double now = wall_clock();
+  if (now - s.last_refusal_log >= 1.0) {
+    spdlog::warn("agent '{}': {}", id, why);
+    s.last_refusal_log = now;
+  }
+}
+
 void CoordinatorNode::handle_info(const msg::AgentInfo& m, const eprosima::fastdds::dds::SampleInfo& info) {
   const std::string& id = m.agent_id();
   const GuidPrefix who = info.sample_identity.writer_guid().guidPrefix;
   if (id.empty() || id.size() > dds::kMaxAgentIdLength)
     return reject_unknown(id, "agent id must be 1-" + std::to_string(dds::kMaxAgentIdLength) + " characters");
+  if (!participant_.may_speak_for(info, id)) return refuse_impostor(id, "announcement");
   if (!(std::isfinite(m.radius()) && m.radius() > 0 && std::isfinite(m.max_accel()) && m.max_accel() > 0 &&
         std::isfinite(m.max_speed()) && m.max_speed() > 0))
     return reject_unknown(id, "radius, max_accel and max_speed must be finite and > 0");
@@ -204,6 +228,7 @@ void CoordinatorNode::handle_info(const msg::AgentInfo& m, const eprosima::fastd
   const bool first = pending_joins_.count(id) == 0;
   pending_joins_[id] = {spec, who};
   if (!first) return;
+  listen_to_states_of(id);
   spdlog::info("agent '{}' announced (radius {} m, alpha {} m/s^2, v_max {} m/s); it joins with its first state", id,
                spec.radius, spec.max_accel, spec.max_speed);
   msg::AgentStatus st;
@@ -228,6 +253,7 @@ std::size_t CoordinatorNode::join(const std::string& id, const Vec2& at, double 
   s.last_seen = wall_now;
   s.state = {at, Vec2::Zero()};
   s.reason = "joined at " + fmt_point(at);
+  s.commands = participant_.command_writer_for(id, command_writer_);
   slots_.push_back(s);
   controller_.set_obstacle(i, true, /*plan_around=*/false);  // until the state is accepted
   pending_joins_.erase(pj);
@@ -252,8 +278,23 @@ std::string CoordinatorNode::implausible(const Slot& s, const AgentSpec& spec, c
     os << "tick " << m.tick() << " is implausible (above " << kMaxPlausibleTick << ")";
     return os.str();
   }
-  if (!s.have_state) return {};
   const double dt = scenario_.controller.dt;
+  if (!s.have_state) {
+    // A scenario agent starts at its start; one that has driven for `tick` periods
+    // (a restarted daemon finds it on its way) is at most that far from it.
+    const auto start = std::find_if(scenario_.agents.begin(), scenario_.agents.end(),
+                                    [&](const AgentSpec& a) { return a.id == spec.id; });
+    if (start == scenario_.agents.end()) return {};
+    const double t = static_cast<double>(m.tick()) * dt;
+    const double reach = spec.max_speed * t + options_.jump_margin;
+    const double away = (p - start->start).norm();
+    if (away > reach) {
+      os << "first state at " << fmt_point(p) << " is " << away << " m from the scenario's start "
+         << fmt_point(start->start) << ", farther than it can drive by tick " << m.tick() << " (" << reach << " m)";
+      return os.str();
+    }
+    return {};
+  }
   const double silence = wall_now - s.last_seen;
   if (!s.stale) {  // a stale agent's id may be carried by a new process, counting afresh
     // Ticks go forward (a repeated or older sample is not news), by at most what the
@@ -284,6 +325,7 @@ std::string CoordinatorNode::implausible(const Slot& s, const AgentSpec& spec, c
 
 void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fastdds::dds::SampleInfo& info,
                                    double wall_now) {
+  if (!participant_.may_speak_for(info, m.agent_id())) return refuse_impostor(m.agent_id(), "state");
   auto it = index_.find(m.agent_id());
   if (it == index_.end()) {
     const Vec2 at = dds::from_msg(m.position());
@@ -360,6 +402,16 @@ void CoordinatorNode::handle_goal(const msg::GoalRequest& m) {
   spdlog::info("agent '{}': {}", m.agent_id(), s.reason);
 }
 
+void CoordinatorNode::listen_to_states_of(const std::string& id) {
+  if (!participant_.secured() || !dds::securable_id(id) || agent_states_.count(id)) return;
+  agent_state_ids_.push_back(id);
+  agent_states_[id] = participant_.agent_state_reader(id, arrivals_, static_cast<int>(agent_state_ids_.size() - 1));
+}
+
+bool CoordinatorNode::wait_for_states(double timeout_s) {
+  return participant_.secured() ? arrivals_.wait(timeout_s) : state_reader_.wait(timeout_s);
+}
+
 void CoordinatorNode::drain_inputs(double wall_now) {
   msg::AgentInfo info;
   msg::AgentState state;
@@ -367,6 +419,25 @@ void CoordinatorNode::drain_inputs(double wall_now) {
   eprosima::fastdds::dds::SampleInfo si;
   while (info_reader_.take(info, &si)) handle_info(info, si);
   while (state_reader_.take(state, &si)) handle_state(state, si, wall_now);
+  // Secured: the readers that had data, and every reader twice a second in case a
+  // notice was missed.
+  std::vector<int> ready = arrivals_.take();
+  if (participant_.secured() && wall_now - last_state_sweep_ >= 0.5) {
+    last_state_sweep_ = wall_now;
+    ready.resize(agent_state_ids_.size());
+    for (std::size_t t = 0; t < ready.size(); ++t) ready[t] = static_cast<int>(t);
+  }
+  for (int t : ready) {
+    const std::string& id = agent_state_ids_[static_cast<std::size_t>(t)];
+    dds::Reader<msg::AgentState>& r = agent_states_[id];
+    while (r.take(state, &si)) {
+      if (state.agent_id() != id) {  // the agent's own certificate, speaking for another
+        refuse_impostor(state.agent_id(), "state");
+        continue;
+      }
+      handle_state(state, si, wall_now);
+    }
+  }
   while (goal_reader_.take(goal)) handle_goal(goal);
   report_refused();
 }
@@ -487,7 +558,7 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, do
       c.valid_through_tick(options_.lockstep ? s.tick : s.tick + static_cast<std::uint64_t>(s.validity.steps() - 1));
       // Against T_k, not the start: the agents' phase locks aim at the grid.
       c.state_wait(options_.lockstep ? 0.0 : due_at - s.received_at);
-      if (command_writer_.write(c)) {
+      if (s.commands.write(c)) {
         ++served;
       } else {  // logged by the writer; the agent must hear why
         s.reason = "command of tick " + std::to_string(k) + " not sent: the command writer refused it (see daemon log)";
@@ -551,10 +622,14 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
         // Wait for the scenario's agents (all of them, or until the startup timeout).
         bool all = true;
         for (const Slot& s : slots_) all &= s.have_state;
-        // ... and for our command writer to have matched each of their readers.
-        all &= command_writer_.matched() >= static_cast<int>(slots_.size());
+        // ... and for our command writers to have matched each of their readers.
+        if (participant_.secured()) {
+          for (const Slot& s : slots_) all &= s.commands.matched() >= 1;
+        } else {
+          all &= command_writer_.matched() >= static_cast<int>(slots_.size());
+        }
         if (!all && now - t_start < options_.startup_timeout) {
-          state_reader_.wait(0.01);
+          wait_for_states(0.01);
           continue;
         }
         for (const Slot& s : slots_) k = std::max(k, s.tick);
@@ -562,7 +637,7 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
         waiting_since = now;
       }
       if (!any_live()) {  // nobody to serve: wait instead of spinning through ticks
-        state_reader_.wait(0.01);
+        wait_for_states(0.01);
         waiting_since = wall_clock();
         continue;
       }
@@ -578,7 +653,7 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
             spdlog::warn("agent '{}' is stale: {}", id, s.reason);
           }
         } else {
-          state_reader_.wait(0.005);
+          wait_for_states(0.005);
           continue;
         }
       }
@@ -601,14 +676,14 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
       // tick starts as soon as the last of them is in.
       const bool all_in = tick_ready(schedule_.next_tick());
       if (!schedule_.due(now, all_in)) {
-        state_reader_.wait(std::clamp(schedule_.scheduled() - now, 0.0002, 0.002));  // or a state arrives
+        wait_for_states(std::clamp(schedule_.scheduled() - now, 0.0002, 0.002));  // or a state arrives
         continue;
       }
       // A state of this period still on its way is waited for a little: answered a
       // tick later, it would cost its agent a whole period and a step of lag.
       const double grace_end = schedule_.scheduled() + options_.state_grace;
       if (now < grace_end && !all_in) {
-        state_reader_.wait(std::clamp(grace_end - now, 0.0002, 0.001));
+        wait_for_states(std::clamp(grace_end - now, 0.0002, 0.001));
         continue;
       }
       const double start = wall_clock();

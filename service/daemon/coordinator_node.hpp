@@ -35,6 +35,7 @@ struct DaemonOptions {
   CommandValidityParams validity; ///< real time: command validity and barrier margin per agent
   double behind_log_period = 5.0; ///< s between warnings while the daemon is behind its period
   FleetControllerOptions controller;
+  dds::Security security;         ///< DDS Security credentials (off unless security.dir is set)
 };
 
 class CoordinatorNode {
@@ -55,6 +56,12 @@ class CoordinatorNode {
   void handle_goal(const msg::GoalRequest& m);
   std::size_t join(const std::string& id, const Vec2& at, double wall_now);
   void reject_unknown(const std::string& id, const std::string& reason);
+  /// Secured: a sample for agent `id` from a writer not granted its partition.
+  void refuse_impostor(const std::string& id, const char* what);
+  /// Secured: creates agent `id`'s own state reader (in its partition).
+  void listen_to_states_of(const std::string& id);
+  /// Blocks until a state may have arrived, or the timeout passes.
+  bool wait_for_states(double timeout_s);
   void report_refused();
   bool rejection_slot_free();
   bool tick_ready(std::uint64_t k) const;
@@ -79,13 +86,17 @@ class CoordinatorNode {
   DaemonOptions options_;
   FleetController controller_;
   dds::IdGate gate_;  ///< the ids served; declared before the participant, whose filters use it
+  dds::Arrivals arrivals_;  ///< secured: which agents' state readers have data (before the participant too)
   dds::FleetParticipant participant_;
   dds::Writer<msg::World> world_writer_;
   dds::Writer<msg::AgentCommand> command_writer_;
   dds::Writer<msg::AgentStatus> status_writer_;
   dds::Writer<msg::TickDiagnostics> diagnostics_writer_;
   dds::Reader<msg::AgentInfo> info_reader_;
-  dds::Reader<msg::AgentState> state_reader_;
+  dds::Reader<msg::AgentState> state_reader_;  ///< every agent's states (not secured)
+  std::map<std::string, dds::Reader<msg::AgentState>> agent_states_;  ///< secured: one reader per agent
+  std::vector<std::string> agent_state_ids_;  ///< by arrival tag
+  double last_state_sweep_ = 0.0;
   dds::Reader<msg::GoalRequest> goal_reader_;
   std::vector<Slot> slots_;
   std::map<std::string, std::size_t> index_;

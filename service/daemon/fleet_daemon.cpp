@@ -41,6 +41,11 @@ int main(int argc, char** argv) {
   app.add_option("--lockstep-timeout", o.lockstep_timeout, "Seconds a lockstep tick waits for a state");
   app.add_option("--startup-timeout", o.startup_timeout, "Seconds lockstep waits for the scenario's agents");
   app.add_option("--max-time", o.max_time, "Stop after this much simulated time (0: run until signalled)");
+  app.add_option("--security", o.security.dir,
+                 "DDS Security: the fleet's credentials (deploy/security/make-fleet-pki.sh OUT); off when unset");
+  o.security.identity = "daemon";
+  app.add_option("--identity", o.security.identity, "Identity under DIR/identities to present")
+      ->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   CLI11_PARSE(app, argc, argv);

@@ -23,3 +23,13 @@ target_link_libraries(dds_scale_tests PRIVATE fleet_launch_lib GTest::gtest_main
 target_compile_definitions(dds_scale_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}")
 add_dependencies(dds_scale_tests fleet_daemon fleet_agent fleet_agent_swarm)
 gtest_discover_tests(dds_scale_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds RUN_SERIAL TRUE)
+
+# DDS Security (docs/security.md): credentials made by deploy/security/make-fleet-pki.sh,
+# secured daemon and agents, outsiders and a compromised agent certificate.
+add_executable(dds_security_tests dds_security_test.cpp)
+target_link_libraries(dds_security_tests PRIVATE fleet_launch_lib GTest::gtest_main)
+target_compile_definitions(dds_security_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}"
+  FLEET_MAKE_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make-fleet-pki.sh"
+  FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(dds_security_tests fleet_daemon fleet_agent)
+gtest_discover_tests(dds_security_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS security)

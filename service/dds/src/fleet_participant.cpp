@@ -1,5 +1,6 @@
 #include "fleet/dds/fleet_participant.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -59,11 +60,17 @@ const char* reason_of(edds::SampleRejectedStatusKind k) {
   }
 }
 
-/// Counts and logs what the resource limits of one reader did.
+/// Counts and logs what the resource limits of one reader did (and, with
+/// `arrivals`, says when data arrives).
 class ReaderHealthListener : public edds::DataReaderListener {
  public:
-  ReaderHealthListener(EndpointHealth* h, std::string topic, bool keep_all, int capacity)
-      : h_(h), topic_(std::move(topic)), keep_all_(keep_all), capacity_(capacity) {}
+  ReaderHealthListener(EndpointHealth* h, std::string topic, bool keep_all, int capacity, Arrivals* arrivals,
+                       int tag)
+      : h_(h), topic_(std::move(topic)), keep_all_(keep_all), capacity_(capacity), arrivals_(arrivals), tag_(tag) {}
+
+  void on_data_available(edds::DataReader*) override {
+    if (arrivals_) arrivals_->notify(tag_);
+  }
 
   void on_sample_rejected(edds::DataReader*, const edds::SampleRejectedStatus& s) override {
     h_->rejected = static_cast<std::uint64_t>(s.total_count);
@@ -89,14 +96,40 @@ class ReaderHealthListener : public edds::DataReaderListener {
   std::string topic_;
   bool keep_all_;
   int capacity_;
+  Arrivals* arrivals_;
+  int tag_;
   RateLimit log_;
 };
 
 /// Counts discovered participants, to say when the participant limit is reached
-/// (Fast DDS then ignores further processes of the domain without a word).
+/// (Fast DDS then ignores further processes of the domain without a word); with
+/// security, remembers the partitions of the agents' info and state writers, which
+/// access control granted them, to check whose samples they may carry.
 class ParticipantCounter : public edds::DomainParticipantListener {
  public:
-  ParticipantCounter(std::string name, int limit) : name_(std::move(name)), limit_(limit) {}
+  ParticipantCounter(std::string name, int limit, bool track_writers)
+      : name_(std::move(name)), limit_(limit), track_writers_(track_writers) {}
+
+  void on_publisher_discovery(edds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    if (!track_writers_) return;
+    const std::string topic = info.info.topicName().to_string();
+    if (topic != topic_name(TopicId::AgentState) && topic != topic_name(TopicId::AgentInfo)) return;
+    std::lock_guard<std::mutex> lock(m_);
+    if (info.status == Info::REMOVED_WRITER) {
+      writers_.erase(info.info.guid());
+      return;
+    }
+    writers_[info.info.guid()] = info.info.m_qos.m_partition.names();
+  }
+  /// The partitions of remote writer `guid`, or false when it is not known.
+  bool partitions_of(const eprosima::fastrtps::rtps::GUID_t& guid, std::vector<std::string>& out) const {
+    std::lock_guard<std::mutex> lock(m_);
+    const auto it = writers_.find(guid);
+    if (it == writers_.end()) return false;
+    out = it->second;
+    return true;
+  }
   void on_participant_discovery(edds::DomainParticipant*,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
@@ -113,7 +146,10 @@ class ParticipantCounter : public edds::DomainParticipantListener {
  private:
   std::string name_;
   int limit_;
+  bool track_writers_;
   std::atomic<int> count_{0};
+  mutable std::mutex m_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> writers_;
 };
 
 }  // namespace
@@ -139,8 +175,8 @@ bool write_sample(edds::DataWriter* w, void* sample, EndpointHealth* health, int
 }
 }  // namespace detail
 
-FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int capacity)
-    : capacity_(capacity), listeners_(std::make_unique<Listeners>()) {
+FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int capacity, Security security)
+    : capacity_(capacity), security_(std::move(security)), listeners_(std::make_unique<Listeners>()) {
   if (domain_id < 0 || domain_id > 232)
     throw std::runtime_error("DDS domain id must be 0-232, got " + std::to_string(domain_id));
   if (capacity < 1 || capacity > kMaxCapacity)
@@ -161,14 +197,19 @@ FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int c
   discovery.leaseDuration = eprosima::fastrtps::Duration_t(2, 0);
   discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, 500000000);
   size_participant(qos, capacity_);
-  listeners_->participants = std::make_unique<ParticipantCounter>(name, max_participants(capacity_));
+  check_credentials(security_);
+  apply_security(qos, security_);
+  listeners_->participants = std::make_unique<ParticipantCounter>(name, max_participants(capacity_),
+                                                                  security_.enabled());
   participant_ = factory->create_participant(domain_id, qos, listeners_->participants.get(), edds::StatusMask::none());
+  if (!participant_ && security_.enabled())
+    throw std::runtime_error("DDS Security refused the credentials of identity '" + security_.identity + "' in " +
+                             security_.dir + " on domain " + std::to_string(domain_id) +
+                             " (Fast DDS's error above says why; the governance and permissions must cover the domain)");
   if (!participant_) throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain_id));
   // Every fleet participant can evaluate id-set filters, so a writer filters for
   // its readers (an agent gets only its own commands).
   participant_->register_content_filter_factory(kIdSetFilterClass, &filter_factory_);
-  publisher_ = participant_->create_publisher(edds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(edds::SUBSCRIBER_QOS_DEFAULT);
   for (const auto t : {TopicId::World, TopicId::AgentInfo, TopicId::AgentState, TopicId::AgentCommand,
                        TopicId::GoalRequest, TopicId::AgentStatus, TopicId::Diagnostics}) {
     edds::TypeSupport type = type_of(t);
@@ -191,19 +232,133 @@ void FleetParticipant::set_stream_delivery(StreamDelivery d) {
 
 EndpointHealth* FleetParticipant::new_health() { return &listeners_->health.emplace_back(); }
 
+std::vector<std::string> FleetParticipant::partitions(TopicId t, bool writer) const {
+  if (!security_.enabled()) return {};
+  const bool per_agent = t == TopicId::AgentInfo || t == TopicId::AgentState;
+  switch (security_.role) {
+    case Role::Daemon:
+      if (per_agent && !writer) return {kEveryAgentPartition};
+      if (t == TopicId::AgentCommand && writer)
+        throw std::logic_error("a secured daemon writes each agent's commands with command_writer_for");
+      return {};
+    case Role::Agents:
+      if ((per_agent && writer) || (t == TopicId::AgentCommand && !writer)) {
+        std::vector<std::string> own;
+        for (const std::string& id : security_.agents) own.push_back(agent_partition(id));
+        return own;
+      }
+      return {};
+    case Role::Operator:
+      if (per_agent && !writer) return {kEveryAgentPartition};
+      return {};
+  }
+  return {};
+}
+
+edds::Publisher* FleetParticipant::publisher_in(const std::vector<std::string>& names) {
+  auto& p = publishers_[names];
+  if (p) return p;
+  edds::PublisherQos qos = edds::PUBLISHER_QOS_DEFAULT;
+  for (const std::string& n : names) qos.partition().push_back(n.c_str());
+  p = participant_->create_publisher(qos);
+  if (!p) throw std::runtime_error("cannot create a DDS publisher");
+  return p;
+}
+
+edds::Subscriber* FleetParticipant::subscriber_in(const std::vector<std::string>& names) {
+  auto& s = subscribers_[names];
+  if (s) return s;
+  edds::SubscriberQos qos = edds::SUBSCRIBER_QOS_DEFAULT;
+  for (const std::string& n : names) qos.partition().push_back(n.c_str());
+  s = participant_->create_subscriber(qos);
+  if (!s) throw std::runtime_error("cannot create a DDS subscriber");
+  return s;
+}
+
 edds::DataWriter* FleetParticipant::make_writer(TopicId t, EndpointHealth*) {
-  auto* w = publisher_->create_datawriter(topics_.at(t), writer_qos(t, capacity_));
+  auto* w = publisher_in(partitions(t, true))->create_datawriter(topics_.at(t), writer_qos(t, capacity_));
+  if (!w && security_.enabled())
+    throw std::runtime_error(std::string("DDS Security: identity '") + security_.identity + "' may not publish " +
+                             topic_name(t) + " here (its permissions)");
   if (!w) throw std::runtime_error(std::string("cannot create a writer on ") + topic_name(t));
   return w;
 }
 
+Writer<msg::AgentCommand> FleetParticipant::command_writer_for(const std::string& id,
+                                                               const Writer<msg::AgentCommand>& shared) {
+  if (!security_.enabled()) return shared;
+  if (!securable_id(id)) return {};  // no partition can name it; such an agent was refused
+  EndpointHealth* h = new_health();
+  // One instance: this writer only ever carries agent `id`'s commands.
+  auto* w = publisher_in({agent_partition(id)})
+                ->create_datawriter(topics_.at(TopicId::AgentCommand), writer_qos(TopicId::AgentCommand, 1));
+  if (!w)
+    throw std::runtime_error("DDS Security: identity '" + security_.identity + "' may not publish commands for '" +
+                             id + "' (its permissions)");
+  return Writer<msg::AgentCommand>(w, h, 1);
+}
+
+bool FleetParticipant::may_speak_for(const edds::SampleInfo& info, const std::string& id) const {
+  if (!security_.enabled()) return true;
+  std::vector<std::string> names;
+  const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
+  if (!listeners_->participants->partitions_of(guid, names)) return false;
+  // Access control admitted the writer with these partitions: its certificate is
+  // granted each of them (an agent's only its own; a swarm's, its agents').
+  return std::find(names.begin(), names.end(), agent_partition(id)) != names.end();
+}
+
+void Arrivals::notify(int tag) {
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    const auto i = static_cast<std::size_t>(tag);
+    if (pending_.size() <= i) pending_.resize(i + 1, false);
+    if (!pending_[i]) {
+      pending_[i] = true;
+      tags_.push_back(tag);
+    }
+  }
+  cv_.notify_one();
+}
+
+bool Arrivals::wait(double timeout_s) {
+  std::unique_lock<std::mutex> lock(m_);
+  return cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return !tags_.empty(); });
+}
+
+std::vector<int> Arrivals::take() {
+  std::lock_guard<std::mutex> lock(m_);
+  std::vector<int> out;
+  out.swap(tags_);
+  for (int t : out) pending_[static_cast<std::size_t>(t)] = false;
+  return out;
+}
+
 edds::DataReader* FleetParticipant::make_reader(edds::TopicDescription* topic, TopicId t, bool keep_all,
                                                 EndpointHealth* h) {
-  listeners_->readers.push_back(std::make_unique<ReaderHealthListener>(h, topic_name(t), keep_all, capacity_));
-  const edds::StatusMask mask =
+  return make_reader_in(partitions(t, false), topic, t, keep_all, h);
+}
+
+edds::DataReader* FleetParticipant::make_reader_in(const std::vector<std::string>& names,
+                                                   edds::TopicDescription* topic, TopicId t, bool keep_all,
+                                                   EndpointHealth* h, Arrivals* arrivals, int tag) {
+  listeners_->readers.push_back(
+      std::make_unique<ReaderHealthListener>(h, topic_name(t), keep_all, capacity_, arrivals, tag));
+  edds::StatusMask mask =
       edds::StatusMask::sample_rejected() << edds::StatusMask::sample_lost() << edds::StatusMask::liveliness_changed();
-  auto* r = subscriber_->create_datareader(topic, keep_all ? recorder_qos(t, capacity_) : reader_qos(t, capacity_, streams_),
-                                           listeners_->readers.back().get(), mask);
+  if (arrivals) mask << edds::StatusMask::data_available();
+  edds::DataReaderQos qos = keep_all ? recorder_qos(t, capacity_) : reader_qos(t, capacity_, streams_);
+  // A per-agent reader holds one agent's instance. Its instance limit stays the
+  // fleet's: the agent's own writers may add others (refused on take), and a limit
+  // of one would let the first of them lock the agent's own instance out. Only the
+  // preallocation shrinks (one reader per agent).
+  if (arrivals) qos.resource_limits().allocated_samples = 2;
+  auto* r = subscriber_in(names)
+                ->create_datareader(topic, qos,
+                                    listeners_->readers.back().get(), mask);
+  if (!r && security_.enabled())
+    throw std::runtime_error(std::string("DDS Security: identity '") + security_.identity + "' may not read " +
+                             topic_name(t) + " here (its permissions)");
   if (!r) throw std::runtime_error(std::string("cannot create a reader on ") + topic_name(t));
   return r;
 }
@@ -228,6 +383,14 @@ std::string FleetParticipant::register_gate(IdGate& gate, GateMode mode, TopicId
 
 Reader<msg::AgentCommand> FleetParticipant::command_reader_for(const std::vector<std::string>& agent_ids) {
   return filtered<msg::AgentCommand>(TopicId::AgentCommand, kIdSetFilterClass, id_set_expression(agent_ids), false);
+}
+
+Reader<msg::AgentState> FleetParticipant::agent_state_reader(const std::string& id, Arrivals& arrivals, int tag) {
+  if (!security_.enabled()) throw std::logic_error("agent_state_reader: per-agent state readers need security");
+  EndpointHealth* h = new_health();
+  return Reader<msg::AgentState>(
+      make_reader_in({agent_partition(id)}, topics_.at(TopicId::AgentState), TopicId::AgentState, false, h, &arrivals, tag),
+      h);
 }
 
 Reader<msg::AgentState> FleetParticipant::state_recorder_for(const std::vector<std::string>& ids) {

@@ -12,7 +12,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <map>
+#include <mutex>
 #include <memory>
 #include <string>
 #include <thread>
@@ -20,6 +22,7 @@
 
 #include "FleetMsgs.h"
 #include "fleet/dds/id_filter.hpp"
+#include "fleet/dds/security.hpp"
 #include "fleet/dds/topics.hpp"
 
 namespace fleet::dds {
@@ -31,6 +34,24 @@ struct EndpointHealth {
   std::atomic<std::uint64_t> lost{0};          ///< samples a reader will never get
   std::atomic<std::uint64_t> write_failed{0};  ///< writes that failed (e.g. the writer's instance limit)
   std::atomic<int> alive_writers{0};           ///< matched writers whose liveliness holds
+};
+
+/// Wakes a waiter when data arrives on any reader created with it, and says which
+/// (readers are tagged by the caller): one wait over many readers.
+class Arrivals {
+ public:
+  /// From Fast DDS's threads: reader `tag` has data.
+  void notify(int tag);
+  /// Blocks until something arrived since the last take, or the timeout passes.
+  bool wait(double timeout_s);
+  /// The tags that had data since the last take (each once).
+  std::vector<int> take();
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::vector<int> tags_;
+  std::vector<bool> pending_;
 };
 
 namespace detail {
@@ -124,9 +145,13 @@ class FleetParticipant {
   /// Joins `domain_id` (0-232) with every resource limit sized for `capacity`
   /// agents (topics.hpp). Transports and discovery come from the Fast DDS XML
   /// profile named by FASTRTPS_DEFAULT_PROFILES_FILE, when set; the participant
-  /// lease is lowered to 2 s so that dead peers are purged quickly.
-  /// Throws std::runtime_error when the participant cannot be created.
-  FleetParticipant(int domain_id, const std::string& name, int capacity = kDefaultCapacity);
+  /// lease is lowered to 2 s so that dead peers are purged quickly. With
+  /// `security` enabled the participant authenticates with its credentials,
+  /// encrypts, and places its endpoints in the partitions of its role (security.hpp).
+  /// Throws std::runtime_error when the credentials are bad (naming the file) or the
+  /// participant cannot be created.
+  FleetParticipant(int domain_id, const std::string& name, int capacity = kDefaultCapacity,
+                   Security security = {});
   ~FleetParticipant();
   FleetParticipant(const FleetParticipant&) = delete;
   FleetParticipant& operator=(const FleetParticipant&) = delete;
@@ -143,6 +168,15 @@ class FleetParticipant {
   Writer<msg::AgentInfo> info_writer() { return writer<msg::AgentInfo>(TopicId::AgentInfo); }
   Writer<msg::AgentState> state_writer() { return writer<msg::AgentState>(TopicId::AgentState); }
   Writer<msg::AgentCommand> command_writer() { return writer<msg::AgentCommand>(TopicId::AgentCommand); }
+  /// The writer of agent `id`'s commands: with security, a writer of its own in the
+  /// agent's partition (only that agent's reader matches it, so no other agent can
+  /// read its commands); without, the shared `shared` writer.
+  Writer<msg::AgentCommand> command_writer_for(const std::string& id, const Writer<msg::AgentCommand>& shared);
+  bool secured() const { return security_.enabled(); }
+  /// Whether the writer of sample `info` may speak for agent `id`: always without
+  /// security; with it, only when the writer's partitions (granted by its
+  /// permissions) include the agent's partition.
+  bool may_speak_for(const eprosima::fastdds::dds::SampleInfo& info, const std::string& id) const;
   Writer<msg::GoalRequest> goal_writer() { return writer<msg::GoalRequest>(TopicId::GoalRequest); }
   Writer<msg::AgentStatus> status_writer() { return writer<msg::AgentStatus>(TopicId::AgentStatus); }
   Writer<msg::TickDiagnostics> diagnostics_writer() { return writer<msg::TickDiagnostics>(TopicId::Diagnostics); }
@@ -173,6 +207,11 @@ class FleetParticipant {
   /// participant). AdmitNew gives new ids a slot while the gate has room.
   Reader<msg::AgentInfo> info_reader(IdGate& gate, GateMode mode);
   Reader<msg::AgentState> state_reader(IdGate& gate);
+  /// Secured daemon: agent `id`'s states alone, in its partition (only writers that
+  /// its certificate is granted match), each arrival told to `arrivals` with `tag`.
+  /// A reader of its own: no other writer's sample can take (or supersede) the
+  /// agent's instance in it.
+  Reader<msg::AgentState> agent_state_reader(const std::string& id, Arrivals& arrivals, int tag);
   Reader<msg::GoalRequest> goal_reader(IdGate& gate);
 
  private:
@@ -189,17 +228,26 @@ class FleetParticipant {
   template <typename Msg>
   Reader<Msg> filtered(TopicId t, const std::string& filter_class, const std::string& expression, bool keep_all);
   EndpointHealth* new_health();
+  /// The partitions of this participant's writers (or readers) of `t`.
+  std::vector<std::string> partitions(TopicId t, bool writer) const;
+  eprosima::fastdds::dds::Publisher* publisher_in(const std::vector<std::string>& partitions);
+  eprosima::fastdds::dds::Subscriber* subscriber_in(const std::vector<std::string>& partitions);
   eprosima::fastdds::dds::DataWriter* make_writer(TopicId t, EndpointHealth* h);
   eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::TopicDescription* topic, TopicId t,
                                                   bool keep_all, EndpointHealth* h);
+  eprosima::fastdds::dds::DataReader* make_reader_in(const std::vector<std::string>& partitions,
+                                                     eprosima::fastdds::dds::TopicDescription* topic, TopicId t,
+                                                     bool keep_all, EndpointHealth* h, Arrivals* arrivals = nullptr,
+                                                     int tag = 0);
   std::string register_gate(IdGate& gate, GateMode mode, TopicId t);
 
   struct Listeners;
   int capacity_;
+  Security security_;
   StreamDelivery streams_ = StreamDelivery::Reliable;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
-  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
-  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::vector<std::string>, eprosima::fastdds::dds::Publisher*> publishers_;  ///< by partitions
+  std::map<std::vector<std::string>, eprosima::fastdds::dds::Subscriber*> subscribers_;
   std::map<TopicId, eprosima::fastdds::dds::Topic*> topics_;
   int filters_ = 0;
   IdFilterFactory filter_factory_;
