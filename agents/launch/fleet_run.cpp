@@ -111,6 +111,10 @@ void FleetRun::kill_agent(std::size_t i, int sig) {
   agents_[i] = -1;
 }
 
+void FleetRun::signal_agent(std::size_t i, int sig) {
+  if (agents_[i] >= 0) procs_.signal(agents_[i], sig);
+}
+
 void FleetRun::start_all() {
   start_daemon();
   if (o_.swarm > 0) {

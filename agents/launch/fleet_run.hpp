@@ -72,6 +72,8 @@ class FleetRun {
   /// Starts agent i's own fleet_agent process (not with `swarm`).
   void start_agent(std::size_t i);
   void kill_agent(std::size_t i, int sig = 9);
+  /// Sends `sig` to agent i's process without waiting (SIGSTOP/SIGCONT).
+  void signal_agent(std::size_t i, int sig);
   /// Starts swarm process j of `swarm` (agents [j N / K, (j + 1) N / K)).
   void start_swarm(int j);
   /// The daemon, then every agent (one process each, or the swarm processes).

@@ -56,6 +56,8 @@ struct CoordinatorNode::Slot {
   msg::AgentStatus last_status;  ///< the last one published
   bool status_sent = false;
   dds::Writer<msg::AgentCommand> commands;  ///< its commands' writer (its own when secured)
+  bool rejoining = false;  ///< lockstep: back from stale with a state older than the next tick;
+                           ///< commanded at that tick (it jumps to it), not waited for
 };
 
 CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options)
@@ -373,6 +375,9 @@ void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fas
   s.unheard = false;
   controller_.set_obstacle(i, false);
   if (was_stale && !first) spdlog::info("agent '{}' is back at {}", m.agent_id(), fmt_point(p));
+  // Held stale, it still waits for the command of its own tick, which is past: were it
+  // waited for again it would be held stale again, and never hear from us.
+  s.rejoining = options_.lockstep && was_stale && !first && s.tick <= latest_tick_;
   // A restarted daemon (or a late agent) finds it away from where its plan starts.
   if (first && controller_.has_goal(i) && (controller_.path(i).front() - p).norm() > 1e-9) {
     std::string error;
@@ -464,7 +469,7 @@ bool CoordinatorNode::any_live() const {
 
 bool CoordinatorNode::tick_ready(std::uint64_t k) const {
   for (const Slot& s : slots_)
-    if (!s.stale && s.have_state && s.tick < k) return false;
+    if (!s.stale && s.have_state && !s.rejoining && s.tick < k) return false;
   return true;
 }
 
@@ -564,6 +569,7 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, do
         s.reason = "command of tick " + std::to_string(k) + " not sent: the command writer refused it (see daemon log)";
       }
       s.commanded = true;
+      s.rejoining = false;
     }
     if (s.connected || s.have_state) publish_status(i, k, t.agents[i].mode);
   }
@@ -645,7 +651,7 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
         if (now - waiting_since > options_.lockstep_timeout) {
           for (auto& [id, i] : index_) {
             Slot& s = slots_[i];
-            if (s.stale || !s.have_state || s.tick >= k) continue;
+            if (s.stale || !s.have_state || s.rejoining || s.tick >= k) continue;
             s.stale = true;
             controller_.set_obstacle(i, true);
             s.reason = "no state for tick " + std::to_string(k) + " within " +

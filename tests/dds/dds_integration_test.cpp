@@ -165,6 +165,26 @@ TEST_F(DdsTest, LockstepAgentsWaitForASlowDaemonInsteadOfBraking) {
   }
 }
 
+// An agent that stops answering for longer than the lockstep timeout is held as an
+// obstacle; when it answers again, with its state of a tick long past, it is commanded
+// at the next tick and jumps to it. (It used to be waited for again, held stale
+// again at each tick, and never commanded: seen under load in the restart test.)
+TEST_F(DdsTest, AnAgentHeldStaleInLockstepRejoinsAndArrives) {
+  const Scenario s = load_scenario(scenario_path("hallway"));
+  const std::string dir = scratch_dir("rejoin");
+  FleetRun run(s, options(scenario_path("hallway"), 114, dir));
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 40; }, 60.0));
+  run.signal_agent(0, SIGSTOP);
+  run.poll_until([] { return false; }, 1.0);  // past the daemon's 0.3 s lockstep timeout
+  run.signal_agent(0, SIGCONT);
+  EXPECT_TRUE(run.poll_until([&] { return run.all_arrived(); }, 60.0)) << "logs in " << dir;
+  run.shutdown();
+  std::ifstream log(dir + "/daemon.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(text.find("is back at"), std::string::npos) << "the agent was never held stale: the test proves nothing";
+}
+
 TEST_F(DdsTest, RestartedDaemonRecoversAgentsAndGoals) {
   const Scenario s = load_scenario(scenario_path("intersection"));
   const std::string dir = scratch_dir("restart");
@@ -190,11 +210,13 @@ world:
     - {name: wall_upper, from: [0, 0.3], to: [0, 3], thickness: 0.2}
 agents:
   - {id: good, start: [-2, 0], goal: [2, 0]}
+  - {id: late, start: [3, 2.5], goal: [3, -2.5]}
 run: {time_limit: 60, seed: 1}
 )");
   const Scenario s = load_scenario(file);
   FleetRun run(s, options(file, 110, dir, /*lockstep=*/false));
-  run.start_all();
+  run.start_daemon();
+  run.start_agent(0);  // 'late' never starts: its id is the rogue's to try
   ASSERT_TRUE(run.poll_until([&] { return run.samples(0) > 5; }, 30.0));
 
   // A rogue participant on the same domain.
@@ -254,6 +276,9 @@ run: {time_limit: 60, seed: 1}
   auto accepted = [](const std::string& r) { return r.find("rejected") == std::string::npos; };
   EXPECT_TRUE(until("ghost", says("joined at (-2, 2)"), [&] { send_state("ghost", Vec2(-2, 2), 1); }));
   EXPECT_TRUE(until("nobody", says("unknown agent id"), [&] { send_state("nobody", Vec2(1, 1), 1); }));
+  // An expected agent's first state must be where its tick allows (here: 8 m from its
+  // start at tick 1).
+  EXPECT_TRUE(until("late", says("from the scenario's start"), [&] { send_state("late", Vec2(-3, -2.5), 1); }));
   EXPECT_TRUE(until("ghost", says("non-finite"), [&] { send_state("ghost", Vec2(std::nan(""), 0), 2); }));
   EXPECT_TRUE(until("ghost", says("jumped"), [&] { send_state("ghost", Vec2(3.5, 2), 4); }));
   EXPECT_TRUE(until("ghost", says("outside the world"), [&] { send_state("ghost", Vec2(1e300, 0), 4); }));
