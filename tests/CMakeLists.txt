@@ -7,6 +7,7 @@ add_executable(core_tests
   core/neighbour_grid_test.cpp
   core/scenario_loader_test.cpp
   core/scenario_validation_test.cpp
+  core/scenario_limits_test.cpp
   core/scenario_generator_test.cpp
   core/nominal_planner_test.cpp
   core/ipopt_qp_solver_test.cpp

@@ -2,6 +2,9 @@
 // one fleet_agent process per agent (or K fleet_agent_swarm processes with
 // --swarm K), waits until every agent has arrived (or the scenario's time limit),
 // stops them, prints the metrics and writes CSV/SVG.
+// Exit codes (service/tools/tool_exit.hpp): 0 every agent arrived, no collision,
+// nothing missing; 1 the scenario refused (or does not fit --capacity, or --swarm
+// without --realtime); 2 bad command line; 3 the run failed; 4 unexpected error.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
@@ -16,10 +19,12 @@
 #include "fleet/metrics/run_metrics.hpp"
 #include "fleet/report/svg_picture.hpp"
 #include "fleet/report/trajectory_csv.hpp"
+#include "fleet/scenario/scenario_limits.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 #include "fleet/sim/experiment.hpp"
 #include "fleet_run.hpp"
 #include "metrics_json.hpp"
+#include "tool_exit.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -28,7 +33,7 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   fleet::configure_allocator();
   CLI::App app{"Run a scenario as a fleet of processes over Fast DDS and report its metrics"};
   fleet::FleetRunOptions o;
@@ -57,7 +62,7 @@ int main(int argc, char** argv) {
   app.add_option("--daemon-prefix", daemon_prefix,
                  "Words (space-separated, the first an absolute path) run before the daemon's command, which "
                  "they must exec, e.g. '/usr/sbin/ip netns exec NS' (deploy/netfault.sh)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = fleet::tools::parse_command_line(app, argc, argv)) return *rc;
   o.lockstep = !realtime;
   {
     std::istringstream words(daemon_prefix);
@@ -68,17 +73,21 @@ int main(int argc, char** argv) {
     return 1;
   }
 
+  // What check accepts fits the fleet's DDS limits: ids are keys, and --capacity
+  // can cover every agent.
+  static_assert(fleet::limits::kMaxIdLength <= fleet::dds::kMaxAgentIdLength);
+  static_assert(fleet::limits::kMaxAgents <= static_cast<std::size_t>(fleet::dds::kMaxCapacity));
   fleet::Scenario s;
   try {
     s = fleet::load_scenario(o.scenario_file);
-  } catch (const std::exception& e) {
+  } catch (const fleet::ScenarioError& e) {
     std::cerr << e.what() << "\n";
-    return 1;
+    return fleet::tools::kExitInvalidInput;
   }
   if (s.agents.size() > static_cast<std::size_t>(o.capacity)) {
     std::cerr << "fleet_launch: the scenario has " << s.agents.size() << " agents, more than --capacity "
-              << o.capacity << "\n";
-    return 1;
+              << o.capacity << " (at most " << fleet::dds::kMaxCapacity << ")\n";
+    return fleet::tools::kExitInvalidInput;
   }
   std::filesystem::create_directories(out_dir);
   o.log_dir = out_dir;
@@ -183,5 +192,8 @@ int main(int argc, char** argv) {
   fleet::write_trajectory_csv_file(rec, base + ".csv", &err);
   fleet::write_svg_file(s, rec, {}, base + ".svg", &err);
   std::printf("  wrote %s.{csv,svg}; process logs in %s/\n", base.c_str(), out_dir.c_str());
-  return m.success ? 0 : 3;
+  return m.success ? fleet::tools::kExitOk : fleet::tools::kExitRunFailed;
+} catch (...) {
+  // Unwinding stops the fleet's processes (FleetRun's destructor) before the exit.
+  return fleet::tools::exit_code_of_current_exception("fleet_launch");
 }

@@ -4,6 +4,9 @@
 //   scalability  the largest N at which SPGP keeps 100% success (ScaleSearch)
 // Every run is a deterministic fleet_sim experiment; runs go to forked workers.
 // Tables replace the generated regions of --doc; plots are written to --figures.
+// Exit codes (tool_exit.hpp): 0 done; 1 a scenario refused, --doc / --figures
+// unreadable or unwritable, or a run ended in an error; 2 bad command line;
+// 4 unexpected error (out of memory, ...). Runs that fail their task are results.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -24,6 +27,7 @@
 #include "fleet/study/summary.hpp"
 #include "job_pool.hpp"
 #include "metrics_json.hpp"
+#include "tool_exit.hpp"
 
 namespace {
 
@@ -304,7 +308,7 @@ std::string scalability(const Settings& st, const std::string& figures, json& ra
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   fleet::configure_allocator();
   CLI::App app{"The paper's experiments: Table I, the delta sweep and the scalability search"};
   Settings st;
@@ -329,7 +333,9 @@ int main(int argc, char** argv) {
   std::string qp_solver = "auto";
   app.add_option("--qp-solver", qp_solver, "SBC/SPGP safety-filter QP: auto or ipopt (every component)")
       ->check(CLI::IsMember({"auto", "ipopt"}));
-  CLI11_PARSE(app, argc, argv);
+  app.footer("Exit codes: 0 done; 1 a scenario refused, --doc / --figures unusable, or a run ended in an "
+             "error; 2 bad command line; 4 unexpected error.");
+  if (const auto rc = fleet::tools::parse_command_line(app, argc, argv)) return *rc;
   st.qp_solver = parse_qp_solver(qp_solver);
 
   try {
@@ -349,9 +355,13 @@ int main(int argc, char** argv) {
       if (!json_out.empty()) write_file(json_out, raw.dump(1) + "\n");
       std::cout << body << "\n";
     }
+  } catch (const std::bad_alloc&) {
+    throw;  // not the input's fault: exit 4 below
   } catch (const std::exception& e) {
     std::cerr << "fleet_experiments: " << e.what() << "\n";
-    return 1;
+    return fleet::tools::kExitInvalidInput;
   }
-  return 0;
+  return fleet::tools::kExitOk;
+} catch (...) {
+  return fleet::tools::exit_code_of_current_exception("fleet_experiments");
 }

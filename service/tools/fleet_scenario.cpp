@@ -1,8 +1,11 @@
 // fleet_scenario: check, plan and generate scenario files (in-process, no DDS).
-//   fleet_scenario check FILE...            validate; exit 1 naming every problem
+//   fleet_scenario check FILE... [--no-reachability]  validate; exit 1 naming every problem
 //   fleet_scenario plan FILE... [--seeds N] nominal OMPL paths and planning times
 //   fleet_scenario generate --kind warehouse --agents 1000 --seed 3 -o out.yaml
 //   fleet_scenario generate --kind doorway --agents 16 -o doorway_16.yaml
+// Exit codes (tool_exit.hpp): 0 all fine; 1 a scenario refused (check, plan), a
+// goal unreachable (plan) or generate's parameters impossible; 2 bad command line;
+// 4 unexpected error (out of memory, ...).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -15,19 +18,21 @@
 #include "fleet/random/derive_seed.hpp"
 #include "fleet/scenario/mini_games.hpp"
 #include "fleet/scenario/scenario_generator.hpp"
+#include "fleet/scenario/scenario_limits.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 #include "fleet/scenario/scenario_validation.hpp"
 #include "fleet/scenario/scenario_writer.hpp"
+#include "tool_exit.hpp"
 
 namespace {
 
 using namespace fleet;
 
-int check(const std::vector<std::string>& files) {
+int check(const std::vector<std::string>& files, bool reachability) {
   int failures = 0;
   for (const std::string& f : files) {
     try {
-      const Scenario s = load_scenario(f);
+      const Scenario s = load_scenario(f, {reachability});
       std::cout << f << ": ok (" << s.agents.size() << " agents, " << s.world.walls.size()
                 << " walls)\n";
     } catch (const ScenarioError& e) {
@@ -53,12 +58,7 @@ int plan(const std::vector<std::string>& files, int seeds, bool show_paths, bool
   for (const std::string& f : files) {
     Scenario s;
     try {
-      s = parse_scenario([&] {
-        std::ifstream in(f);
-        if (!in) throw ScenarioError({{f, "", "cannot open file"}});
-        return std::string(std::istreambuf_iterator<char>(in), {});
-      }(), f);
-      validate_scenario(s, {/*check_reachability=*/false});
+      s = load_scenario(f, {/*check_reachability=*/false});
     } catch (const ScenarioError& e) {
       std::cerr << e.what() << "\n";
       ++failures;
@@ -115,7 +115,12 @@ int generate(const std::string& kind, std::size_t agents, std::uint64_t seed, do
       p.area_per_agent = area;
       yaml = scenario_to_yaml(generate_scenario(p));
     } else {
-      yaml = scenario_to_yaml(make_mini_game(parse_mini_game(kind), static_cast<int>(agents)));
+      // A mini-game's world grows with its queue: refuse what check would refuse.
+      const Scenario s = make_mini_game(parse_mini_game(kind), static_cast<int>(agents));
+      const auto problems = find_limit_problems(s);
+      if (!problems.empty()) throw std::invalid_argument(kind + " with " + std::to_string(agents) +
+                                                         " agents: " + problems.front().to_string());
+      yaml = scenario_to_yaml(s);
     }
     if (out.empty() || out == "-") {
       std::cout << yaml;
@@ -135,13 +140,16 @@ int generate(const std::string& kind, std::size_t agents, std::uint64_t seed, do
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"Check, plan and generate fleet scenarios (in-process, no DDS)"};
   app.require_subcommand(1);
 
   std::vector<std::string> files;
   auto* check_cmd = app.add_subcommand("check", "Validate scenario files; exit 1 on any problem");
   check_cmd->add_option("files", files, "Scenario YAML files")->required();
+  bool no_reachability = false;
+  check_cmd->add_flag("--no-reachability", no_reachability,
+                      "Skip planning every agent's path (about 10 ms CPU per agent in a warehouse)");
 
   int seeds = 10;
   bool show_paths = false, json = false;
@@ -161,14 +169,28 @@ int main(int argc, char** argv) {
                       "open_field, warehouse (seeded), or a mini-game: doorway, intersection, "
                       "hallway, l_corner")
       ->check(CLI::IsMember({"open_field", "warehouse", "doorway", "intersection", "hallway", "l_corner"}));
-  gen_cmd->add_option("--agents", agents, "Number of agents")->check(CLI::Range(1, 1000000));
+  gen_cmd->add_option("--agents", agents, "Number of agents (at most the scenario limit)")
+      ->check(CLI::Range(std::size_t{1}, fleet::limits::kMaxAgents));
   gen_cmd->add_option("--seed", seed, "Random seed");
   gen_cmd->add_option("--area-per-agent", area, "Free floor area per agent, m^2")
       ->check(CLI::PositiveNumber);
   gen_cmd->add_option("-o,--out", out, "Output file (default: stdout)");
 
-  CLI11_PARSE(app, argc, argv);
-  if (*check_cmd) return check(files);
+  std::string ids_file;
+  auto* ids_cmd = app.add_subcommand("ids", "Print the agent ids of a scenario, one per line, in order "
+                                            "(deploy/security/make-fleet-pki.sh --scenario)");
+  ids_cmd->add_option("file", ids_file, "Scenario YAML file")->required();
+
+  app.footer("Exit codes: 0 ok; 1 a scenario refused, a goal unreachable, or generate cannot meet its "
+             "parameters; 2 bad command line; 4 unexpected error.");
+  if (const auto rc = fleet::tools::parse_command_line(app, argc, argv)) return *rc;
+  if (*check_cmd) return check(files, !no_reachability);
   if (*plan_cmd) return plan(files, seeds, show_paths, json);
+  if (*ids_cmd) {
+    for (const fleet::AgentSpec& agent : fleet::load_scenario(ids_file).agents) std::cout << agent.id << "\n";
+    return 0;
+  }
   return generate(kind, agents, seed, area, out);
+} catch (...) {
+  return fleet::tools::exit_code_of_current_exception("fleet_scenario");
 }

@@ -3,6 +3,10 @@
 //       writes DIR/<scenario>_<controller>_s<seed>.{csv,json,svg}, prints metrics
 //   fleet_sim batch SCENARIO... [--controllers sbc,spgp,...] [--json FILE] [--seeds 10] [--markdown]
 //       many scenarios x controllers x seeds; progress on stderr, summary table
+// Exit codes (tool_exit.hpp), as fleet_launch's: 0 the run succeeded (batch: every
+// run was made, whatever its outcome; the table reports failures); 1 a scenario
+// refused or an output not written; 2 bad command line; 3 the run failed (an agent
+// not at its goal in time, or a collision); 4 unexpected error.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +22,7 @@
 #include "fleet/sim/experiment.hpp"
 #include "fleet/study/summary.hpp"
 #include "metrics_json.hpp"
+#include "tool_exit.hpp"
 
 namespace {
 
@@ -49,7 +54,7 @@ Scenario load_or_exit(const std::string& file) {
     return load_scenario(file);
   } catch (const ScenarioError& e) {
     std::cerr << e.what() << "\n";
-    std::exit(1);
+    std::exit(tools::kExitInvalidInput);
   }
 }
 
@@ -70,12 +75,16 @@ int run_one(const std::string& file, const std::string& controller, const std::s
     if (!write_trajectory_csv_file(e.record, base + ".csv", &err) ||
         !write_svg_file(s, e.record, e.nominal_paths, base + ".svg", &err)) {
       std::cerr << err << "\n";
-      return 1;
+      return tools::kExitInvalidInput;
     }
-    std::ofstream(base + ".json") << metrics_to_json(e.metrics).dump(2) << "\n";
+    std::ofstream json_file(base + ".json");
+    if (!(json_file << metrics_to_json(e.metrics).dump(2) << "\n")) {
+      std::cerr << base << ".json: cannot write\n";
+      return tools::kExitInvalidInput;
+    }
     std::printf("  wrote %s.{csv,json,svg}\n", base.c_str());
   }
-  return 0;
+  return e.metrics.success ? tools::kExitOk : tools::kExitRunFailed;
 }
 
 struct Stat {
@@ -144,13 +153,19 @@ int batch(const std::vector<std::string>& files, const std::vector<std::string>&
                   r.controller.c_str(), r.sr.pm(0).c_str(), r.dv.pm(4).c_str(), r.pd.pm(3).c_str(),
                   ms.c_str(), r.collisions.mean(), r.deadlocks.mean(), r.perturbations.mean());
   }
-  if (!json_out.empty()) std::ofstream(json_out) << all.dump(2) << "\n";
-  return 0;
+  if (!json_out.empty()) {
+    std::ofstream out(json_out);
+    if (!(out << all.dump(2) << "\n")) {
+      std::cerr << json_out << ": cannot write\n";
+      return tools::kExitInvalidInput;
+    }
+  }
+  return tools::kExitOk;
 }
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   fleet::configure_allocator();
   CLI::App app{"Deterministic in-process fleet simulator (SBC, SPGP, ORCA, NH-TTC)"};
   app.require_subcommand(1);
@@ -184,12 +199,11 @@ int main(int argc, char** argv) {
   batch_cmd->add_option("--json", json_out, "Write every run's metrics to this file");
   qp_solver_option(batch_cmd);
 
-  CLI11_PARSE(app, argc, argv);
-  try {
-    if (*run_cmd) return run_one(file, controller, qp_solver, seed, out_dir);
-    return batch(files, controllers, qp_solver, seeds, first_seed, markdown, json_out);
-  } catch (const std::exception& e) {
-    std::cerr << "fleet_sim: " << e.what() << "\n";
-    return 1;
-  }
+  app.footer("Exit codes: 0 ok; 1 a scenario refused or an output not written; 2 bad command line; "
+             "3 the run failed (not every agent at its goal, or a collision; run only); 4 unexpected error.");
+  if (const auto rc = fleet::tools::parse_command_line(app, argc, argv)) return *rc;
+  if (*run_cmd) return run_one(file, controller, qp_solver, seed, out_dir);
+  return batch(files, controllers, qp_solver, seeds, first_seed, markdown, json_out);
+} catch (...) {
+  return fleet::tools::exit_code_of_current_exception("fleet_sim");
 }

@@ -7,3 +7,10 @@ add_test(NAME experiments_smoke
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiments_smoke.sh $<TARGET_FILE:fleet_experiments>
                  ${FLEET_SCENARIO_DIR})
 set_tests_properties(experiments_smoke PROPERTIES TIMEOUT 300)
+
+# The tools' exit codes on hostile scenario files (a few seconds; no DDS traffic:
+# fleet_launch refuses the file before starting any process).
+add_test(NAME scenario_exit_codes
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_exit_codes.sh $<TARGET_FILE:fleet_scenario>
+                 $<TARGET_FILE:fleet_sim> ${FLEET_SCENARIO_DIR} $<TARGET_FILE:fleet_launch>)
+set_tests_properties(scenario_exit_codes PROPERTIES TIMEOUT 120)

@@ -9,4 +9,13 @@ WallMap WorldSpec::wall_map() const {
   return WallMap(std::move(shapes));
 }
 
+std::string Scenario::where(const SourceMark& mark) const {
+  if (mark.line <= 0) return source;
+  return source + ":" + std::to_string(mark.line) + ":" + std::to_string(mark.column);
+}
+
+std::string Scenario::where(const std::vector<SourceMark>& list, std::size_t i) const {
+  return i < list.size() ? where(list[i]) : source;
+}
+
 }  // namespace fleet

@@ -1,13 +1,23 @@
 #include "fleet/scenario/scenario_generator.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 #include <unordered_map>
 
+#include "fleet/scenario/scenario_limits.hpp"
+#include "fleet/scenario/scenario_validation.hpp"
+
 namespace fleet {
 
 namespace {
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 // Rejection sampling of points that keep `min_sep` from each other, with a hash
 // grid so that placing N points is O(N) expected.
@@ -71,10 +81,25 @@ Layout warehouse(const GeneratorParams& p) {
 
 Scenario generate_scenario(const GeneratorParams& p) {
   if (p.agents == 0) throw std::invalid_argument("generator: agents must be at least 1");
-  if (!(p.area_per_agent > 0.0)) throw std::invalid_argument("generator: area_per_agent must be > 0");
+  if (p.agents > limits::kMaxAgents)
+    throw std::invalid_argument("generator: at most " + std::to_string(limits::kMaxAgents) + " agents");
+  if (!(p.area_per_agent > 0.0) || !std::isfinite(p.area_per_agent))
+    throw std::invalid_argument("generator: area_per_agent must be finite and > 0");
   const AgentSpec& t = p.agent_template;
   const bool is_field = p.kind == GeneratedKind::OpenField;
+  // Before placing any agent: the world must be one that check accepts.
+  const double floor_area = static_cast<double>(p.agents) * p.area_per_agent;
+  if (floor_area > limits::kMaxWorldArea)
+    throw std::invalid_argument("generator: " + std::to_string(p.agents) + " agents x " + fmt(p.area_per_agent) +
+                                " m^2 need a world larger than the " + fmt(limits::kMaxWorldArea) +
+                                " m^2 limit; lower --agents or --area-per-agent");
   Layout layout = is_field ? open_field(p) : warehouse(p);
+  const Vec2 size = layout.bounds.size();
+  if (size.x() > limits::kMaxWorldSide || size.y() > limits::kMaxWorldSide ||
+      size.x() * size.y() > limits::kMaxWorldArea)
+    throw std::invalid_argument("generator: the world would span " + fmt(size.x()) + " m x " +
+                                fmt(size.y()) + " m, beyond the limits (docs/scenario-format.md); "
+                                "lower --agents or --area-per-agent");
 
   Scenario s;
   s.name = (is_field ? "open_field_" : "warehouse_") + std::to_string(p.agents);
@@ -112,6 +137,9 @@ Scenario generate_scenario(const GeneratorParams& p) {
     a.goal = draw(goals);
     s.agents.push_back(a);
   }
+  // The template's radius and limits too: what is generated, check accepts.
+  const auto problems = find_limit_problems(s);
+  if (!problems.empty()) throw std::invalid_argument("generator: " + problems.front().to_string());
   return s;
 }
 

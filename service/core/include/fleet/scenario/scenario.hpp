@@ -54,6 +54,24 @@ struct RunLimits {
   std::uint64_t seed = 1;
 };
 
+/// A place in the scenario's file: 1-based line and column, 0 when unknown.
+struct SourceMark {
+  int line = 0;
+  int column = 0;
+};
+
+/// Where a parsed scenario's parts were in its file, so that the geometric checks,
+/// which run on the parsed values, can name the offending node. Empty for
+/// scenarios that were not parsed (generated ones); indices follow walls / agents.
+struct SourceMarks {
+  SourceMark bounds;                  ///< world.bounds
+  std::vector<SourceMark> walls;      ///< each wall's mapping
+  std::vector<SourceMark> agents;     ///< each agent's mapping
+  std::vector<SourceMark> starts;     ///< each agent's start
+  std::vector<SourceMark> goals;      ///< each agent's goal
+  SourceMark dt, time_limit;          ///< controller.dt, run.time_limit when given
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -62,6 +80,11 @@ struct Scenario {
   std::vector<AgentSpec> agents;
   ControllerParams controller;
   RunLimits run;
+  SourceMarks marks;
+
+  /// "source:line:column" of `mark` in `marks` (or of the whole file when unknown).
+  std::string where(const std::vector<SourceMark>& marks, std::size_t i) const;
+  std::string where(const SourceMark& mark) const;
 };
 
 }  // namespace fleet

@@ -1,6 +1,8 @@
 #pragma once
-// Geometric checks on a parsed scenario: agents inside walls or overlapping,
-// shared goals, unreachable goals (the last one runs the OMPL planner).
+// Checks on a parsed scenario: the documented limits (scenario_limits.hpp), then
+// the geometry: agents inside walls or overlapping, shared goals, unreachable goals
+// (the last one runs the OMPL planner). The pairwise checks use a neighbour grid,
+// O(N) expected for N agents that keep their distances.
 #include <vector>
 
 #include "fleet/scenario/scenario.hpp"
@@ -12,6 +14,12 @@ struct ValidationOptions {
   bool check_reachability = true;  ///< plan every agent's path (costs planner time)
 };
 
+/// Every limit of scenario_limits.hpp the scenario breaks: counts, world extent,
+/// coordinates, radii, speeds, dt, ticks, ids and names. parse_scenario refuses the
+/// fields one by one; this also covers scenarios built in code (the generators).
+std::vector<ScenarioProblem> find_limit_problems(const Scenario& s);
+
+/// The limit problems, or when there are none, the geometric ones.
 std::vector<ScenarioProblem> find_scenario_problems(const Scenario& s,
                                                     const ValidationOptions& options = {});
 
