@@ -4,15 +4,26 @@
 # fleet_agent process per agent, in lockstep, then prints the doorway metrics and
 # writes CSV, SVG and process logs under ./out/. Fast DDS traffic stays on this host
 # (deploy/fastdds/local_host.xml) unless FASTRTPS_DEFAULT_PROFILES_FILE is set.
-#   deploy/run-demo.sh [SCENARIO] [extra fleet_launch options, e.g. --realtime]
+# With --secure (first), the fleet runs with DDS Security (docs/security.md): credentials
+# for the scenario's agents are made under ./out/fleet-pki (kept between runs) and
+# every process presents its own.
+#   deploy/run-demo.sh [--secure] [SCENARIO] [extra fleet_launch options, e.g. --realtime]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
+secure=()
+if [ "${1:-}" = "--secure" ]; then
+  secure=(--security "$root/out/fleet-pki")
+  shift
+fi
 scenario="${1:-$root/service/scenarios/doorway.yaml}"
 shift || true
 "$root/deploy/build.sh"
+if [ ${#secure[@]} -gt 0 ]; then
+  "$root/deploy/security/make-fleet-pki.sh" "$root/out/fleet-pki" --scenario "$scenario"
+fi
 # Keep the demo on this host (shared memory, UDP on 127.0.0.1; no multicast on the
 # LAN) unless the caller chose a Fast DDS profile.
 export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$root/deploy/fastdds/local_host.xml}"
 "$root/build/bin/fleet_scenario" check "$scenario"
 exec "$root/build/bin/fleet_launch" "$scenario" --controller spgp --seed 1 --domain "${FLEET_DOMAIN:-42}" \
-  --out-dir "$root/out" "$@"
+  --out-dir "$root/out" "${secure[@]}" "$@"

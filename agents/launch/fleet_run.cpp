@@ -1,5 +1,7 @@
 #include "fleet_run.hpp"
 
+#include <thread>
+
 #include <algorithm>
 #include <filesystem>
 
@@ -40,7 +42,11 @@ FleetRun::FleetRun(const Scenario& scenario, FleetRunOptions options)
   std::vector<std::string> ids;
   for (const AgentSpec& a : scenario_.agents) ids.push_back(a.id);
   // The scenario's agents only: another id on the domain takes no recorder slot.
-  states_ = observer_->state_recorder_for(ids);
+  // Secured, without the content filter: with DDS Security, the filtered recorder lost
+  // the first states of a run (Fast DDS reported them lost, in about a third of the
+  // doorway demo's runs; never without it), and the partitions already bound what it
+  // gets to the fleet's agents.
+  states_ = o_.security_dir.empty() ? observer_->state_recorder_for(ids) : observer_->state_recorder();
   statuses_ = observer_->status_reader();
   diagnostics_ = observer_->diagnostics_reader();
   for (std::size_t i = 0; i < scenario_.agents.size(); ++i) index_[scenario_.agents[i].id] = i;
@@ -116,12 +122,25 @@ void FleetRun::signal_agent(std::size_t i, int sig) {
 }
 
 void FleetRun::start_all() {
-  start_daemon();
+  // Secured, the recorder authenticates with each agent on its own, and that can take
+  // longer than the first 400 ticks of a lockstep run (the agents' state history), whose
+  // states were then lost to it. The agents speak only once a coordinator is there, so
+  // start them first, and the daemon once the recorder has matched every one.
+  const bool secured = !o_.security_dir.empty();
+  if (!secured) start_daemon();
+  std::size_t writers = 0;
   if (o_.swarm > 0) {
     for (int j = 0; j < o_.swarm; ++j) start_swarm(j);
+    writers = std::min<std::size_t>(static_cast<std::size_t>(o_.swarm), scenario_.agents.size());
   } else {
     for (std::size_t i = 0; i < scenario_.agents.size(); ++i) start_agent(i);
+    writers = scenario_.agents.size();
   }
+  if (!secured) return;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (states_.matched() < static_cast<int>(writers) && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  start_daemon();
 }
 
 void FleetRun::fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next) {
@@ -143,16 +162,24 @@ void FleetRun::fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_
 
 void FleetRun::poll(double seconds) {
   states_.wait(seconds);
-  msg::AgentState s;
-  eprosima::fastdds::dds::SampleInfo si;
-  while (states_.take(s, &si)) {
-    auto it = index_.find(s.agent_id());
-    if (it == index_.end()) continue;
-    if (!observer_->may_speak_for(si, s.agent_id())) continue;  // secured: another agent's certificate
-    auto& track = tracks_[it->second];
+  auto record = [&](const msg::AgentState& s) {
+    auto& track = tracks_[index_.at(s.agent_id())];
     const AgentState now{dds::from_msg(s.position()), dds::from_msg(s.velocity())};
     if (!track.empty() && s.tick() > track.rbegin()->first + 1) fill_gap(track, s.tick(), now);
     track[s.tick()] = now;
+  };
+  // Secured: a sample whose writer is not yet discovered waits (up to 5 s) until it is.
+  const auto clock_now = std::chrono::steady_clock::now();
+  std::vector<Unverified> waiting;
+  waiting.swap(unverified_);
+  msg::AgentState s;
+  eprosima::fastdds::dds::SampleInfo si;
+  while (states_.take(s, &si))
+    if (index_.count(s.agent_id())) waiting.push_back({s, si, clock_now});
+  for (Unverified& u : waiting) {
+    const dds::Origin origin = observer_->origin_of(u.info, u.state.agent_id());
+    if (origin == dds::Origin::Granted) record(u.state);
+    else if (origin == dds::Origin::Unknown && clock_now - u.since < std::chrono::seconds(5)) unverified_.push_back(u);
   }
   msg::AgentStatus st;
   while (statuses_.take(st)) status_[st.agent_id()] = st;

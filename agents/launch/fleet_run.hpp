@@ -161,6 +161,12 @@ class FleetRun {
   std::size_t interpolated_ = 0;
   void fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next);
   std::map<std::string, msg::AgentStatus> status_;
+  struct Unverified {
+    msg::AgentState state;
+    eprosima::fastdds::dds::SampleInfo info;
+    std::chrono::steady_clock::time_point since;
+  };
+  std::vector<Unverified> unverified_;  ///< secured: states whose writer is not yet discovered
 };
 
 }  // namespace fleet

@@ -202,7 +202,13 @@ void CoordinatorNode::handle_info(const msg::AgentInfo& m, const eprosima::fastd
   const GuidPrefix who = info.sample_identity.writer_guid().guidPrefix;
   if (id.empty() || id.size() > dds::kMaxAgentIdLength)
     return reject_unknown(id, "agent id must be 1-" + std::to_string(dds::kMaxAgentIdLength) + " characters");
-  if (!participant_.may_speak_for(info, id)) return refuse_impostor(id, "announcement");
+  switch (participant_.origin_of(info, id)) {
+    case dds::Origin::Granted: break;
+    case dds::Origin::Refused: return refuse_impostor(id, "announcement");
+    case dds::Origin::Unknown:  // its writer's discovery is still on its way: try again
+      if (unverified_infos_.size() < 4096) unverified_infos_.push_back({m, info, wall_clock()});
+      return;
+  }
   if (!(std::isfinite(m.radius()) && m.radius() > 0 && std::isfinite(m.max_accel()) && m.max_accel() > 0 &&
         std::isfinite(m.max_speed()) && m.max_speed() > 0))
     return reject_unknown(id, "radius, max_accel and max_speed must be finite and > 0");
@@ -327,7 +333,11 @@ std::string CoordinatorNode::implausible(const Slot& s, const AgentSpec& spec, c
 
 void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fastdds::dds::SampleInfo& info,
                                    double wall_now) {
-  if (!participant_.may_speak_for(info, m.agent_id())) return refuse_impostor(m.agent_id(), "state");
+  switch (participant_.origin_of(info, m.agent_id())) {
+    case dds::Origin::Granted: break;
+    case dds::Origin::Refused: return refuse_impostor(m.agent_id(), "state");
+    case dds::Origin::Unknown: return;  // its writer's discovery is still on its way; the next state will do
+  }
   auto it = index_.find(m.agent_id());
   if (it == index_.end()) {
     const Vec2 at = dds::from_msg(m.position());
@@ -422,6 +432,10 @@ void CoordinatorNode::drain_inputs(double wall_now) {
   msg::AgentState state;
   msg::GoalRequest goal;
   eprosima::fastdds::dds::SampleInfo si;
+  std::vector<UnverifiedInfo> retry;
+  retry.swap(unverified_infos_);
+  for (const UnverifiedInfo& u : retry)
+    if (wall_now - u.since < 5.0) handle_info(u.info, u.sample);
   while (info_reader_.take(info, &si)) handle_info(info, si);
   while (state_reader_.take(state, &si)) handle_state(state, si, wall_now);
   // Secured: the readers that had data, and every reader twice a second in case a

@@ -97,6 +97,12 @@ class CoordinatorNode {
   std::map<std::string, dds::Reader<msg::AgentState>> agent_states_;  ///< secured: one reader per agent
   std::vector<std::string> agent_state_ids_;  ///< by arrival tag
   double last_state_sweep_ = 0.0;
+  struct UnverifiedInfo {
+    msg::AgentInfo info;
+    eprosima::fastdds::dds::SampleInfo sample;
+    double since;  ///< wall-clock s it was first taken
+  };
+  std::vector<UnverifiedInfo> unverified_infos_;  ///< secured: announcements whose writer is not yet discovered
   dds::Reader<msg::GoalRequest> goal_reader_;
   std::vector<Slot> slots_;
   std::map<std::string, std::size_t> index_;

@@ -302,7 +302,9 @@ TEST_F(DdsTest, AnAgentsCertificateCannotSpeakForAnotherNorReadItsCommands) {
   EXPECT_THROW(rogue.goal_writer(), std::runtime_error) << "an agent may not send goals";
   EXPECT_THROW(rogue.command_writer(), std::runtime_error) << "only the daemon may publish commands";
   // In its own partition, claiming b: the daemon refuses it by the writer's partition.
-  auto states = rogue.state_writer();
+  // Made once the run is under way: the launcher starts the daemon when its recorder
+  // has matched as many state writers as the fleet has agents.
+  fleet::dds::Writer<msg::AgentState> states;
   RawCommandReader mine(domain, pki, fleet::dds::agent_partition("a"));
   RawCommandReader all(domain, pki, fleet::dds::kEveryAgentPartition);
   ASSERT_NE(mine.reader, nullptr);
@@ -310,6 +312,7 @@ TEST_F(DdsTest, AnAgentsCertificateCannotSpeakForAnotherNorReadItsCommands) {
   Hooks hooks;
   auto next_write = std::chrono::steady_clock::now();
   hooks.each = [&](FleetRun& run) {
+    if (!states.get()) states = rogue.state_writer();
     if (std::chrono::steady_clock::now() >= next_write) {  // 100 a second, whatever the poll rate
       next_write += std::chrono::milliseconds(10);
       msg::AgentState st;
@@ -322,11 +325,11 @@ TEST_F(DdsTest, AnAgentsCertificateCannotSpeakForAnotherNorReadItsCommands) {
     mine.take();
     all.take();
   };
-  hooks.after = [&](FleetRun& run) {
+  hooks.after = [&](FleetRun& run) {  // the lockstep fleet keeps ticking at its goals
     run.poll_until([&] {
       hooks.each(run);
-      return b_reason.find("not in the partition") != std::string::npos;
-    }, 10.0);
+      return b_reason.find("not in the partition") != std::string::npos && mine.seen["a"] > 20;
+    }, 20.0);
   };
   const RunRecord r = secured_run("doorway", 123, pki, dir, hooks);
   EXPECT_NE(b_reason.find("state for 'b' rejected: its writer is not in the partition agent/b"), std::string::npos)

@@ -298,14 +298,15 @@ Writer<msg::AgentCommand> FleetParticipant::command_writer_for(const std::string
   return Writer<msg::AgentCommand>(w, h, 1);
 }
 
-bool FleetParticipant::may_speak_for(const edds::SampleInfo& info, const std::string& id) const {
-  if (!security_.enabled()) return true;
+Origin FleetParticipant::origin_of(const edds::SampleInfo& info, const std::string& id) const {
+  if (!security_.enabled()) return Origin::Granted;
   std::vector<std::string> names;
   const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
-  if (!listeners_->participants->partitions_of(guid, names)) return false;
+  if (!listeners_->participants->partitions_of(guid, names)) return Origin::Unknown;
   // Access control admitted the writer with these partitions: its certificate is
   // granted each of them (an agent's only its own; a swarm's, its agents').
-  return std::find(names.begin(), names.end(), agent_partition(id)) != names.end();
+  return std::find(names.begin(), names.end(), agent_partition(id)) != names.end() ? Origin::Granted
+                                                                                   : Origin::Refused;
 }
 
 void Arrivals::notify(int tag) {
@@ -382,6 +383,9 @@ std::string FleetParticipant::register_gate(IdGate& gate, GateMode mode, TopicId
 }
 
 Reader<msg::AgentCommand> FleetParticipant::command_reader_for(const std::vector<std::string>& agent_ids) {
+  // Secured, the partitions select: only these agents' command writers match (and a
+  // content filter there lost a run's first samples, as the recorder's did).
+  if (security_.enabled()) return reader<msg::AgentCommand>(TopicId::AgentCommand);
   return filtered<msg::AgentCommand>(TopicId::AgentCommand, kIdSetFilterClass, id_set_expression(agent_ids), false);
 }
 

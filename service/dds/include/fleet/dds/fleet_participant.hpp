@@ -140,6 +140,9 @@ class Reader {
   const EndpointHealth* health_ = nullptr;
 };
 
+/// Whether a sample's writer may speak for the agent it claims (security.hpp).
+enum class Origin { Granted, Refused, Unknown };
+
 class FleetParticipant {
  public:
   /// Joins `domain_id` (0-232) with every resource limit sized for `capacity`
@@ -176,7 +179,12 @@ class FleetParticipant {
   /// Whether the writer of sample `info` may speak for agent `id`: always without
   /// security; with it, only when the writer's partitions (granted by its
   /// permissions) include the agent's partition.
-  bool may_speak_for(const eprosima::fastdds::dds::SampleInfo& info, const std::string& id) const;
+  bool may_speak_for(const eprosima::fastdds::dds::SampleInfo& info, const std::string& id) const {
+    return origin_of(info, id) == Origin::Granted;
+  }
+  /// The same, telling a refusal from a writer not yet discovered (its first samples
+  /// can be taken before Fast DDS reports the writer's discovery).
+  Origin origin_of(const eprosima::fastdds::dds::SampleInfo& info, const std::string& id) const;
   Writer<msg::GoalRequest> goal_writer() { return writer<msg::GoalRequest>(TopicId::GoalRequest); }
   Writer<msg::AgentStatus> status_writer() { return writer<msg::AgentStatus>(TopicId::AgentStatus); }
   Writer<msg::TickDiagnostics> diagnostics_writer() { return writer<msg::TickDiagnostics>(TopicId::Diagnostics); }
