@@ -68,11 +68,31 @@ target_link_libraries(fleet_ompl INTERFACE ${FLEET_OMPL_LIBRARY})
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
+# Sanitizers (deploy/sanitize.sh, deploy/fuzz.sh; docs/fuzzing.md). FLEET_SANITIZE builds
+# everything under ASan+UBSan with gcc or clang; FLEET_FUZZ (clang only) adds libFuzzer's
+# coverage instrumentation to all code and builds the harnesses of tests/fuzz. UB is
+# fatal, so a sanitizer report fails its test instead of scrolling by.
+option(FLEET_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(FLEET_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
+if(FLEET_SANITIZE OR FLEET_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(FLEET_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FLEET_FUZZ needs clang (libFuzzer): CXX=clang++-15 (deploy/fuzz.sh)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 set(FLEET_SCENARIO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/service/scenarios)
 
 add_subdirectory(idl)
 add_subdirectory(service)
 add_subdirectory(agents)
+if(FLEET_FUZZ AND NOT FLEET_BUILD_TESTS)  # with the tests, tests/ adds it
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(FLEET_BUILD_TESTS)
   enable_testing()

@@ -6,9 +6,23 @@
 # received one died (rc 134) before its own id check could refuse it. A long key now
 # gets the MD5 of its whole serialization, the hash Fast DDS uses for every key
 # longer than 16 bytes, so it is an instance like any other and the daemon refuses
-# it by name. Fails when the generated text changes shape.
+# it by name.
+# It also makes every generated deserialize() refuse malformed bytes instead of
+# throwing: as generated, it catches only NotEnoughMemoryException, so a payload with
+# a bad encapsulation header (any type) or a boolean byte other than 0 or 1
+# (AgentStatus.has_pseudo_goal) threw Fast CDR's BadParamException through the
+# reader, and the process died (terminate; found by tests/fuzz/fuzz_wire.cpp, inputs in
+# tests/fuzz/regressions/wire/). Catching Fast CDR's base exception makes deserialize()
+# return false: Fast DDS drops the sample.
+# Fails when the generated text changes shape.
 # Usage: cmake -DFILE=<FleetMsgsPubSubTypes.cxx> -P long_keys.cmake
 file(READ "${FILE}" text)
+set(narrow_catch "catch (eprosima::fastcdr::exception::NotEnoughMemoryException& /*exception*/)")
+string(FIND "${text}" "${narrow_catch}" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "long_keys: '${narrow_catch}' not found in ${FILE}")
+endif()
+string(REPLACE "${narrow_catch}" "catch (eprosima::fastcdr::exception::Exception& /*exception*/)" text "${text}")
 set(call "            p_type->serializeKey(ser);\n")
 string(FIND "${text}" "${call}" at)
 if(at EQUAL -1)

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 namespace fleet {
 namespace {
 
@@ -54,6 +57,59 @@ TEST(FleetController, AnUnheardAgentIsADiscWhereItCanBeAndShrinksBackWhenHeard) 
   f.c.tick(0.0, f.states);
   EXPECT_GT(f.c.last_barrier_agents()[1].max_accel, 0.0);
   EXPECT_LT(f.c.last_barrier_agents()[1].radius, 0.5) << "the reach is gone with the obstacle";
+}
+
+
+// A state that is not finite says nothing about the agent: it gets no command (u = 0,
+// the braking flag) and the others keep being served as if it were not there
+// (tests/fuzz/regressions/controller/nan_velocity gave a NaN command).
+TEST(FleetController, ANonFiniteStateGetsNoCommandAndHarmsNoOne) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const auto kind : {ControllerKind::Sbc, ControllerKind::Spgp, ControllerKind::Orca, ControllerKind::NhTtc}) {
+    BlockedLine f;
+    FleetControllerOptions options;
+    options.controller = kind;
+    FleetController c{f.world, f.params, options};
+    std::string error;
+    c.add_agent(AgentSpec{"a", {-2.0, 0.0}, {2.0, 0.0}}, true, &error);
+    c.add_agent(AgentSpec{"b", {0.0, 2.0}, {0.0, -2.0}}, true, &error);
+    const FleetTick& clean = c.tick(0.0, {{{-2.0, 0.0}, Vec2::Zero()}, {{0.0, 2.0}, Vec2::Zero()}});
+    const Vec2 u_a = clean.agents[0].u;
+    const FleetTick& t = c.tick(0.0, {{{-2.0, 0.0}, Vec2::Zero()}, {{0.0, 2.0}, {nan, 0.0}}});
+    EXPECT_EQ(t.agents[1].u, Vec2::Zero()) << to_string(kind);
+    EXPECT_TRUE(t.agents[1].fallback);
+    EXPECT_EQ(t.agents[1].mode, AgentMode::Braking);
+    EXPECT_TRUE(is_finite(t.agents[0].u)) << to_string(kind);
+    EXPECT_FALSE(t.agents[0].fallback);
+    if (kind == ControllerKind::Sbc || kind == ControllerKind::Spgp) {  // no barrier row binds a at 2.8 m
+      EXPECT_NEAR((t.agents[0].u - u_a).norm(), 0.0, 1e-9) << "b did not constrain a before either";
+    }
+  }
+}
+
+// A far agent (a first state 1e300 m away joins the daemon where it was seen) neither
+// crashes the tick nor stops the others.
+TEST(FleetController, AFarAgentIsHarmless) {
+  BlockedLine f;
+  f.states[1] = {{1e300, -1e300}, Vec2::Zero()};
+  for (const bool obstacle : {false, true}) {
+    f.c.set_obstacle(1, obstacle);
+    const FleetTick& t = f.c.tick(0.0, f.states);
+    EXPECT_TRUE(is_finite(t.agents[0].u));
+    EXPECT_GT(t.agents[0].u.x(), 0.5) << "a drives on towards its goal";
+  }
+}
+
+// Braking an agent whose velocity is near the largest double: gain * v overflows to
+// inf, and inf * (alpha / inf) was NaN (tests/fuzz/regressions/controller/).
+TEST(ClampNorm, HugeAndInfiniteVectorsKeepTheirDirection) {
+  const double big = std::numeric_limits<double>::max(), inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(clamp_norm(Vec2(0.3, -0.4), 1.0), Vec2(0.3, -0.4));
+  EXPECT_TRUE(clamp_norm(Vec2(3.0, -4.0), 1.0).isApprox(Vec2(0.6, -0.8)));
+  EXPECT_TRUE(clamp_norm(Vec2(big, -big), 2.0).isApprox(Vec2(std::sqrt(2.0), -std::sqrt(2.0))));
+  EXPECT_TRUE(clamp_norm(Vec2(1.0, -inf), 2.0).isApprox(Vec2(0.0, -2.0)));
+  EXPECT_TRUE(clamp_norm(Vec2(inf, inf), 1.0).isApprox(Vec2(1.0, 1.0) / std::sqrt(2.0)));
+  EXPECT_EQ(clamp_norm(Vec2(std::nan(""), 1.0), 1.0), Vec2::Zero());
 }
 
 }  // namespace

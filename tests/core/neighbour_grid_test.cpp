@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <limits>
 #include <random>
 
 using fleet::NeighbourGrid;
@@ -50,4 +51,23 @@ TEST(NeighbourGrid, TinyCellsDoNotExplodeMemory) {
   std::vector<std::size_t> out;
   grid.query(Vec2(1e6, 1e6), 1.0, SIZE_MAX, out);
   EXPECT_EQ(out, (std::vector<std::size_t>{1}));
+}
+
+// States from the wire may be anything (tests/fuzz/regressions/controller/): non-finite
+// points are never neighbours, and far or infinite coordinates neither overflow the
+// cell arithmetic nor hide the finite points.
+TEST(NeighbourGrid, NonFiniteAndFarPointsAreSafe) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<Vec2> pts{{0.0, 0.0}, {nan, 0.0}, {0.5, 0.0}, {inf, -inf}, {1e300, 1e300}, {-1.7e308, 0.0}};
+  NeighbourGrid grid;
+  grid.build(pts, 1.0);
+  std::vector<std::size_t> out;
+  grid.query(Vec2(0.0, 0.0), 1.0, 0, out);
+  EXPECT_EQ(out, (std::vector<std::size_t>{2}));
+  grid.query(Vec2(1e300, 1e300), 1.0, SIZE_MAX, out);
+  EXPECT_EQ(out, (std::vector<std::size_t>{4}));
+  grid.query(Vec2(nan, nan), 1.0, SIZE_MAX, out);
+  EXPECT_TRUE(out.empty());
+  grid.query(Vec2(inf, 0.0), 1.0, SIZE_MAX, out);
+  EXPECT_TRUE(out.empty());
 }

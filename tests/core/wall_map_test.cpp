@@ -74,3 +74,19 @@ TEST(WallMap, EmptyMapHasFullClearance) {
   EXPECT_DOUBLE_EQ(map.clearance(Vec2(0, 0), 2.0), 2.0);
   EXPECT_DOUBLE_EQ(map.segment_clearance(Vec2(0, 0), Vec2(5, 5), 2.0), 2.0);
 }
+
+// Walls 1e300 m apart (a World from the wire, tests/fuzz/regressions/wire/) get a grid
+// of coarse cells instead of an int overflow and a 1e600-cell allocation; queries at
+// far, infinite or NaN points stay answerable.
+TEST(WallMap, HugeExtentsAndFarQueries) {
+  const WallMap map({Polygon({{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}}), Polygon({{1e300, 1e300}, {1.1e300, 1e300}, {1e300, 1.1e300}})});
+  EXPECT_NEAR(map.clearance(Vec2(-1.0, 0.5), 5.0), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(map.clearance(Vec2(-1e300, 0.0), 5.0), 5.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  std::vector<fleet::WallContact> contacts;
+  map.contacts(Vec2(nan, 0.0), 1.0, contacts);
+  EXPECT_TRUE(contacts.empty());
+  map.contacts(Vec2(inf, inf), 1.0, contacts);
+  EXPECT_TRUE(contacts.empty());
+  EXPECT_DOUBLE_EQ(map.segment_clearance(Vec2(-2.0, 0.0), Vec2(-1e300, 0.0), 1.0), 1.0);
+}

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -480,6 +481,41 @@ TEST(IdlKeys, UnkeyedTypesHaveNoKey)
     expectUnkeyed<TimePubSubType>(Time());
     expectUnkeyed<WallPubSubType>(makeWall(0, 3));
     expectUnkeyed<WorldPubSubType>(makeWorld());
+}
+
+// ------------------------------------------------------------ malformed bytes
+
+// A sample Fast CDR refuses with BadParamException (a bad encapsulation header, a
+// boolean byte other than 0 or 1) is refused by deserialize(), not thrown through the
+// reader: it killed the process (idl/long_keys.cmake; tests/fuzz/regressions/wire/).
+TEST(IdlMalformed, BadParamBytesAreRefusedNotThrown)
+{
+    AgentStatusPubSubType type;
+    AgentStatus in = makeStatus();
+    SerializedPayload_t payload(type.getSerializedSizeProvider(&in)());
+    ASSERT_TRUE(type.serialize(&in, &payload));
+    AgentStatus out;
+    ASSERT_TRUE(type.deserialize(&payload, &out));
+    // has_pseudo_goal follows agent_id, mode, tick and goal: find its byte by flipping it.
+    SerializedPayload_t flipped(payload.max_size);
+    flipped.length = payload.length;
+    std::copy(payload.data, payload.data + payload.length, flipped.data);
+    in.has_pseudo_goal(false);
+    SerializedPayload_t off(type.getSerializedSizeProvider(&in)());
+    ASSERT_TRUE(type.serialize(&in, &off));
+    std::size_t at = 0;
+    while (at < off.length && off.data[at] == payload.data[at]) ++at;
+    ASSERT_LT(at, off.length);
+    ASSERT_EQ(1, payload.data[at]);
+    flipped.data[at] = 2;
+    EXPECT_FALSE(type.deserialize(&flipped, &out));
+
+    for (const unsigned char bad : {0x29, 0xff})
+    {
+        std::copy(payload.data, payload.data + payload.length, flipped.data);
+        flipped.data[0] = bad;  // the encapsulation's first byte is always 0
+        EXPECT_FALSE(type.deserialize(&flipped, &out)) << int(bad);
+    }
 }
 
 }  // namespace

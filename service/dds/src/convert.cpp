@@ -54,8 +54,15 @@ WorldSpec world_from_msg(const msg::World& m) {
       if (!is_finite(from_msg(p))) throw std::invalid_argument("wall " + std::to_string(k) + " has a non-finite vertex");
       v.push_back(from_msg(p));
     }
-    if (!is_simple(v)) throw std::invalid_argument("wall " + std::to_string(k) + " is not a simple polygon");
-    w.walls.push_back({"walls[" + std::to_string(k) + "]", Polygon(std::move(v))});
+    // Checked as stored (counter-clockwise): is_simple's rounding can tell a nearly
+    // degenerate polygon apart from its reverse, and the daemon re-sends what it stores
+    // (found by tests/fuzz/fuzz_wire.cpp; tests/fuzz/regressions/wire/).
+    // Its area must be positive as stored, too: a nearly flat wall's rounded area can be
+    // negative both ways round, and it would flip orientation on every round trip.
+    Polygon shape(std::move(v));
+    if (!is_simple(shape.vertices()) || !(signed_area2(shape.vertices()) > 0.0))
+      throw std::invalid_argument("wall " + std::to_string(k) + " is not a simple polygon with non-zero area");
+    w.walls.push_back({"walls[" + std::to_string(k) + "]", std::move(shape)});
   }
   return w;
 }

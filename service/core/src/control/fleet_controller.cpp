@@ -31,6 +31,12 @@ namespace {
 constexpr std::uint64_t kPlanStream = 0;
 constexpr std::uint64_t kPerturbStream = 1ULL << 32;
 constexpr std::uint64_t kReplanStream = 1ULL << 33;
+
+/// A state that says where the agent is and how it moves. A NaN or infinite one says
+/// nothing: the daemon refuses such states, but the controller must not turn one into
+/// a NaN command, nor let it into the avoidance methods' arithmetic (found by
+/// tests/fuzz/fuzz_controller.cpp; inputs in tests/fuzz/regressions/controller/).
+bool usable(const AgentState& s) { return is_finite(s.position) && is_finite(s.velocity); }
 }  // namespace
 
 struct FleetController::Agent {
@@ -146,8 +152,11 @@ void FleetController::plan_to_goal(Agent& a, const Vec2& from) {
 
 void FleetController::replan_around_obstacles(const std::vector<AgentState>& states) {
   std::vector<std::pair<std::size_t, Vec2>> now;
+  // An obstacle whose position is not finite cannot be planned around (its octagon
+  // would poison the planner's wall index); the barrier rows cannot see it either.
   for (const Agent& a : agents_)
-    if (a.obstacle && a.plan_around) now.push_back({a.index, states[a.index].position});
+    if (a.obstacle && a.plan_around && is_finite(states[a.index].position))
+      now.push_back({a.index, states[a.index].position});
   if (now == planned_obstacles_) return;
   planned_obstacles_ = now;
   std::vector<Polygon> shapes;
@@ -163,7 +172,8 @@ void FleetController::replan_around_obstacles(const std::vector<AgentState>& sta
   planner_ = std::make_unique<NominalPlanner>(*planning_walls_, world_.bounds,
                                               PlannerOptions{params_.planner_margin, params_.planner_time_limit});
   for (Agent& a : agents_)
-    if (!a.obstacle && a.mode == AgentMode::Navigating) plan_to_goal(a, states[a.index].position);
+    if (!a.obstacle && a.mode == AgentMode::Navigating && usable(states[a.index]))
+      plan_to_goal(a, states[a.index].position);
 }
 
 void FleetController::start_perturbation(std::size_t i, const std::vector<AgentState>& states,
@@ -203,8 +213,9 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
   for (std::size_t i = 0; i < n; ++i) {
     Agent& a = agents_[i];
     const AgentState& s = states[i];
-    if (a.obstacle) {
+    if (a.obstacle || !usable(s)) {
       // A static obstacle: at rest, no authority, so its neighbours do all the braking.
+      // (An unusable state is left out of the avoidance below.)
       barrier[i] = {{s.position, Vec2::Zero()}, a.spec.radius + a.reach, 0.0, a.spec.max_speed};
       continue;
     }
@@ -230,7 +241,43 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
 
   AvoidanceOutput& res = avoidance_out_;
   const Stopwatch watch;
-  avoidance_->compute(barrier, u_hat, v_pref, res);
+  known_.clear();
+  for (std::size_t i = 0; i < n; ++i)  // an obstacle is at rest: its position is all it needs
+    if (agents_[i].obstacle ? is_finite(states[i].position) : usable(states[i])) known_.push_back(i);
+  if (known_.size() == n) {
+    avoidance_->compute(barrier, u_hat, v_pref, res);
+  } else {
+    // Only the agents whose states are usable take part; the others get u = 0 and the
+    // braking flag: without a finite velocity there is no braking command to give.
+    known_barrier_.clear();
+    known_u_hat_.clear();
+    known_v_pref_.clear();
+    for (const std::size_t i : known_) {
+      known_barrier_.push_back(barrier[i]);
+      known_u_hat_.push_back(u_hat[i]);
+      known_v_pref_.push_back(v_pref[i]);
+    }
+    avoidance_->compute(known_barrier_, known_u_hat_, known_v_pref_, known_out_);
+    res.u.assign(n, Vec2::Zero());
+    res.fallback.assign(n, true);
+    res.stats = known_out_.stats;
+    res.stats.fallbacks += static_cast<int>(n - known_.size());
+    for (std::size_t k = 0; k < known_.size(); ++k) {
+      res.u[known_[k]] = known_out_.u[k];
+      res.fallback[known_[k]] = known_out_.fallback[k];
+    }
+  }
+  // The methods promise finite commands (AvoidanceOutput), but a speed near 1e308 or
+  // agents 1e300 m apart overflow their arithmetic (found by tests/fuzz/fuzz_controller.cpp):
+  // such a command becomes the braking fallback, and is counted.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (is_finite(res.u[i])) continue;
+    res.u[i] = usable(states[i]) ? braking_acceleration(states[i].velocity, agents_[i].spec.max_accel, params_.dt)
+                                 : Vec2::Zero();
+    res.fallback[i] = true;
+    ++res.stats.fallbacks;
+    ++res.stats.non_finite_commands;
+  }
   res.stats.filter_cpu_s = watch.cpu_s();
   res.stats.filter_wall_s = watch.wall_s();
   FleetTick& out = tick_;
@@ -241,7 +288,7 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
   for (std::size_t i = 0; i < n; ++i) {
     Agent& a = agents_[i];
     if (a.obstacle) res.u[i] = Vec2::Zero();
-    if (!a.obstacle && a.mode != AgentMode::Arrived && a.mode != AgentMode::Idle &&
+    if (!a.obstacle && usable(states[i]) && a.mode != AgentMode::Arrived && a.mode != AgentMode::Idle &&
         a.detector.update(a.detector.stuck(res.u[i], u_hat[i], states[i].velocity), params_.dt)) {
       ++out.deadlocks;
       if (options_.controller == ControllerKind::Spgp) start_perturbation(i, states, now, out);

@@ -18,7 +18,17 @@ const Vec2& WaypointTracker::update(const Vec2& position, double switch_radius) 
 
 Vec2 clamp_norm(const Vec2& u, double alpha) {
   const double n = u.norm();
-  return n > alpha ? Vec2(u * (alpha / n)) : u;
+  if (n <= alpha) return u;
+  if (std::isfinite(n)) return u * (alpha / n);
+  // |u| overflowed, or u is infinite (a gain times a velocity near the largest double):
+  // u * (alpha / inf) would be NaN where u is infinite. Keep its direction, found
+  // without squaring the huge parts; a NaN has none (found by tests/fuzz/fuzz_controller.cpp).
+  if (u.hasNaN()) return Vec2::Zero();
+  const Vec2 d = u.array().isInf().any()
+                     ? Vec2(std::isinf(u.x()) ? std::copysign(1.0, u.x()) : 0.0,
+                            std::isinf(u.y()) ? std::copysign(1.0, u.y()) : 0.0)
+                     : Vec2(u / u.cwiseAbs().maxCoeff());
+  return d * (alpha / d.norm());
 }
 
 Vec2 desired_velocity(const AgentState& s, const Vec2& target, bool stop_there,

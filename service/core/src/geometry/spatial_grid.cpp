@@ -3,26 +3,35 @@
 #include <algorithm>
 #include <cmath>
 
+#include "grid_index.hpp"
+
 namespace fleet {
 
-SpatialGrid::SpatialGrid(const Aabb& extent, double cell_size)
+SpatialGrid::SpatialGrid(const Aabb& extent, double cell_size, std::size_t max_cells)
     : extent_(extent), cell_size_(cell_size) {
+  // A huge extent (walls 1e300 m apart, from the wire) gets coarser cells, not an int
+  // overflow and an allocation beyond memory. Queries return the same ids whatever
+  // the cell size (callers test candidates exactly), only more of them.
+  const double cap = static_cast<double>(std::max<std::size_t>(max_cells, 1));
   const Vec2 size = extent.size();
-  nx_ = std::max(1, static_cast<int>(std::ceil(size.x() / cell_size)));
-  ny_ = std::max(1, static_cast<int>(std::ceil(size.y() / cell_size)));
+  if (!is_finite(size) || !(cell_size_ > 0.0) || !std::isfinite(cell_size_)) {
+    nx_ = ny_ = 1;  // everything in one cell: still correct
+  } else {
+    while ((size.x() / cell_size_ + 1.0) * (size.y() / cell_size_ + 1.0) > cap) cell_size_ *= 2.0;
+    nx_ = std::max(1, static_cast<int>(std::ceil(size.x() / cell_size_)));
+    ny_ = std::max(1, static_cast<int>(std::ceil(size.y() / cell_size_)));
+  }
   cells_.resize(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_));
 }
 
 SpatialGrid::CellRange SpatialGrid::cells_of(const Aabb& box) const {
-  auto cx = [&](double x) {
-    return std::clamp(static_cast<int>(std::floor((x - extent_.min.x()) / cell_size_)), 0,
-                      nx_ - 1);
+  auto cx = [&](double x, int if_nan) {
+    return detail::clamped_cell((x - extent_.min.x()) / cell_size_, nx_, if_nan);
   };
-  auto cy = [&](double y) {
-    return std::clamp(static_cast<int>(std::floor((y - extent_.min.y()) / cell_size_)), 0,
-                      ny_ - 1);
+  auto cy = [&](double y, int if_nan) {
+    return detail::clamped_cell((y - extent_.min.y()) / cell_size_, ny_, if_nan);
   };
-  return {cx(box.min.x()), cy(box.min.y()), cx(box.max.x()), cy(box.max.y())};
+  return {cx(box.min.x(), 0), cy(box.min.y(), 0), cx(box.max.x(), nx_ - 1), cy(box.max.y(), ny_ - 1)};
 }
 
 void SpatialGrid::insert(std::uint32_t id, const Aabb& box) {

@@ -14,7 +14,9 @@ Aabb extent_of(const std::vector<Polygon>& walls) {
 }  // namespace
 
 WallMap::WallMap(std::vector<Polygon> walls, double cell_size)
-    : walls_(std::move(walls)), index_(extent_of(walls_), cell_size) {
+    // Cells in proportion to the walls: a few huge walls (a World from the wire) must
+    // not cost a million cells each.
+    : walls_(std::move(walls)), index_(extent_of(walls_), cell_size, 4 * walls_.size() + 4096) {
   for (std::uint32_t i = 0; i < walls_.size(); ++i) index_.insert(i, walls_[i].bounds());
 }
 

@@ -40,10 +40,13 @@ class PointSampler {
 
  private:
   long cell(double v) const { return static_cast<long>(std::floor(v / min_sep_)); }
-  static long long key(long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL); }
+  // Unsigned: shifting a negative value left is undefined in C++17 (UBSan stops on it).
+  static unsigned long long key(long x, long y) {
+    return (static_cast<unsigned long long>(x) << 32) ^ (static_cast<unsigned long long>(y) & 0xffffffffULL);
+  }
 
   double min_sep_;
-  std::unordered_map<long long, std::vector<Vec2>> cells_;
+  std::unordered_map<unsigned long long, std::vector<Vec2>> cells_;
 };
 
 struct Layout {

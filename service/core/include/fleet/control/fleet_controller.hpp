@@ -90,6 +90,8 @@ class FleetController {
   bool arrived(std::size_t i, const AgentState& s) const;
 
   /// One control tick at time `now` (s); states[i] is agent i's measured state.
+  /// An agent whose state is not finite gets u = 0 in braking mode (a fallback) and is
+  /// left out of the avoidance and planning: where it is, is unknown.
   /// The result lives in the controller until the next tick (its storage is reused).
   const FleetTick& tick(double now, const std::vector<AgentState>& states);
 
@@ -118,6 +120,11 @@ class FleetController {
   std::vector<Vec2> last_u_hat_, v_pref_;
   AvoidanceOutput avoidance_out_;
   FleetTick tick_;
+  // A tick with unusable (non-finite) states runs the avoidance on the others only.
+  std::vector<std::size_t> known_;
+  std::vector<BarrierAgent> known_barrier_;
+  std::vector<Vec2> known_u_hat_, known_v_pref_;
+  AvoidanceOutput known_out_;
 };
 
 }  // namespace fleet

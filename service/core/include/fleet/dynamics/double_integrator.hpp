@@ -1,6 +1,8 @@
 #pragma once
 // Double-integrator agent: p_dot = v, v_dot = u, with u held constant over a
 // control period (zero-order hold), so the discrete update below is exact.
+#include <cmath>
+
 #include "fleet/geometry/vec2.hpp"
 
 namespace fleet {
@@ -27,6 +29,10 @@ inline Vec2 braking_acceleration(const Vec2& v, double alpha, double dt) {
   const double speed = v.norm();
   if (speed <= 0.0) return Vec2::Zero();
   if (speed <= alpha * dt) return -v / dt;
+  if (!std::isfinite(speed)) {  // |v| overflowed (v near the largest double): scale first
+    const Vec2 d = v / v.cwiseAbs().maxCoeff();
+    return -alpha * d / d.norm();
+  }
   return -alpha * v / speed;
 }
 

@@ -10,9 +10,10 @@ namespace fleet {
 class SpatialGrid {
  public:
   SpatialGrid() = default;
-  /// Covers `extent` with square cells of `cell_size` metres; boxes outside
-  /// the extent are clamped to the border cells, so nothing is ever lost.
-  SpatialGrid(const Aabb& extent, double cell_size);
+  /// Covers `extent` with square cells of `cell_size` metres, or larger ones when
+  /// that would take more than `max_cells`; boxes outside the extent are clamped to
+  /// the border cells, so nothing is ever lost.
+  SpatialGrid(const Aabb& extent, double cell_size, std::size_t max_cells = std::size_t{1} << 20);
 
   void insert(std::uint32_t id, const Aabb& box);
   /// Ids of every box inserted into a cell that `box` overlaps, ascending, unique.

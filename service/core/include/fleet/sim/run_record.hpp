@@ -46,6 +46,9 @@ struct TickStats {
   double filter_wall_s = 0.0; ///< wall-clock time of the collision-avoidance step, s
   double filter_cpu_s = 0.0;  ///< CPU time of the calling thread in that step, s
   int fallbacks = 0;          ///< agents given the braking fallback
+  /// Of those: commands the avoidance method returned non-finite (its arithmetic
+  /// overflowed on states at the far end of the doubles), replaced by braking.
+  int non_finite_commands = 0;
 };
 
 struct RunRecord {
