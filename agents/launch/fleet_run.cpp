@@ -124,9 +124,11 @@ void FleetRun::signal_agent(std::size_t i, int sig) {
 void FleetRun::start_all() {
   // Secured, the recorder authenticates with each agent on its own, and that can take
   // longer than the first 400 ticks of a lockstep run (the agents' state history), whose
-  // states were then lost to it. The agents speak only once a coordinator is there, so
-  // start them first, and the daemon once the recorder has matched every one.
-  const bool secured = !o_.security_dir.empty();
+  // states were then lost to it. Lockstep agents speak only once a coordinator is there,
+  // so start them first, and the daemon once the recorder has matched every one. (In
+  // real time 400 states are 20 s; there agents that wait long for a daemon sit at rest
+  // longer than the recorder fills in.)
+  const bool secured = !o_.security_dir.empty() && o_.lockstep;
   if (!secured) start_daemon();
   std::size_t writers = 0;
   if (o_.swarm > 0) {
