@@ -188,12 +188,14 @@ void CoordinatorNode::refuse_impostor(const std::string& id, const char* what) {
                           dds::agent_partition(id) + " that only that agent's certificate is granted";
   auto it = index_.find(id);
   if (it == index_.end()) return reject_unknown(id, why);
-  Slot& s = slots_[it->second];
+  refuse(slots_[it->second], id, why, wall_clock());
+}
+
+void CoordinatorNode::refuse(Slot& s, const std::string& id, const std::string& why, double wall_now) {
   s.reason = why;
-  const double now = wall_clock();
-  if (now - s.last_refusal_log >= 1.0) {
+  if (wall_now - s.last_refusal_log >= 1.0) {  // a stream of them is one line a second
     spdlog::warn("agent '{}': {}", id, why);
-    s.last_refusal_log = now;
+    s.last_refusal_log = wall_now;
   }
 }
 
@@ -289,16 +291,14 @@ std::string CoordinatorNode::implausible(const Slot& s, const AgentSpec& spec, c
   const double dt = scenario_.controller.dt;
   if (!s.have_state) {
     // A scenario agent starts at its start; one that has driven for `tick` periods
-    // (a restarted daemon finds it on its way) is at most that far from it.
-    const auto start = std::find_if(scenario_.agents.begin(), scenario_.agents.end(),
-                                    [&](const AgentSpec& a) { return a.id == spec.id; });
-    if (start == scenario_.agents.end()) return {};
+    // (a restarted daemon finds it on its way) is at most that far from it. (A joiner's
+    // start is where this very state put it.)
     const double t = static_cast<double>(m.tick()) * dt;
     const double reach = spec.max_speed * t + options_.jump_margin;
-    const double away = (p - start->start).norm();
+    const double away = (p - spec.start).norm();
     if (away > reach) {
       os << "first state at " << fmt_point(p) << " is " << away << " m from the scenario's start "
-         << fmt_point(start->start) << ", farther than it can drive by tick " << m.tick() << " (" << reach << " m)";
+         << fmt_point(spec.start) << ", farther than it can drive by tick " << m.tick() << " (" << reach << " m)";
       return os.str();
     }
     return {};
@@ -365,12 +365,7 @@ void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fas
   }
   const AgentSpec& spec = controller_.spec(i);
   if (const std::string why = implausible(s, spec, m, p, v, wall_now); !why.empty()) {
-    s.reason = "state of tick " + std::to_string(m.tick()) + " rejected: " + why;
-    if (wall_now - s.last_refusal_log >= 1.0) {  // a stream of them is one line a second
-      spdlog::warn("agent '{}': {}", m.agent_id(), s.reason);
-      s.last_refusal_log = wall_now;
-    }
-    return;
+    return refuse(s, m.agent_id(), "state of tick " + std::to_string(m.tick()) + " rejected: " + why, wall_now);
   }
   const bool first = !s.have_state;
   const bool was_stale = s.stale;

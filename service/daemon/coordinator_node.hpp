@@ -58,6 +58,8 @@ class CoordinatorNode {
   void reject_unknown(const std::string& id, const std::string& reason);
   /// Secured: a sample for agent `id` from a writer not granted its partition.
   void refuse_impostor(const std::string& id, const char* what);
+  /// Sets a refusal as agent `id`'s status reason, with a log line at most once a second.
+  void refuse(Slot& s, const std::string& id, const std::string& why, double wall_now);
   /// Secured: creates agent `id`'s own state reader (in its partition).
   void listen_to_states_of(const std::string& id);
   /// Blocks until a state may have arrived, or the timeout passes.

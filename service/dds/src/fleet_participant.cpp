@@ -122,13 +122,14 @@ class ParticipantCounter : public edds::DomainParticipantListener {
     }
     writers_[info.info.guid()] = info.info.m_qos.m_partition.names();
   }
-  /// The partitions of remote writer `guid`, or false when it is not known.
-  bool partitions_of(const eprosima::fastrtps::rtps::GUID_t& guid, std::vector<std::string>& out) const {
+  /// Whether remote writer `guid` was admitted with `partition` among its partitions
+  /// (asked for every state sample: no copy).
+  Origin origin(const eprosima::fastrtps::rtps::GUID_t& guid, const std::string& partition) const {
     std::lock_guard<std::mutex> lock(m_);
     const auto it = writers_.find(guid);
-    if (it == writers_.end()) return false;
-    out = it->second;
-    return true;
+    if (it == writers_.end()) return Origin::Unknown;
+    const auto& names = it->second;
+    return std::find(names.begin(), names.end(), partition) != names.end() ? Origin::Granted : Origin::Refused;
   }
   void on_participant_discovery(edds::DomainParticipant*,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
@@ -300,13 +301,10 @@ Writer<msg::AgentCommand> FleetParticipant::command_writer_for(const std::string
 
 Origin FleetParticipant::origin_of(const edds::SampleInfo& info, const std::string& id) const {
   if (!security_.enabled()) return Origin::Granted;
-  std::vector<std::string> names;
-  const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
-  if (!listeners_->participants->partitions_of(guid, names)) return Origin::Unknown;
-  // Access control admitted the writer with these partitions: its certificate is
+  // Access control admitted the writer with its partitions: its certificate is
   // granted each of them (an agent's only its own; a swarm's, its agents').
-  return std::find(names.begin(), names.end(), agent_partition(id)) != names.end() ? Origin::Granted
-                                                                                   : Origin::Refused;
+  return listeners_->participants->origin(eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle),
+                                          agent_partition(id));
 }
 
 void Arrivals::notify(int tag) {
