@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "fleet/geometry/wall_map.hpp"
+
 #include <random>
 
 using namespace fleet;
@@ -211,4 +213,73 @@ TEST(BarrierConstraints, ADelayMarginNeverTakesAStateOutOfItsSafeSet) {
   EXPECT_EQ(usable_margin(0.2, 0.0, 1.0, 0.3), 0.1);   // half the free space
   EXPECT_EQ(usable_margin(0.1, -1.0, 1.0, 0.3), 0.0);  // already inside its stopping distance
   EXPECT_EQ(usable_margin(1.0, 0.0, 1.0, -1.0), 0.0);
+}
+
+TEST(BarrierConstraints, AHeldMarginStaysWhileTheStateLeavesItRoomAndNeverLeavesItsSafeSet) {
+  // With a margin held from last tick: a state in the safe set of the held margin is in
+  // that of the new one, and keeps at least the held margin (up to what is wanted).
+  // Without memory the margin is half the free space, and at rest it lets the pair
+  // close to the base radii; with it, the pair keeps the whole margin.
+  const BarrierParams p{1.3, 0.05, 1e-4};
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> pos(-0.8, 0.8), vel(-0.6, 0.6), tau(0.0, 0.5), frac(0.0, 1.2);
+  int inside = 0, kept = 0;
+  for (int t = 0; t < 5000; ++t) {
+    BarrierAgent a = agent({pos(rng), pos(rng)}, {vel(rng), vel(rng)}, 0.2, 1.0);
+    BarrierAgent b = agent({pos(rng), pos(rng)}, {vel(rng), vel(rng)}, 0.2, 0.7);
+    if ((a.state.position - b.state.position).norm() < 0.41) continue;
+    a.delay = tau(rng);
+    b.delay = tau(rng);
+    const double wanted = delay_margin(a) + delay_margin(b);
+    const double held = frac(rng) * wanted;
+    const double m = pair_margin(a, b, held);
+    EXPECT_GE(m, 0.0);
+    EXPECT_LE(m, wanted + 1e-15);
+    BarrierAgent ah = a, bh = b;  // the held margin as fixed bigger discs
+    ah.radius += held;
+    ah.delay = bh.delay = 0.0;
+    if (pair_barrier(ah, bh, p) >= 0.0) EXPECT_GE(pair_barrier(a, b, p, held), -1e-12) << t;
+    // Inside the held margin's safe set (free space, after braking, beyond it): kept.
+    const Vec2 dp = a.state.position - b.state.position;
+    const double closing = dp.dot(a.state.velocity - b.state.velocity) / dp.norm();
+    const double free = dp.norm() - 0.4 - (closing < 0.0 ? closing * closing / (2 * 1.7) : 0.0);
+    if (free < held) continue;
+    ++inside;
+    EXPECT_GE(m, std::min(held, wanted) - 1e-12) << t;
+    kept += m > pair_margin(a, b) + 1e-9;  // more than a row without memory takes
+  }
+  EXPECT_GT(inside, 500);
+  EXPECT_GT(kept, 0);
+
+  // Two delayed agents closing in: the builder grants the full margin while they are
+  // far apart and keeps it as they come closer; a fresh builder, or agents without an
+  // id, take half of what is left.
+  WallMap none;
+  BarrierBuilder builder(none, p), fresh(none, p);
+  BarrierAgent x = agent({0, 0}, {0, 0}), y = agent({1.5, 0}, {0, 0});
+  x.delay = y.delay = 0.1;  // 0.05 m each
+  x.id = 0;
+  y.id = 1;
+  std::vector<LinearRow> rows, fresh_rows;
+  const auto row_b = [&](const std::vector<LinearRow>& r) {
+    for (const LinearRow& row : r)
+      if (row.j == 1) return row.b;
+    ADD_FAILURE() << "no pair row";
+    return 0.0;
+  };
+  for (double gap = 1.1; gap >= 0.1; gap -= 0.05) {  // at rest, a step closer each tick
+    y.state.position.x() = 0.4 + gap;
+    builder.build({x, y}, rows);
+  }
+  // 0.1 m apart at rest: exactly the 0.1 m margin is kept (h = 0 on the bigger discs).
+  BarrierAgent xb = x, yb = y;
+  xb.radius += 0.05;
+  yb.radius += 0.05;
+  xb.delay = yb.delay = 0.0;
+  EXPECT_NEAR(row_b(rows), pair_row(0, 1, xb, yb, p).b, 1e-9);
+  fresh.build({x, y}, fresh_rows);
+  EXPECT_GT(row_b(fresh_rows), row_b(rows) + 1e-3);  // half the gap only: a looser row
+  x.id = y.id = -1;
+  builder.build({x, y}, rows);
+  EXPECT_NEAR(row_b(rows), row_b(fresh_rows), 1e-12);
 }

@@ -11,74 +11,99 @@ double guarded_sqrt(double two_a_gap, double two_a_min) { return std::sqrt(std::
 
 double delay_margin(const BarrierAgent& a) { return a.delay > 0.0 ? a.delay * std::max(a.max_speed, 0.0) : 0.0; }
 
-double usable_margin(double gap, double closing, double a, double wanted) {
+double usable_margin(double gap, double closing, double a, double wanted, double held) {
   // Free space: the gap left once the pair (or the agent and the wall) has braked to
-  // rest with authority a. Spending at most half of it keeps h >= 0 wherever it was
-  // without the margin (docs/math.md, "Delayed commands").
+  // rest with authority a. Taking (free + held) / 2 keeps h >= 0 wherever it was with
+  // the held margin, and keeps the held margin wherever the state still leaves it room
+  // (docs/math.md, "Delayed commands").
   if (!(wanted > 0.0) || !(a > 0.0)) return 0.0;
   const double stop = closing < 0.0 ? closing * closing / (2.0 * a) : 0.0;
-  return std::clamp(0.5 * (gap - stop), 0.0, wanted);
+  return std::clamp(0.5 * (gap - stop + std::max(held, 0.0)), 0.0, wanted);
 }
 
-double pair_barrier(const BarrierAgent& i, const BarrierAgent& j, const BarrierParams& p) {
+namespace {
+/// What a pair row is computed from: its normal, closing speed and gap before margins.
+struct PairGeometry {
+  Vec2 n;
+  double dist, closing, gap, a;
+};
+PairGeometry pair_geometry(const BarrierAgent& i, const BarrierAgent& j) {
   const Vec2 dp = i.state.position - j.state.position;
-  const Vec2 dv = i.state.velocity - j.state.velocity;
-  const double dist = dp.norm();
-  const double a = i.max_accel + j.max_accel;
-  const double closing = dp.dot(dv) / dist;
-  double gap = dist - (i.radius + j.radius);
-  gap -= usable_margin(gap, closing, a, delay_margin(i) + delay_margin(j));
-  return guarded_sqrt(2.0 * a * gap, 2.0 * a * p.min_gap) + closing;
+  const double dist = std::max(dp.norm(), 1e-9);
+  const Vec2 n = dp / dist;
+  return {n, dist, n.dot(i.state.velocity - j.state.velocity), dist - i.radius - j.radius,
+          i.max_accel + j.max_accel};
+}
+struct WallGeometry {
+  Vec2 n;
+  double closing, gap;
+};
+WallGeometry wall_geometry(const BarrierAgent& a, const Vec2& closest) {
+  const Vec2 d = a.state.position - closest;
+  const Vec2 n = d / std::max(d.norm(), 1e-9);
+  return {n, n.dot(a.state.velocity), d.norm() - a.radius};
+}
+}  // namespace
+
+double pair_margin(const BarrierAgent& i, const BarrierAgent& j, double held) {
+  const PairGeometry g = pair_geometry(i, j);
+  return usable_margin(g.gap, g.closing, g.a, delay_margin(i) + delay_margin(j), held);
+}
+
+double wall_margin(const BarrierAgent& a, const Vec2& closest, double held) {
+  const WallGeometry g = wall_geometry(a, closest);
+  return usable_margin(g.gap, g.closing, a.max_accel, delay_margin(a), held);
+}
+
+double pair_barrier(const BarrierAgent& i, const BarrierAgent& j, const BarrierParams& p, double held) {
+  const PairGeometry g = pair_geometry(i, j);
+  const double gap = g.gap - usable_margin(g.gap, g.closing, g.a, delay_margin(i) + delay_margin(j), held);
+  return guarded_sqrt(2.0 * g.a * gap, 2.0 * g.a * p.min_gap) + g.closing;
+}
+
+LinearRow pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& ai, const BarrierAgent& aj,
+                   const BarrierParams& p, double margin) {
+  const PairGeometry g = pair_geometry(ai, aj);
+  const double root = guarded_sqrt(2.0 * g.a * (g.gap - margin), 2.0 * g.a * p.min_gap);
+  const double h = root + g.closing;  // closing > 0 when separating
+  const Vec2 dv = ai.state.velocity - aj.state.velocity;
+  const double tangential2 = std::max(0.0, dv.squaredNorm() - g.closing * g.closing);
+  LinearRow row;
+  row.i = i;
+  row.ai = -g.n;
+  row.j = j;
+  row.aj = g.n;
+  row.b = p.gamma * h * h * h + tangential2 / g.dist + g.a * g.closing / root;
+  return row;
 }
 
 LinearRow pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& ai, const BarrierAgent& aj,
                    const BarrierParams& p) {
-  const Vec2 dp = ai.state.position - aj.state.position;
-  const Vec2 dv = ai.state.velocity - aj.state.velocity;
-  const double dist = std::max(dp.norm(), 1e-9);
-  const Vec2 n = dp / dist;
-  const double a = ai.max_accel + aj.max_accel;
-  const double closing = n.dot(dv);  // > 0 when separating
-  double gap = dist - ai.radius - aj.radius;
-  gap -= usable_margin(gap, closing, a, delay_margin(ai) + delay_margin(aj));
-  const double root = guarded_sqrt(2.0 * a * gap, 2.0 * a * p.min_gap);
-  const double h = root + closing;
-  const double tangential2 = std::max(0.0, dv.squaredNorm() - closing * closing);
-  LinearRow row;
-  row.i = i;
-  row.ai = -n;
-  row.j = j;
-  row.aj = n;
-  row.b = p.gamma * h * h * h + tangential2 / dist + a * closing / root;
-  return row;
+  return pair_row(i, j, ai, aj, p, pair_margin(ai, aj));
 }
 
-double wall_barrier(const BarrierAgent& a, const Vec2& closest, const BarrierParams& p) {
-  const Vec2 d = a.state.position - closest;
-  const double dist = d.norm();
-  const Vec2 n = d / dist;
+double wall_barrier(const BarrierAgent& a, const Vec2& closest, const BarrierParams& p, double held) {
+  const WallGeometry g = wall_geometry(a, closest);
   const double alpha = a.max_accel;
-  const double closing = n.dot(a.state.velocity);
-  double gap = dist - a.radius;
-  gap -= usable_margin(gap, closing, alpha, delay_margin(a));
-  return guarded_sqrt(2.0 * alpha * gap, 2.0 * alpha * p.min_gap) + closing;
+  const double gap = g.gap - usable_margin(g.gap, g.closing, alpha, delay_margin(a), held);
+  return guarded_sqrt(2.0 * alpha * gap, 2.0 * alpha * p.min_gap) + g.closing;
+}
+
+LinearRow wall_row(std::int32_t i, const BarrierAgent& a, const Vec2& closest, const BarrierParams& p,
+                   double margin) {
+  const WallGeometry g = wall_geometry(a, closest);
+  const double alpha = a.max_accel;
+  const double root = guarded_sqrt(2.0 * alpha * (g.gap - margin), 2.0 * alpha * p.min_gap);
+  const double h = root + g.closing;
+  LinearRow row;
+  row.i = i;
+  row.ai = -g.n;
+  row.b = p.gamma * h * h * h + alpha * g.closing / root;
+  return row;
 }
 
 LinearRow wall_row(std::int32_t i, const BarrierAgent& a, const Vec2& closest, const BarrierParams& p) {
-  const Vec2 d = a.state.position - closest;
-  const double dist = std::max(d.norm(), 1e-9);
-  const Vec2 n = d / dist;
-  const double alpha = a.max_accel;
-  const double closing = n.dot(a.state.velocity);
-  double gap = dist - a.radius;
-  gap -= usable_margin(gap, closing, alpha, delay_margin(a));
-  const double root = guarded_sqrt(2.0 * alpha * gap, 2.0 * alpha * p.min_gap);
-  const double h = root + closing;
-  LinearRow row;
-  row.i = i;
-  row.ai = -n;
-  row.b = p.gamma * h * h * h + alpha * closing / root;
-  return row;
+  return wall_row(i, a, closest, p, wall_margin(a, closest));
 }
 
 bool speed_row(std::int32_t i, const BarrierAgent& a, const BarrierParams& p, LinearRow& out) {
@@ -128,17 +153,61 @@ double BarrierBuilder::cached_cutoff(double a, double closing_speed) {
   return s;
 }
 
+namespace {
+constexpr std::uint64_t kNoKey = ~0ULL;
+/// A row's key across ticks: the pair of ids, or an id and a wall (high bit set).
+std::uint64_t pair_key(const BarrierAgent& a, const BarrierAgent& b) {
+  if (a.id < 0 || b.id < 0) return kNoKey;
+  const auto lo = static_cast<std::uint64_t>(std::min(a.id, b.id)), hi = static_cast<std::uint64_t>(std::max(a.id, b.id));
+  return lo << 32 | hi;
+}
+std::uint64_t wall_key(const BarrierAgent& a, std::uint32_t wall) {
+  if (a.id < 0) return kNoKey;
+  return static_cast<std::uint64_t>(a.id) << 32 | 0x80000000ULL | (wall & 0x7fffffffU);
+}
+}  // namespace
+
+double BarrierBuilder::held(std::uint64_t key) const {
+  if (key == kNoKey || held_.empty()) return 0.0;
+  const auto it = held_.find(key);
+  return it == held_.end() ? 0.0 : it->second;
+}
+
+void BarrierBuilder::hold(std::uint64_t key, double margin) {
+  if (key != kNoKey && margin > 0.0) holding_[key] = margin;
+}
+
+void BarrierBuilder::add_pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& a, const BarrierAgent& b,
+                                  std::vector<LinearRow>& rows) {
+  const std::uint64_t key = pair_key(a, b);
+  const double margin = delay_margin(a) + delay_margin(b) > 0.0 ? pair_margin(a, b, held(key)) : 0.0;
+  hold(key, margin);
+  rows.push_back(pair_row(i, j, a, b, params_, margin));
+}
+
 void BarrierBuilder::add_single_agent_rows(std::int32_t i, const BarrierAgent& a, double wall_range,
                                            std::vector<LinearRow>& rows) {
   if (!(a.max_accel > 0.0)) return;  // a static obstacle (dead agent) has no control
   walls_.contacts(a.state.position, wall_range, contacts_);
-  for (const WallContact& c : contacts_) rows.push_back(wall_row(i, a, c.closest, params_));
+  const bool delayed = delay_margin(a) > 0.0;
+  for (const WallContact& c : contacts_) {
+    const std::uint64_t key = wall_key(a, c.wall);
+    const double margin = delayed ? wall_margin(a, c.closest, held(key)) : 0.0;
+    hold(key, margin);
+    rows.push_back(wall_row(i, a, c.closest, params_, margin));
+  }
   LinearRow speed;
   if (speed_row(i, a, params_, speed)) rows.push_back(speed);
 }
 
 void BarrierBuilder::build(const std::vector<BarrierAgent>& agents, std::vector<LinearRow>& rows) {
   rows.clear();
+  holding_.clear();
+  build_rows(agents, rows);
+  held_.swap(holding_);
+}
+
+void BarrierBuilder::build_rows(const std::vector<BarrierAgent>& agents, std::vector<LinearRow>& rows) {
   if (agents.empty()) return;
   double max_reach = 0.0, max_radius = 0.0, max_margin = 0.0;
   margins_.resize(agents.size());
@@ -165,7 +234,7 @@ void BarrierBuilder::build(const std::vector<BarrierAgent>& agents, std::vector<
       if (!(a.max_accel + b.max_accel > 0.0)) continue;  // two static obstacles
       const double gap = (a.state.position - b.state.position).norm() - a.radius - b.radius - margins_[i] - margins_[j];
       if (gap > cached_cutoff(a.max_accel + b.max_accel, a.max_speed + b.max_speed)) continue;
-      rows.push_back(pair_row(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j), a, b, params_));
+      add_pair_row(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j), a, b, rows);
     }
     const double wall_range = a.radius + margins_[i] + cached_cutoff(a.max_accel, a.max_speed);
     add_single_agent_rows(static_cast<std::int32_t>(i), a, wall_range, rows);
@@ -175,16 +244,17 @@ void BarrierBuilder::build(const std::vector<BarrierAgent>& agents, std::vector<
 void BarrierBuilder::build_all_pairs(const std::vector<BarrierAgent>& agents,
                                      std::vector<LinearRow>& rows) {
   rows.clear();
+  holding_.clear();
   for (std::size_t i = 0; i < agents.size(); ++i) {
     for (std::size_t j = i + 1; j < agents.size(); ++j)
       if (agents[i].max_accel + agents[j].max_accel > 0.0)
-        rows.push_back(pair_row(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j), agents[i],
-                              agents[j], params_));
+        add_pair_row(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j), agents[i], agents[j], rows);
     const BarrierAgent& a = agents[i];
     add_single_agent_rows(static_cast<std::int32_t>(i), a,
                           a.radius + delay_margin(a) + cached_cutoff(a.max_accel, a.max_speed),
                           rows);
   }
+  held_.swap(holding_);
 }
 
 }  // namespace fleet

@@ -216,7 +216,8 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
     if (a.obstacle || !usable(s)) {
       // A static obstacle: at rest, no authority, so its neighbours do all the braking.
       // (An unusable state is left out of the avoidance below.)
-      barrier[i] = {{s.position, Vec2::Zero()}, a.spec.radius + a.reach, 0.0, a.spec.max_speed};
+      barrier[i] = {{s.position, Vec2::Zero()}, a.spec.radius + a.reach, 0.0, a.spec.max_speed, 0.0,
+                    static_cast<std::int32_t>(i)};
       continue;
     }
     if (a.mode == AgentMode::Perturbing &&
@@ -236,7 +237,7 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
       u_hat[i] = nominal_acceleration(s, target, a.tracker.at_last(), limits, options_.nominal);
     }
     const double margin = options_.barrier_margin_ticks * params_.dt * a.spec.max_speed;
-    barrier[i] = {s, a.spec.radius + margin, a.spec.max_accel, a.spec.max_speed, a.delay};
+    barrier[i] = {s, a.spec.radius + margin, a.spec.max_accel, a.spec.max_speed, a.delay, static_cast<std::int32_t>(i)};
   }
 
   AvoidanceOutput& res = avoidance_out_;

@@ -3,6 +3,7 @@
 // T-RO 2017): each pair of agents, each nearby wall and each agent's speed limit
 // gives one row linear in u. Derivations: docs/math.md. World frame, SI units.
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include "fleet/dynamics/double_integrator.hpp"
@@ -21,6 +22,9 @@ struct BarrierAgent {
   /// tick's command (real time: late commands ride through steps); 0 in lockstep. Its
   /// barrier radius grows by the travel that allows, delay_margin() = v_max tau_i.
   double delay = 0.0;
+  /// Stable across ticks (the controller's agent index): keys the margin each of its
+  /// rows held last tick (BarrierBuilder). -1: no memory, every tick starts from none.
+  std::int32_t id = -1;
 };
 
 struct BarrierParams {
@@ -33,24 +37,38 @@ struct BarrierParams {
 /// it acts on a command up to tau_i late (docs/math.md, "Delayed commands").
 double delay_margin(const BarrierAgent& a);
 
-/// The part of a wanted margin (m) that a row takes: at most half the free space, the
+/// The part of a wanted margin (m) that a row takes, given the margin it held last
+/// tick (m, 0 for a new row): (free + held) / 2 within [0, wanted], where free is the
 /// gap (m) left after braking from the closing speed (m/s, < 0 approaching) with
-/// authority a (m/s^2). So a margin never puts a state outside the safe set it was in
-/// without it; it grows only as the agents' state makes room.
-double usable_margin(double gap, double closing, double a, double wanted);
+/// authority a (m/s^2). A state inside the safe set of the held margin stays inside
+/// that of the new one, and keeps at least the held margin while it is there: a
+/// margin grows only as the state makes room, and once taken it is kept
+/// (docs/math.md, "Delayed commands").
+double usable_margin(double gap, double closing, double a, double wanted, double held = 0.0);
+
+/// The margin (m) a pair row takes: usable_margin of m_i + m_j.
+double pair_margin(const BarrierAgent& i, const BarrierAgent& j, double held = 0.0);
+/// The margin (m) a wall row against the closest point c takes: usable_margin of m_i.
+double wall_margin(const BarrierAgent& a, const Vec2& closest, double held = 0.0);
 
 /// h_ij = sqrt(2 a (||dp|| - D_s - m_ij)) + dp.dv / ||dp||, a = alpha_i + alpha_j (m/s).
-double pair_barrier(const BarrierAgent& i, const BarrierAgent& j, const BarrierParams& p);
+double pair_barrier(const BarrierAgent& i, const BarrierAgent& j, const BarrierParams& p, double held = 0.0);
 
-/// The row h_dot_ij + gamma h_ij^3 >= 0 written as -n.(u_i - u_j) <= b, n = dp/||dp||.
-/// Its slack at any u equals h_dot + gamma h^3 exactly (docs/math.md).
+/// The row h_dot_ij + gamma h_ij^3 >= 0 written as -n.(u_i - u_j) <= b, n = dp/||dp||,
+/// with the pair's margin m_ij (m). Its slack at any u equals h_dot + gamma h^3 exactly
+/// for a constant margin (docs/math.md).
+LinearRow pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& ai, const BarrierAgent& aj,
+                   const BarrierParams& p, double margin);
+/// The same with the margin a new row takes (pair_margin, nothing held).
 LinearRow pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& ai, const BarrierAgent& aj,
                    const BarrierParams& p);
 
 /// Wall barrier against the closest wall point c, as a static agent that takes no
 /// share of braking (a = alpha_i), treated as the half-plane through c with normal
-/// n = (p - c)/||p - c||: h = sqrt(2 alpha_i (n.(p - c) - r_i - m_i'))  (m_i' = usable_margin of m_i) + n.v.
-double wall_barrier(const BarrierAgent& a, const Vec2& closest, const BarrierParams& p);
+/// n = (p - c)/||p - c||: h = sqrt(2 alpha_i (n.(p - c) - r_i - m_i'))  (m_i' = wall_margin) + n.v.
+double wall_barrier(const BarrierAgent& a, const Vec2& closest, const BarrierParams& p, double held = 0.0);
+LinearRow wall_row(std::int32_t i, const BarrierAgent& a, const Vec2& closest, const BarrierParams& p,
+                   double margin);
 LinearRow wall_row(std::int32_t i, const BarrierAgent& a, const Vec2& closest, const BarrierParams& p);
 
 /// Discrete-time speed barrier: keeps ||v + u dt|| <= v_max for every ||u|| <= alpha.
@@ -64,7 +82,9 @@ double row_cutoff_gap(double a, double closing_speed, double gamma);
 
 /// Builds every row that can bind for a set of agents: pairs within their cutoff
 /// (via a neighbour grid), the closest point of each wall within the wall cutoff,
-/// and the speed rows. Row order is deterministic.
+/// and the speed rows. Row order is deterministic. It remembers the delay margin each
+/// row of agents with an id took, and each build starts from those (usable_margin):
+/// call it once per tick, in tick order.
 class BarrierBuilder {
  public:
   BarrierBuilder(const WallMap& walls, BarrierParams params);
@@ -74,8 +94,14 @@ class BarrierBuilder {
 
  private:
   double cached_cutoff(double a, double closing_speed);
+  void build_rows(const std::vector<BarrierAgent>& agents, std::vector<LinearRow>& rows);
   void add_single_agent_rows(std::int32_t i, const BarrierAgent& a, double wall_range,
                              std::vector<LinearRow>& rows);
+  void add_pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& a, const BarrierAgent& b,
+                    std::vector<LinearRow>& rows);
+  /// The margin a row held last tick (0 if none), and the one it takes now.
+  double held(std::uint64_t key) const;
+  void hold(std::uint64_t key, double margin);
 
   const WallMap& walls_;
   BarrierParams params_;
@@ -85,6 +111,8 @@ class BarrierBuilder {
   std::vector<std::size_t> neighbours_;
   std::vector<WallContact> contacts_;
   std::vector<std::pair<std::pair<double, double>, double>> cutoffs_;
+  /// Margins (m) the rows took, by pair or agent-and-wall key: last build's and this one's.
+  std::unordered_map<std::uint64_t, double> held_, holding_;
 };
 
 }  // namespace fleet
