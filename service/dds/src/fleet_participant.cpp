@@ -214,6 +214,10 @@ FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int c
   for (const auto t : {TopicId::World, TopicId::AgentInfo, TopicId::AgentState, TopicId::AgentCommand,
                        TopicId::GoalRequest, TopicId::AgentStatus, TopicId::Diagnostics}) {
     edds::TypeSupport type = type_of(t);
+    // No XTypes TypeInformation (PID 0x75) in endpoint announcements: Cyclone DDS 0.10
+    // rejects Fast DDS 2.9's encoding of it and with it the whole endpoint, and nothing
+    // here needs it (types match by name; the id-set filter is this library's own).
+    type->auto_fill_type_information(false);
     type.register_type(participant_);
     topics_[t] = participant_->create_topic(topic_name(t), type.get_type_name(), edds::TOPIC_QOS_DEFAULT);
     if (!topics_[t]) throw std::runtime_error(std::string("cannot create topic ") + topic_name(t));
