@@ -11,6 +11,7 @@ PACKAGES=(
   libspdlog-dev libcli11-dev nlohmann-json3-dev
   openssl libssl-dev  # DDS Security: deploy/security/make-fleet-pki.sh, credential checks
   iproute2 nftables  # deploy/netfault.sh: network namespaces, veth, packet loss
+  cyclonedds-dev cyclonedds-tools  # the Cyclone DDS agent (agents/cyclone, its tests; idlc): docs/interop.md
 )
 # Optional, only for deploy/fuzz.sh (libFuzzer needs clang), which passes --fuzz.
 FUZZ_PACKAGES=(clang-15 libfuzzer-15-dev)

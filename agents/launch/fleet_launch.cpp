@@ -58,6 +58,11 @@ int main(int argc, char** argv) try {
   app.add_option("--out-dir", out_dir, "Directory for logs, CSV, JSON and SVG");
   std::string json_out;
   app.add_option("--json", json_out, "Write a summary (run metrics, tick budget, latency) to FILE");
+  std::vector<std::string> agent_programs;
+  app.add_option("--agent-program", agent_programs,
+                 "ID=PATH: run agent ID with PATH instead of fleet_agent (same command line; a name without '/' "
+                 "is looked up beside fleet_launch), e.g. a=fleet_cyclone_agent; repeatable")
+      ->allow_extra_args(false);
   std::string daemon_prefix;
   app.add_option("--daemon-prefix", daemon_prefix,
                  "Words (space-separated, the first an absolute path) run before the daemon's command, which "
@@ -67,6 +72,18 @@ int main(int argc, char** argv) try {
   {
     std::istringstream words(daemon_prefix);
     for (std::string w; words >> w;) o.daemon_prefix.push_back(w);
+  }
+  for (const std::string& spec : agent_programs) {
+    try {
+      fleet::add_agent_program(o.agent_programs, spec);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "fleet_launch: --agent-program: " << e.what() << "\n";
+      return fleet::tools::kExitUsage;
+    }
+  }
+  if (o.swarm > 0 && !o.agent_programs.empty()) {
+    std::cerr << "fleet_launch: --agent-program replaces fleet_agent processes, not swarm processes: drop --swarm\n";
+    return 1;
   }
   if (o.swarm > 0 && o.lockstep) {
     std::cerr << "fleet_launch: --swarm runs real time (swarm processes do not step in lockstep): add --realtime\n";

@@ -31,11 +31,27 @@ std::string num(double v) {
 }
 }  // namespace
 
+void add_agent_program(std::map<std::string, std::string>& programs, const std::string& spec) {
+  const std::size_t eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+    throw std::invalid_argument("agent program '" + spec + "': expected ID=PATH");
+  const std::string id = spec.substr(0, eq);
+  if (!programs.emplace(id, spec.substr(eq + 1)).second)
+    throw std::invalid_argument("agent program for '" + id + "' given twice");
+}
+
 FleetRun::FleetRun(const Scenario& scenario, FleetRunOptions options)
     : scenario_(scenario), o_(std::move(options)) {
   if (o_.bin_dir.empty()) o_.bin_dir = executable_dir();
   if (o_.swarm < 0 || (o_.swarm > 0 && o_.lockstep))
     throw std::invalid_argument("swarm processes run in real time only: use swarm > 0 without lockstep");
+  if (o_.swarm > 0 && !o_.agent_programs.empty())
+    throw std::invalid_argument("agent programs replace fleet_agent processes: not with swarm processes");
+  for (const auto& [id, program] : o_.agent_programs) {
+    if (std::none_of(scenario_.agents.begin(), scenario_.agents.end(), [&](const AgentSpec& a) { return a.id == id; }))
+      throw std::invalid_argument("agent program for '" + id + "': no such agent in the scenario");
+    if (program.empty()) throw std::invalid_argument("agent program for '" + id + "' is empty");
+  }
   observer_ = std::make_unique<dds::FleetParticipant>(
       o_.domain, "fleet_observer", o_.capacity,
       dds::Security{o_.security_dir, "operator-launcher", dds::Role::Operator, {}});
@@ -84,7 +100,11 @@ void FleetRun::start_agent(std::size_t i) {
   const AgentSpec& a = scenario_.agents[i];
   // A restarted agent resumes from where it was last seen.
   const Vec2 from = tracks_[i].empty() ? a.start : tracks_[i].rbegin()->second.position;
-  std::vector<std::string> argv{o_.bin_dir + "/fleet_agent", "--id", a.id, "--start", num(from.x()),
+  // fleet_agent, or the program chosen for this id, with the same command line.
+  std::string program = o_.bin_dir + "/fleet_agent";
+  if (const auto it = o_.agent_programs.find(a.id); it != o_.agent_programs.end())
+    program = it->second.find('/') == std::string::npos ? o_.bin_dir + "/" + it->second : it->second;
+  std::vector<std::string> argv{program, "--id", a.id, "--start", num(from.x()),
                                 num(from.y()), "--radius", num(a.radius), "--max-accel", num(a.max_accel),
                                 "--max-speed", num(a.max_speed), "--dt", num(scenario_.controller.dt),
                                 "--domain", std::to_string(o_.domain), "--watchdog", num(o_.watchdog),

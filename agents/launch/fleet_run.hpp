@@ -40,7 +40,15 @@ struct FleetRunOptions {
   /// "daemon", agents "agent-ID", swarm J "swarm-J", this recorder "operator-launcher".
   /// Empty: security off.
   std::string security_dir;
+  /// Agent id -> the program run for it instead of fleet_agent, with fleet_agent's
+  /// command line (e.g. fleet_cyclone_agent, a third-party agent; docs/interop.md). A
+  /// name without '/' is looked up in bin_dir. Not with `swarm`.
+  std::map<std::string, std::string> agent_programs;
 };
+
+/// Parses `ID=PATH` (fleet_launch --agent-program) into `programs`; throws
+/// std::invalid_argument naming what is wrong.
+void add_agent_program(std::map<std::string, std::string>& programs, const std::string& spec);
 
 /// The daemon's tick budget as its diagnostics said it, and the agents' latencies.
 struct RunTiming {

@@ -33,3 +33,16 @@ target_compile_definitions(dds_security_tests PRIVATE FLEET_SCENARIO_DIR="${FLEE
   FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(dds_security_tests fleet_daemon fleet_agent)
 gtest_discover_tests(dds_security_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS security)
+
+# A Cyclone DDS agent (agents/cyclone, docs/interop.md) beside fleet_agents, lockstep and
+# real time (domains 124, 125); only where fleet_cyclone_agent is built. Run alone: one
+# of them keeps wall-clock time.
+if(TARGET fleet_cyclone_agent)
+  add_executable(dds_cyclone_tests dds_cyclone_test.cpp)
+  target_link_libraries(dds_cyclone_tests PRIVATE fleet_launch_lib GTest::gtest_main)
+  target_compile_definitions(dds_cyclone_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}"
+    FLEET_CYCLONE_CONFIG="${PROJECT_SOURCE_DIR}/deploy/cyclonedds/local_host.xml")
+  add_dependencies(dds_cyclone_tests fleet_daemon fleet_agent fleet_cyclone_agent)
+  gtest_discover_tests(dds_cyclone_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds RUN_SERIAL TRUE)
+endif()
+
