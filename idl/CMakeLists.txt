@@ -49,3 +49,27 @@ set_source_files_properties(${FLEET_MSGS_GEN_SOURCES}
 target_include_directories(fleet_msgs SYSTEM PUBLIC ${FLEET_MSGS_GEN_DIR})
 
 target_link_libraries(fleet_msgs PUBLIC fastcdr fastrtps)
+
+# The ROS 2 mirror's types (ros2/FleetRos2Wire.idl: what rosidl makes of
+# ros2/fleet_msgs/msg/*.msg), for fleet_daemon --ros2-names. Keyless, no TypeObject.
+set(FLEET_ROS2_IDL ${CMAKE_CURRENT_SOURCE_DIR}/ros2/FleetRos2Wire.idl)
+set(FLEET_ROS2_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated_ros2)
+set(FLEET_ROS2_GEN_FILES
+  ${FLEET_ROS2_GEN_DIR}/FleetRos2Wire.h
+  ${FLEET_ROS2_GEN_DIR}/FleetRos2WirePubSubTypes.h
+  ${FLEET_ROS2_GEN_DIR}/FleetRos2Wire.cxx
+  ${FLEET_ROS2_GEN_DIR}/FleetRos2WirePubSubTypes.cxx)
+add_custom_command(
+  OUTPUT ${FLEET_ROS2_GEN_FILES}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${FLEET_ROS2_GEN_DIR}
+  COMMAND ${FASTDDSGEN_EXECUTABLE} -replace -d ${FLEET_ROS2_GEN_DIR} ${FLEET_ROS2_IDL}
+  DEPENDS ${FLEET_ROS2_IDL}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  COMMENT "Generating Fast DDS types from ros2/FleetRos2Wire.idl"
+  VERBATIM)
+add_library(fleet_ros2_msgs STATIC ${FLEET_ROS2_GEN_FILES})
+set_target_properties(fleet_ros2_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_source_files_properties(${FLEET_ROS2_GEN_DIR}/FleetRos2Wire.cxx ${FLEET_ROS2_GEN_DIR}/FleetRos2WirePubSubTypes.cxx
+  PROPERTIES COMPILE_OPTIONS -w)
+target_include_directories(fleet_ros2_msgs SYSTEM PUBLIC ${FLEET_ROS2_GEN_DIR})
+target_link_libraries(fleet_ros2_msgs PUBLIC fastcdr fastrtps)

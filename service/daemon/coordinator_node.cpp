@@ -107,7 +107,11 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
     listen_to_states_of(a.id);
     controller_.set_obstacle(i, true, /*plan_around=*/false);  // until it shows up
   }
-  world_writer_.write(dds::world_to_msg(scenario_.name, scenario_.world, scenario_.controller.dt));
+  if (options_.ros2_names)
+    ros2_ = std::make_unique<dds::Ros2Mirror>(participant_, static_cast<int>(std::max<std::size_t>(scenario_.agents.size(), 16)));
+  const msg::World world = dds::world_to_msg(scenario_.name, scenario_.world, scenario_.controller.dt);
+  world_writer_.write(world);
+  mirror(world);
   spdlog::info("daemon up: domain {}, world '{}' ({} walls), {} expected agents, capacity {}, {} mode, controller {}",
                options_.domain, scenario_.name, scenario_.world.walls.size(), scenario_.agents.size(),
                options_.capacity, options_.lockstep ? "lockstep" : "real-time",
@@ -158,6 +162,7 @@ void CoordinatorNode::reject_unknown(const std::string& id, const std::string& r
     return;
   }
   if (status_writer_.write(st)) rejections_.push_back({st, false});
+  mirror(st);
 }
 
 void CoordinatorNode::report_refused() {
@@ -246,6 +251,7 @@ void CoordinatorNode::handle_info(const msg::AgentInfo& m, const eprosima::fastd
   st.mode(msg::MODE_IDLE);
   st.reason("announced: joins the fleet with its first state");
   status_writer_.write(st);
+  mirror(st);
 }
 
 std::size_t CoordinatorNode::join(const std::string& id, const Vec2& at, double wall_now) {
@@ -372,6 +378,7 @@ void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fas
   if (s.reason.rfind("state of tick ", 0) == 0) s.reason.clear();  // its states are good again
   s.state = {p, v};
   s.tick = m.tick();
+  mirror(m);
   s.have_state = true;
   s.last_seen = wall_now;
   s.received_at = wall_now;
@@ -499,6 +506,7 @@ void CoordinatorNode::publish_status(std::size_t i, std::uint64_t k, AgentMode m
                        !(st.goal() == s.last_status.goal()) || !(st.pseudo_goal() == s.last_status.pseudo_goal());
   if (!changed && k < s.last_status.tick() + kStatusRefreshTicks) return;
   status_writer_.write(st);
+  mirror(st);
   s.last_status = st;
   s.status_sent = true;
 }
@@ -574,6 +582,7 @@ void CoordinatorNode::compute_and_publish(std::uint64_t k, double tick_start, do
       c.state_wait(options_.lockstep ? 0.0 : due_at - s.received_at);
       if (s.commands.write(c)) {
         ++served;
+        mirror(c);
       } else {  // logged by the writer; the agent must hear why
         s.reason = "command of tick " + std::to_string(k) + " not sent: the command writer refused it (see daemon log)";
       }
@@ -607,6 +616,7 @@ void CoordinatorNode::account(const TickTiming& timing, msg::TickDiagnostics& d)
   d.overruns(schedule_.overruns());
   d.on_time_ratio(options_.lockstep ? 1.0 : schedule_.on_time_ratio());
   diagnostics_writer_.write(d);
+  mirror(d);
   const double dt = scenario_.controller.dt;
   if (!timing.overran && timing.skipped == 0 && timing.late_s <= 0.5 * dt) return;
   ++behind_ticks_;

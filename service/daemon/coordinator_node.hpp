@@ -5,11 +5,13 @@
 #include <atomic>
 #include <deque>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "fleet/control/fleet_controller.hpp"
 #include "fleet/dds/fleet_participant.hpp"
+#include "fleet/dds/ros2_mirror.hpp"
 #include "fleet/realtime/command_validity.hpp"
 #include "fleet/realtime/tick_schedule.hpp"
 #include "fleet/scenario/scenario.hpp"
@@ -36,6 +38,8 @@ struct DaemonOptions {
   double behind_log_period = 5.0; ///< s between warnings while the daemon is behind its period
   FleetControllerOptions controller;
   dds::Security security;         ///< DDS Security credentials (off unless security.dir is set)
+  bool ros2_names = false;        ///< also write states, commands, statuses, diagnostics and the
+                                  ///< map on ROS 2 named topics (dds/ros2_mirror.hpp)
 };
 
 class CoordinatorNode {
@@ -83,6 +87,11 @@ class CoordinatorNode {
   void compute_and_publish(std::uint64_t k, double tick_start, double due_at, msg::TickDiagnostics& d);
   void account(const TickTiming& timing, msg::TickDiagnostics& d);
   void publish_status(std::size_t i, std::uint64_t k, AgentMode mode);
+  /// The same sample on its ROS 2 named topic, with --ros2-names.
+  template <typename Msg>
+  void mirror(const Msg& m) {
+    if (ros2_) ros2_->publish(m);
+  }
 
   Scenario scenario_;
   DaemonOptions options_;
@@ -94,6 +103,7 @@ class CoordinatorNode {
   dds::Writer<msg::AgentCommand> command_writer_;
   dds::Writer<msg::AgentStatus> status_writer_;
   dds::Writer<msg::TickDiagnostics> diagnostics_writer_;
+  std::unique_ptr<dds::Ros2Mirror> ros2_;  ///< with --ros2-names
   dds::Reader<msg::AgentInfo> info_reader_;
   dds::Reader<msg::AgentState> state_reader_;  ///< every agent's states (not secured)
   std::map<std::string, dds::Reader<msg::AgentState>> agent_states_;  ///< secured: one reader per agent

@@ -46,6 +46,9 @@ int main(int argc, char** argv) {
   o.security.identity = "daemon";
   app.add_option("--identity", o.security.identity, "Identity under DIR/identities to present")
       ->capture_default_str();
+  app.add_flag("--ros2-names", o.ros2_names,
+               "Also write states, commands, statuses, diagnostics and the map under ROS 2's names (rt/fleet/..., "
+               "fleet_msgs::msg::dds_::*_ types, keyless) for ROS 2 tools; not with --security (docs/interop.md)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   CLI11_PARSE(app, argc, argv);

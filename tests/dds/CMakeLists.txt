@@ -46,3 +46,10 @@ if(TARGET fleet_cyclone_agent)
   gtest_discover_tests(dds_cyclone_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds RUN_SERIAL TRUE)
 endif()
 
+# fleet_daemon --ros2-names at the wire level (docs/interop.md, "ROS 2"): a plain Fast DDS
+# reader with ROS 2's topic and type names (domain 126).
+add_executable(dds_ros2_tests dds_ros2_names_test.cpp)
+target_link_libraries(dds_ros2_tests PRIVATE fleet_launch_lib fleet_ros2_msgs GTest::gtest_main)
+target_compile_definitions(dds_ros2_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}")
+add_dependencies(dds_ros2_tests fleet_daemon fleet_agent)
+gtest_discover_tests(dds_ros2_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds)

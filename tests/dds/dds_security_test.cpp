@@ -220,7 +220,7 @@ TEST(Credentials, MissingExpiredForeignAndUnsignedFilesAreNamed) {
             std::string::npos);
 }
 
-TEST_F(DdsTest, ProgramsRefuseToStartWithAnExpiredCertificate) {
+TEST_F(DdsTest, ProgramsRefuseToStartWithAnExpiredCertificateOrAnUnsecurableOption) {
   const std::string dir = scratch_dir("sec_expired");
   const std::string pki = make_pki(dir + "/pki", "--expired agent-b --expired daemon");
   const Exit agent = run_program("fleet_agent --id b --domain " + std::to_string(test_domain(121)) +
@@ -232,6 +232,13 @@ TEST_F(DdsTest, ProgramsRefuseToStartWithAnExpiredCertificate) {
   EXPECT_EQ(daemon.code, 2) << daemon.output;
   EXPECT_NE(daemon.output.find("identities/daemon/cert.pem: certificate expired on"), std::string::npos)
       << daemon.output;
+  // Valid credentials, but the ROS 2 mirror's rt/ topics are in no permissions document.
+  const std::string good = make_pki(dir + "/good");
+  const Exit ros2 = run_program("fleet_daemon " + scenario_path("doorway") + " --domain " +
+                                    std::to_string(test_domain(121)) + " --security " + good + " --ros2-names",
+                                dir + "/daemon_ros2.log");
+  EXPECT_EQ(ros2.code, 2) << ros2.output;
+  EXPECT_NE(ros2.output.find("--ros2-names cannot be combined with --security"), std::string::npos) << ros2.output;
 }
 
 // With outsiders on the domain the whole time: a participant without a certificate

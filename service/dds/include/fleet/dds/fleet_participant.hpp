@@ -176,6 +176,9 @@ class FleetParticipant {
   /// read its commands); without, the shared `shared` writer.
   Writer<msg::AgentCommand> command_writer_for(const std::string& id, const Writer<msg::AgentCommand>& shared);
   bool secured() const { return security_.enabled(); }
+  /// The Fast DDS participant, for adapters of this library that add topics of other
+  /// types on the same domain (ros2_mirror.hpp).
+  eprosima::fastdds::dds::DomainParticipant* native() const { return participant_; }
   /// Whether the writer of sample `info` may speak for agent `id`: always without
   /// security; with it, only when the writer's partitions (granted by its
   /// permissions) include the agent's partition.

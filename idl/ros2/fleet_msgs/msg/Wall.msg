@@ -1,0 +1,2 @@
+# A wall polygon, world frame, metres.
+Vector2[] vertices
