@@ -125,7 +125,15 @@ TEST_F(DdsTest, Ros2NamesMirrorTheFleetOnKeylessRtTopicsWithRosidlTypeNames) {
         240.0))
         << "not every agent arrived; logs in " << o.log_dir;
     rec = run.record(run.settle());
-    ros.take();
+    // The daemon declares an arrival a tick or so after the recorder sees it there.
+    run.poll_until(
+        [&] {
+          ros.take();
+          for (const AgentSpec& a : s.agents)
+            if (!ros.modes[a.id].count(3)) return false;
+          return true;
+        },
+        20.0);
     run.shutdown();
   }
   // The daemon announced every mirrored writer with ROS 2's names, keyless.
