@@ -86,7 +86,7 @@ void AgentNode::take_commands(double now) {
       }
       // The wait of the state just sent tells where the coordinator's tick is: move
       // the next sample now, before it is due.
-      if (cmd.state_tick() == sim_.tick()) clock_.correct(cmd.state_wait());
+      if (cmd.state_tick() == sim_.tick()) clock_.correct(cmd.state_wait(), cmd.tick() == cmd.state_tick());
       sim_.answered(cmd.state_tick(), cmd.tick());
     }
     if (braking_) spdlog::info("agent '{}': commands are back", o_.id);

@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
         // Move the next sample now, before it is due, by the least waited state: the
         // agent closest to missing its tick.
         shortest_wait = c.state_wait();
-        clock.correct(shortest_wait);
+        clock.correct(shortest_wait, c.tick() == c.state_tick());
       }
       missed |= c.tick() > c.state_tick();  // answered a tick late
       agent.answered(c.state_tick(), c.tick());

@@ -263,11 +263,14 @@ typedef struct {
   double sampled_at, next;
 } sample_clock;
 
-static double lock_next_sample(const sample_clock* c, double last_sample, double wait) {
+static double lock_next_sample(const sample_clock* c, double last_sample, double wait, bool own_tick) {
   if (!isfinite(wait) || !(c->dt > 0.0)) return last_sample + c->dt;
-  double error = fmod(wait - c->target, c->dt);
-  if (error > 0.5 * c->dt) error -= c->dt;
-  if (error < -0.5 * c->dt) error += c->dt;
+  double error = wait - c->target;
+  if (!own_tick) { /* answered by another tick: the wait tells the phase only modulo a period */
+    error = fmod(error, c->dt);
+    if (error > 0.5 * c->dt) error -= c->dt;
+    if (error < -0.5 * c->dt) error += c->dt;
+  }
   double shift = c->gain * error;
   if (shift < -c->max_shift) shift = -c->max_shift;
   else if (c->max_shift < shift) shift = c->max_shift;
@@ -279,7 +282,9 @@ static void clock_start(sample_clock* c, double now) {
   c->next = now + c->dt;
 }
 
-static void clock_correct(sample_clock* c, double wait) { c->next = lock_next_sample(c, c->sampled_at, wait); }
+static void clock_correct(sample_clock* c, double wait, bool own_tick) {
+  c->next = lock_next_sample(c, c->sampled_at, wait, own_tick);
+}
 
 static int clock_take_due(sample_clock* c, double now) {
   if (now < c->next) return 0;
@@ -509,7 +514,7 @@ static void handle_command(agent* a, const fleet_msg_AgentCommand* cmd, double n
     }
     /* The wait of the state just sent tells where the coordinator's tick is: move the
        next sample now, before it is due. */
-    if (cmd->state_tick == a->sim.tick) clock_correct(&a->clock, cmd->state_wait);
+    if (cmd->state_tick == a->sim.tick) clock_correct(&a->clock, cmd->state_wait, cmd->tick == cmd->state_tick);
     sim_answered(&a->sim, cmd->state_tick, cmd->tick);
   }
   if (a->braking) log_at(2, "agent '%s': commands are back", a->o.id);

@@ -107,6 +107,28 @@ TEST(SamplePhaseLock, MovesTheShortWayRoundAtMostAQuarterPeriod) {
   EXPECT_NEAR(lock.next_sample(1.0, std::nan("")), 1.0 + kDt, 1e-12);
 }
 
+TEST(SamplePhaseLock, AStateAPeriodEarlyForItsOwnTickMovesLaterUntilItIsJustInTime) {
+  // Answered by its own tick after waiting a period and 2 ms, a state came a period
+  // early: modulo the period that looks on time (no correction, a period of latency
+  // for ever); taken as it is, the samples move later, a quarter period at a time,
+  // until the wait is the target.
+  const SamplePhaseLock lock(kDt, 0.002);
+  EXPECT_NEAR(lock.next_sample(1.0, kDt + 0.002), 1.0 + kDt, 1e-12);           // another tick's answer
+  EXPECT_NEAR(lock.next_sample(1.0, kDt + 0.002, true), 1.0 + 1.25 * kDt, 1e-12);  // its own: later
+  EXPECT_NEAR(lock.next_sample(1.0, 0.012, true), 1.0 + kDt + 0.005, 1e-12);    // small errors as before
+  EXPECT_NEAR(lock.next_sample(1.0, -0.004, true), 1.0 + kDt - 0.003, 1e-12);   // in after its tick: earlier
+  // On a fixed grid (ticks at multiples of dt, a state arriving 1 ms after its sample)
+  // the wait converges to the target from a period early.
+  double sample = 0.0 - kDt - 0.003 + 0.0;  // the state of tick 0, a period early
+  double wait = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    const double tick = k * kDt;
+    wait = tick - (sample + 0.001);
+    sample = lock.next_sample(sample, wait, true);
+  }
+  EXPECT_NEAR(wait, 0.002, 1e-6);
+}
+
 TEST(SampleClock, CatchesUpLateStepsThenStartsAgainAfterASuspension) {
   SampleClock c(kDt, 0.002);
   c.start(10.0);
@@ -258,7 +280,9 @@ TEST(PossibleTravel, BoundsEveryMotionWithinLimitsThenBrakingAndStopsGrowingAtRe
       s = integrate(s, u, kDt);
       const double bound = possible_travel(speed0, k * kDt, drive, l);
       ASSERT_LE(s.position.norm(), bound + 1e-9) << "trial " << trial << " step " << k;
-      if (k * kDt >= stop) EXPECT_NEAR(s.velocity.norm(), 0.0, 1e-9) << "at rest once it must be";
+      if (k * kDt >= stop) {
+        EXPECT_NEAR(s.velocity.norm(), 0.0, 1e-9) << "at rest once it must be";
+      }
       if (trial % 2 == 0) tightest = std::max(tightest, s.position.norm() / std::max(bound, 1e-12));
     }
     EXPECT_DOUBLE_EQ(possible_travel(speed0, stop + 5.0, drive, l), possible_travel(speed0, stop, drive, l));

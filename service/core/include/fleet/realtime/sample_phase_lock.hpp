@@ -29,7 +29,12 @@ class SamplePhaseLock {
   /// The sample after the one taken (scheduled) at `last_sample`, s: one period on.
   double next_sample(double last_sample) const { return last_sample + dt_; }
   /// ... corrected by the wait the coordinator reported for that sample's state.
-  double next_sample(double last_sample, double wait) const;
+  /// `own_tick`: the tick that answered it carries the state's own tick number (the
+  /// agent's numbering is the coordinator's). Then a whole period of waiting is not
+  /// ambiguous: the state came a period early, and the error is taken as it is (at
+  /// most `max_shift` per period) instead of modulo the period, which would see a
+  /// period early as on time and keep the state waiting a period for ever.
+  double next_sample(double last_sample, double wait, bool own_tick = false) const;
 
  private:
   double dt_, target_, gain_, max_shift_;
@@ -46,7 +51,7 @@ class SampleClock {
   void start(double now);
   double next() const { return next_; }
   /// The coordinator reported `wait` for the newest sample's state: move the next one.
-  void correct(double wait) { next_ = lock_.next_sample(sampled_at_, wait); }
+  void correct(double wait, bool own_tick = false) { next_ = lock_.next_sample(sampled_at_, wait, own_tick); }
   void set_target(double target_wait) { lock_ = SamplePhaseLock(dt_, target_wait); }
   /// The steps to take at `now` (0 when not due, at most kMaxCatchUpSteps); the clock
   /// moves past them, and starts again from `now` after a longer suspension.
