@@ -46,3 +46,15 @@ add_test(NAME NetFault.LossPartitionAndFloodAcrossNamespaces
                  --out ${CMAKE_BINARY_DIR}/netfault --domain 170)
 set_tests_properties(NetFault.LossPartitionAndFloodAcrossNamespaces PROPERTIES
                      LABELS netfault SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE)
+
+# 20 daemon starts beside two Cyclone DDS agents that use multicast, in a network
+# namespace holding only lo (deploy/multicast-starts.sh): Fast DDS 2.9 aborted in most of
+# them (OutputTrafficManager assertion) before the unicast-first UDP transport
+# (service/dds/src/unicast_first_transport.hpp). Needs root and the Cyclone agent.
+if(TARGET fleet_cyclone_agent)
+  add_test(NAME Interop.TwentyDaemonStartsBesideMulticastCycloneAgentsDoNotAbort
+           COMMAND ${PROJECT_SOURCE_DIR}/deploy/multicast-starts.sh --bin $<TARGET_FILE_DIR:fleet_daemon>
+                   --starts 20 --domain 132 --out ${CMAKE_BINARY_DIR}/multicast-starts)
+  set_tests_properties(Interop.TwentyDaemonStartsBesideMulticastCycloneAgentsDoNotAbort PROPERTIES
+                       LABELS multicast SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+endif()

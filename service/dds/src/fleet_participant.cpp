@@ -7,6 +7,8 @@
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/UDPv6TransportDescriptor.h>
 #include <spdlog/spdlog.h>
 
 #include <deque>
@@ -15,12 +17,25 @@
 
 #include "FleetMsgsPubSubTypes.h"
 #include "FleetMsgsTypeObject.h"
+#include "unicast_first_transport.hpp"
 
 namespace fleet::dds {
 
 namespace edds = eprosima::fastdds::dds;
 
 namespace {
+
+// Issue 13: Fast DDS 2.9 aborts (OutputTrafficManager assertion) when a writer matches a
+// reader whose unicast locator it never opened because two multicast peers' readers share a
+// multicast locator; see unicast_first_transport.hpp. Every UDP transport of the profile is
+// wrapped so that writers select readers' unicast locators.
+void select_unicast_first(edds::DomainParticipantQos& qos) {
+  namespace frtps = eprosima::fastdds::rtps;
+  for (auto& d : qos.transport().user_transports)
+    if (std::dynamic_pointer_cast<frtps::UDPv4TransportDescriptor>(d) ||
+        std::dynamic_pointer_cast<frtps::UDPv6TransportDescriptor>(d))
+      d = std::make_shared<UnicastFirstTransportDescriptor>(d);
+}
 edds::TypeSupport type_of(TopicId t) {
   switch (t) {
     case TopicId::World: return edds::TypeSupport(new msg::WorldPubSubType());
@@ -193,6 +208,7 @@ FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int c
   // default QoS copied below would not include the XML default profile.
   factory->load_profiles();
   edds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  select_unicast_first(qos);
   qos.name(name);
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
   discovery.leaseDuration = eprosima::fastrtps::Duration_t(2, 0);
