@@ -76,14 +76,7 @@ TEST_F(CycloneAgentTest, LockstepMixedFleetEqualsTheInProcessSimulator) {
   so.seed = o.seed;
   Simulator sim(s, so);
   const RunRecord& local = sim.run();
-  ASSERT_EQ(dds_run.agents.size(), local.agents.size());
-  for (std::size_t i = 0; i < local.agents.size(); ++i) {
-    const auto& a = dds_run.agents[i].position;
-    const auto& b = local.agents[i].position;
-    ASSERT_EQ(a.size(), b.size()) << "agent " << i;
-    ASSERT_GT(a.size(), 100u);
-    for (std::size_t k = 0; k < a.size(); ++k) ASSERT_EQ(a[k], b[k]) << "agent " << i << " tick " << k;  // bit-identical
-  }
+  EXPECT_TRUE(same_trajectories(dds_run, local));
 }
 
 TEST_F(CycloneAgentTest, RealTimeMixedFleetArrivesWithoutCollision) {

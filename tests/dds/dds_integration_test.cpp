@@ -67,17 +67,9 @@ TEST_F(DdsTest, LockstepRunEqualsTheInProcessSimulator) {
   so.seed = 4;
   Simulator sim(s, so);
   const RunRecord& local = sim.run();
-  ASSERT_EQ(dds_run.agents.size(), local.agents.size());
-  for (std::size_t i = 0; i < local.agents.size(); ++i) {
-    const auto& a = dds_run.agents[i].position;
-    const auto& b = local.agents[i].position;
-    // Every tick, the last one included: the record ends where the simulator's
-    // does (the first tick at which every agent has arrived).
-    ASSERT_EQ(a.size(), b.size()) << "agent " << i;
-    const std::size_t n = a.size();
-    ASSERT_GT(n, 100u);
-    for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(a[k], b[k]) << "agent " << i << " tick " << k;  // bit-identical
-  }
+  // Every tick, the last one included: the record ends where the simulator's does
+  // (the first tick at which every agent has arrived).
+  EXPECT_TRUE(same_trajectories(dds_run, local));
 }
 
 namespace {
@@ -152,11 +144,7 @@ TEST_F(DdsTest, LockstepAgentsWaitForASlowDaemonInsteadOfBraking) {
   run.shutdown();
   Simulator sim(s, SimulatorOptions{});
   const RunRecord& local = sim.run();
-  for (std::size_t i = 0; i < local.agents.size(); ++i) {
-    ASSERT_EQ(r.agents[i].position.size(), local.agents[i].position.size()) << "agent " << i;
-    for (std::size_t k = 0; k < local.agents[i].position.size(); ++k)
-      ASSERT_EQ(r.agents[i].position[k], local.agents[i].position[k]) << "agent " << i << " tick " << k;
-  }
+  EXPECT_TRUE(same_trajectories(r, local));
   for (const char* id : {"a", "b"}) {
     std::ifstream log(dir + "/agent_" + id + ".log");
     const std::string text((std::istreambuf_iterator<char>(log)), {});

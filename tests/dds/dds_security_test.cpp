@@ -73,13 +73,7 @@ void expect_in_process_run(const std::string& name, const RunRecord& r) {
   const Scenario s = load_scenario(scenario_path(name));
   Simulator sim(s, SimulatorOptions{});
   const RunRecord& local = sim.run();
-  ASSERT_EQ(r.agents.size(), local.agents.size());
-  for (std::size_t i = 0; i < local.agents.size(); ++i) {
-    ASSERT_EQ(r.agents[i].position.size(), local.agents[i].position.size()) << "agent " << i;
-    ASSERT_GT(local.agents[i].position.size(), 100u);
-    for (std::size_t k = 0; k < local.agents[i].position.size(); ++k)
-      ASSERT_EQ(r.agents[i].position[k], local.agents[i].position[k]) << "agent " << i << " tick " << k;
-  }
+  EXPECT_TRUE(same_trajectories(r, local));
 }
 
 /// A participant that forges every kind of sample its permissions (if any) let it

@@ -61,6 +61,32 @@ class DdsTest : public ::testing::Test {
   void TearDown() override { clean_shared_memory(); }
 };
 
+/// Whether a run over DDS drove every agent exactly as the in-process simulator did:
+/// the same number of ticks (the record ends where the simulator's does) and the same
+/// positions, bit for bit; the first difference is named. `min_ticks` guards against
+/// comparing two runs that barely started.
+inline ::testing::AssertionResult same_trajectories(const RunRecord& dds, const RunRecord& local,
+                                                    std::size_t min_ticks = 100) {
+  if (dds.agents.size() != local.agents.size())
+    return ::testing::AssertionFailure() << dds.agents.size() << " agents recorded, " << local.agents.size()
+                                         << " simulated";
+  for (std::size_t i = 0; i < local.agents.size(); ++i) {
+    const auto& a = dds.agents[i].position;
+    const auto& b = local.agents[i].position;
+    if (a.size() != b.size())
+      return ::testing::AssertionFailure() << "agent " << i << ": " << a.size() << " ticks recorded, " << b.size()
+                                           << " simulated";
+    if (a.size() < min_ticks)
+      return ::testing::AssertionFailure() << "agent " << i << ": only " << a.size() << " ticks";
+    for (std::size_t k = 0; k < a.size(); ++k)
+      if (!(a[k] == b[k]))
+        return ::testing::AssertionFailure() << "agent " << i << " tick " << k << ": (" << a[k].x() << ", "
+                                             << a[k].y() << ") recorded, (" << b[k].x() << ", " << b[k].y()
+                                             << ") simulated";
+  }
+  return ::testing::AssertionSuccess();
+}
+
 inline FleetRunOptions options(const std::string& file, int domain, const std::string& logs,
                                bool lockstep = true) {
   FleetRunOptions o;
