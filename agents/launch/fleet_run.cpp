@@ -177,11 +177,12 @@ void FleetRun::fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_
   // An agent first answered takes the coordinator's tick numbers; until then it sat
   // at rest where it was.
   const bool at_rest = before.velocity.norm() == 0.0;
-  const bool stall = !at_rest && !o_.lockstep && gap > kMaxInterpolated && gap <= kMaxStallFill &&
-                     (next.position - before.position).norm() <=
-                         max_speed * static_cast<double>(gap) * scenario_.controller.dt + 1e-6;
-  if (!(at_rest ? gap <= kMaxRestFill : gap <= kMaxInterpolated || stall)) return;
-  stall_filled_ += stall ? gap - 1 : 0;
+  const bool within_speed =
+      (next.position - before.position).norm() <= max_speed * static_cast<double>(gap) * scenario_.controller.dt + 1e-6;
+  const std::uint64_t longest =
+      at_rest ? kMaxRestFill : (!o_.lockstep && within_speed ? kMaxStallFill : kMaxInterpolated);
+  if (gap > longest) return;
+  if (!at_rest && gap > kMaxInterpolated) stall_filled_ += gap - 1;
   for (std::uint64_t k = last + 1; k < tick; ++k) {
     const double w = static_cast<double>(k - last) / static_cast<double>(gap);
     const AgentState s = at_rest ? before

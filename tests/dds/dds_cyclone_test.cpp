@@ -5,8 +5,6 @@
 // (dds_test_support.hpp), Cyclone through deploy/cyclonedds/local_host.xml (loopback
 // only, no multicast, the one peer 127.0.0.1), both unless the user set their own.
 #include <cstdlib>
-#include <fstream>
-#include <iterator>
 
 #include "dds_test_support.hpp"
 #include "fleet/metrics/run_metrics.hpp"
@@ -24,10 +22,6 @@ const std::string kCycloneConfig = [] {
   return std::string(std::getenv("CYCLONEDDS_URI"));
 }();
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 class CycloneAgentTest : public DdsTest {};
 

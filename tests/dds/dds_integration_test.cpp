@@ -3,8 +3,6 @@
 #include <signal.h>
 
 #include <chrono>
-#include <fstream>
-#include <iterator>
 #include <cmath>
 #include <thread>
 
@@ -146,8 +144,7 @@ TEST_F(DdsTest, LockstepAgentsWaitForASlowDaemonInsteadOfBraking) {
   const RunRecord& local = sim.run();
   EXPECT_TRUE(same_trajectories(r, local));
   for (const char* id : {"a", "b"}) {
-    std::ifstream log(dir + "/agent_" + id + ".log");
-    const std::string text((std::istreambuf_iterator<char>(log)), {});
+    const std::string text = read_text(dir + "/agent_" + id + ".log");
     EXPECT_EQ(text.find("braking"), std::string::npos) << id << ": " << text;
     EXPECT_NE(text.find("the daemon is alive, waiting"), std::string::npos) << id << ": " << text;
   }
@@ -168,8 +165,7 @@ TEST_F(DdsTest, AnAgentHeldStaleInLockstepRejoinsAndArrives) {
   run.signal_agent(0, SIGCONT);
   EXPECT_TRUE(run.poll_until([&] { return run.all_arrived(); }, 60.0)) << "logs in " << dir;
   run.shutdown();
-  std::ifstream log(dir + "/daemon.log");
-  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  const std::string text = read_text(dir + "/daemon.log");
   EXPECT_NE(text.find("is back at"), std::string::npos) << "the agent was never held stale: the test proves nothing";
 }
 

@@ -10,9 +10,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
-#include <fstream>
 #include <functional>
-#include <iterator>
 
 #include "FleetMsgsPubSubTypes.h"
 #include "dds_test_support.hpp"
@@ -35,10 +33,6 @@ std::string make_pki(const std::string& dir, const std::string& extra = "") {
   return dir;
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
 /// What a test does around a secured run: before it starts, at every poll of the
 /// recorder while it runs (a lockstep run is over in seconds), and once every agent

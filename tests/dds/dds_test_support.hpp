@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "fleet/dds/profiles.hpp"
@@ -47,6 +48,12 @@ inline std::string scratch_dir(const std::string& test) {
 inline std::string write_file(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
   return path;
+}
+
+/// The whole of a text file (a process's log); empty when it cannot be read.
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 /// Shared-memory segments of killed processes are left in /dev/shm; remove them.

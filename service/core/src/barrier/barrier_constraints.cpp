@@ -40,8 +40,9 @@ struct WallGeometry {
 };
 WallGeometry wall_geometry(const BarrierAgent& a, const Vec2& closest) {
   const Vec2 d = a.state.position - closest;
-  const Vec2 n = d / std::max(d.norm(), 1e-9);
-  return {n, n.dot(a.state.velocity), d.norm() - a.radius};
+  const double dist = d.norm();
+  const Vec2 n = d / std::max(dist, 1e-9);
+  return {n, n.dot(a.state.velocity), dist - a.radius};
 }
 }  // namespace
 
