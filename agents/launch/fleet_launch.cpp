@@ -141,13 +141,9 @@ int main(int argc, char** argv) try {
     if (const std::size_t lost = run.missing_ticks())
       std::fprintf(stderr, "fleet_launch: %zu agent ticks have no recorded state (lost, or skipped while the daemon held an agent as stale); metrics cover the first %d ticks\n",
                    lost, rec.ticks);
-    if (const std::size_t filled = run.interpolated_ticks() - run.stall_filled_ticks())
+    if (const std::size_t filled = run.interpolated_ticks())
       std::fprintf(stderr, "fleet_launch: %zu agent ticks interpolated across gaps of at most 5 ticks (a real-time state that missed its tick takes the next one)\n",
                    filled);
-    if (const std::size_t stalled = run.stall_filled_ticks())
-      std::fprintf(stderr, "fleet_launch: %zu agent ticks interpolated across stalls (a stopped or starved process skips tick "
-                   "numbers; the motion either side was within the speed limit): separations there are approximate\n",
-                   stalled);
     for (std::size_t i = 0; i < s.agents.size(); ++i)
       if (run.samples(i) == 0)
         std::fprintf(stderr, "fleet_launch: agent '%s' never published a state\n", s.agents[i].id.c_str());

@@ -23,11 +23,6 @@ constexpr std::uint64_t kMaxRestFill = 100000;
 /// Longest gap a recording interpolates across while the agent moves: a real-time
 /// state that missed its tick is relabelled to the next one (SimulatedAgent::align).
 constexpr std::uint64_t kMaxInterpolated = 5;
-/// Real time: longest gap filled across a stall (a process stopped, or a machine that
-/// stalled every process: the agent catches up at most 20 steps and takes the daemon's
-/// tick numbers again, so its numbering skips the rest), when the positions either side
-/// are within what its speed limit allows over the gap. 20 s at 20 Hz.
-constexpr std::uint64_t kMaxStallFill = 400;
 std::string num(double v) {
   std::ostringstream os;
   os.precision(17);
@@ -170,19 +165,13 @@ void FleetRun::start_all() {
   start_daemon();
 }
 
-void FleetRun::fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next,
-                        double max_speed) {
+void FleetRun::fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next) {
   const auto [last, before] = *track.rbegin();
   const std::uint64_t gap = tick - last;
   // An agent first answered takes the coordinator's tick numbers; until then it sat
   // at rest where it was.
   const bool at_rest = before.velocity.norm() == 0.0;
-  const bool within_speed =
-      (next.position - before.position).norm() <= max_speed * static_cast<double>(gap) * scenario_.controller.dt + 1e-6;
-  const std::uint64_t longest =
-      at_rest ? kMaxRestFill : (!o_.lockstep && within_speed ? kMaxStallFill : kMaxInterpolated);
-  if (gap > longest) return;
-  if (!at_rest && gap > kMaxInterpolated) stall_filled_ += gap - 1;
+  if (!(at_rest ? gap <= kMaxRestFill : gap <= kMaxInterpolated)) return;
   for (std::uint64_t k = last + 1; k < tick; ++k) {
     const double w = static_cast<double>(k - last) / static_cast<double>(gap);
     const AgentState s = at_rest ? before
@@ -196,11 +185,9 @@ void FleetRun::fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_
 void FleetRun::poll(double seconds) {
   states_.wait(seconds);
   auto record = [&](const msg::AgentState& s) {
-    const std::size_t i = index_.at(s.agent_id());
-    auto& track = tracks_[i];
+    auto& track = tracks_[index_.at(s.agent_id())];
     const AgentState now{dds::from_msg(s.position()), dds::from_msg(s.velocity())};
-    if (!track.empty() && s.tick() > track.rbegin()->first + 1)
-      fill_gap(track, s.tick(), now, scenario_.agents[i].max_speed);
+    if (!track.empty() && s.tick() > track.rbegin()->first + 1) fill_gap(track, s.tick(), now);
     track[s.tick()] = now;
   };
   // Secured: a sample whose writer is not yet discovered waits (up to 5 s) until it is.

@@ -142,8 +142,6 @@ class FleetRun {
   std::size_t missing_ticks() const;
   /// Agent ticks filled by interpolation across a short gap while the agent moved.
   std::size_t interpolated_ticks() const { return interpolated_; }
-  /// Of those, the ticks filled across stalls longer than 5 ticks (real time only).
-  std::size_t stall_filled_ticks() const { return stall_filled_; }
   /// Stops every process (SIGTERM, then SIGKILL after a grace period).
   void shutdown();
   /// The tick budget from the diagnostics, and (after shutdown, with
@@ -169,9 +167,7 @@ class FleetRun {
   std::map<std::string, std::size_t> index_;
   std::vector<std::map<std::uint64_t, AgentState>> tracks_;
   std::size_t interpolated_ = 0;
-  std::size_t stall_filled_ = 0;
-  void fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next,
-                double max_speed);
+  void fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next);
   std::map<std::string, msg::AgentStatus> status_;
   struct Unverified {
     msg::AgentState state;

@@ -2,14 +2,11 @@
 // than competing with other process-heavy tests for the two CPU cores.
 #include "dds_test_support.hpp"
 #include "fleet/metrics/run_metrics.hpp"
-#include "fleet/sim/simulator.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <csignal>
-#include <thread>
 #include <vector>
 
 using namespace fleet;
@@ -83,31 +80,4 @@ TEST_F(DdsTest, RealTimeUnderCpuStarvationHasNoCollisionNorOverspeed) {
   for (std::size_t i = 0; i < s.agents.size(); ++i)
     EXPECT_TRUE(at_goal[i] || final_speed[i] < 1e-3) << s.agents[i].id << " neither arrived nor at rest: speed "
                                                      << final_speed[i];
-}
-
-TEST_F(DdsTest, ARealTimeStallOfTheDaemonAndAnAgentIsRidden) {
-  // The daemon and one agent stopped for 3.5 s (longer than the 2 s participant lease)
-  // in the middle of a real-time run, as a starved machine stalls processes: both
-  // agents are heard again and arrive without collision, and the recording covers the
-  // whole run (the stopped agent skips tick numbers when it takes the daemon's again:
-  // the gap is filled across the stall, not left to truncate the record).
-  const std::string name = "doorway";
-  const Scenario s = load_scenario(scenario_path(name));
-  FleetRun run(s, options(scenario_path(name), 115, scratch_dir("stall"), /*lockstep=*/false));
-  run.start_all();
-  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 60 && run.latest_tick(1) >= 60; }, 30.0));
-  run.signal_daemon(SIGSTOP);
-  run.signal_agent(0, SIGSTOP);
-  std::this_thread::sleep_for(std::chrono::milliseconds(3500));
-  run.signal_daemon(SIGCONT);
-  run.signal_agent(0, SIGCONT);
-  EXPECT_TRUE(run.poll_until([&] { return run.all_arrived(); }, s.run.time_limit + 20.0));
-  RunRecord r = run.record(run.settle());
-  const std::size_t stall_filled = run.stall_filled_ticks();
-  run.shutdown();
-  EXPECT_GT(stall_filled, 20u) << "the stopped agent's tick numbers did not skip: was it stopped?";
-  for (AgentTrack& t : r.agents) t.arrival_time = arrival_time(t, r.dt, s.controller.goal_tolerance);
-  const RunMetrics m = compute_metrics(s, r, {});
-  EXPECT_EQ(m.arrived, m.agents) << "the record stops at tick " << r.ticks;
-  EXPECT_EQ(m.collisions, 0) << "min separation " << m.min_separation << " m";
 }
