@@ -45,7 +45,13 @@ void AgentNode::publish_state(std::uint32_t command_lag) {
   m.stamp(dds::now_msg());
   m.tick(sim_.tick());
   m.command_lag(command_lag);
+  const double t0 = wall_clock();
   state_writer_.write(m);
+  // A write is a copy into a transport; one that takes half a watchdog period held
+  // up this loop, watchdog included. Seen while the daemon was stopped (SIGSTOP) in
+  // mid-exchange over shared memory: the write returned only when it resumed.
+  if (const double took = wall_clock() - t0; took > 0.5 * o_.watchdog)
+    spdlog::warn("agent '{}': publishing the state of tick {} blocked for {:.2f} s", o_.id, sim_.tick(), took);
   if (!o_.latency_out.empty()) {
     sent_at_[sim_.tick()] = wall_clock();
     while (sent_at_.size() > 256) sent_at_.erase(sent_at_.begin());
@@ -124,7 +130,7 @@ int AgentNode::run(const std::atomic<bool>& stop) {
       // world waits for the daemon; brake only when it is gone (its World writer's
       // liveliness lease ran out, or it left the domain), not when it is merely
       // slow, so the trajectory does not depend on the machine's load.
-      if (!o_.lockstep || world_reader_.alive_writers() == 0) {
+      if (!o_.lockstep || world_reader_.writers_not_known_dead() == 0) {
         spdlog::warn("agent '{}': no command for {:.2f} s{}, braking to rest", o_.id, now - last_command_,
                      o_.lockstep ? " and the daemon is gone" : "");
         braking_ = true;

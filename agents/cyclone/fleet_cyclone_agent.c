@@ -552,10 +552,13 @@ static int subscription_matched(dds_entity_t reader) {
   return (int)s.current_count;
 }
 
-static int alive_writers(dds_entity_t reader) {
+/* Matched writers not known to have lost their liveliness (alive, or not yet
+   asserted), as FleetReader::writers_not_known_dead counts them. */
+static int writers_not_known_dead(dds_entity_t reader) {
   dds_liveliness_changed_status_t s;
   if (dds_get_liveliness_changed_status(reader, &s) != DDS_RETCODE_OK) return 0;
-  return (int)s.alive_count;
+  const int pending = subscription_matched(reader) - (int)s.not_alive_count;
+  return (int)s.alive_count > pending ? (int)s.alive_count : pending;
 }
 
 static void wait_commands(agent* a, double timeout_s) {
@@ -684,7 +687,7 @@ static int run(agent* a) {
     if (!a->braking && now - a->last_command > a->o.watchdog) {
       /* Real time: no command means brake. Lockstep: brake only when the daemon is gone
          (its World writer's liveliness), not when it is merely slow. */
-      if (!a->o.lockstep || alive_writers(a->world_reader) == 0) {
+      if (!a->o.lockstep || writers_not_known_dead(a->world_reader) == 0) {
         log_at(3, "agent '%s': no command for %.2f s%s, braking to rest", a->o.id, now - a->last_command,
                a->o.lockstep ? " and the daemon is gone" : "");
         a->braking = true;

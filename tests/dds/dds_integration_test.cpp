@@ -146,7 +146,10 @@ TEST_F(DdsTest, LockstepAgentsWaitForASlowDaemonInsteadOfBraking) {
   for (const char* id : {"a", "b"}) {
     const std::string text = read_text(dir + "/agent_" + id + ".log");
     EXPECT_EQ(text.find("braking"), std::string::npos) << id << ": " << text;
-    EXPECT_NE(text.find("the daemon is alive, waiting"), std::string::npos) << id << ": " << text;
+    // It saw the stall, unless its own state write was held up through it (logged).
+    const bool saw = text.find("the daemon is alive, waiting") != std::string::npos;
+    const bool held_up = text.find("blocked for") != std::string::npos;
+    EXPECT_TRUE(saw || held_up) << id << ": " << text;
   }
 }
 

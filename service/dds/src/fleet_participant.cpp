@@ -102,9 +102,6 @@ class ReaderHealthListener : public edds::DataReaderListener {
       spdlog::warn("{}: {} samples lost so far by a recorder (the writers no longer had them)", topic_,
                    s.total_count);
   }
-  void on_liveliness_changed(edds::DataReader*, const edds::LivelinessChangedStatus& s) override {
-    h_->alive_writers = s.alive_count;
-  }
 
  private:
   EndpointHealth* h_;

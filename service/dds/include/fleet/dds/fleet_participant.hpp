@@ -10,6 +10,7 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -33,7 +34,6 @@ struct EndpointHealth {
   std::atomic<std::uint64_t> rejected{0};      ///< samples a reader refused for a full history
   std::atomic<std::uint64_t> lost{0};          ///< samples a reader will never get
   std::atomic<std::uint64_t> write_failed{0};  ///< writes that failed (e.g. the writer's instance limit)
-  std::atomic<int> alive_writers{0};           ///< matched writers whose liveliness holds
 };
 
 /// Wakes a waiter when data arrives on any reader created with it, and says which
@@ -124,12 +124,15 @@ class Reader {
     r_->get_subscription_matched_status(s);
     return s.current_count;
   }
-  /// Matched writers whose liveliness holds (writers with a liveliness lease:
-  /// AgentInfo, AgentCommand; others count as alive while matched).
-  int alive_writers() const {
+  /// Matched writers not known to have lost their liveliness: the alive ones, and
+  /// those whose first assertion has not come yet. Fast DDS counts a writer alive
+  /// only from its first liveliness message, up to an announcement period after the
+  /// match; a fast lockstep run reaches its first daemon stall sooner than that.
+  /// A writer that dies before asserting is caught when it is unmatched.
+  int writers_not_known_dead() const {
     eprosima::fastdds::dds::LivelinessChangedStatus s;
     r_->get_liveliness_changed_status(s);
-    return s.alive_count;
+    return std::max(s.alive_count, matched() - s.not_alive_count);
   }
   std::uint64_t rejected() const { return health_ ? health_->rejected.load() : 0; }
   std::uint64_t lost() const { return health_ ? health_->lost.load() : 0; }
