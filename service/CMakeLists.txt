@@ -1,5 +1,6 @@
 add_subdirectory(core)
 add_subdirectory(dds)
+add_subdirectory(http)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(bench)

@@ -36,6 +36,7 @@ gtest_discover_tests(core_allocation_tests DISCOVERY_TIMEOUT 60)
 add_subdirectory(tools)
 add_subdirectory(idl)
 add_subdirectory(dds)
+add_subdirectory(http)
 add_subdirectory(fuzz)
 
 # Fault tests on a real network (deploy/netfault.sh): daemon and agents in two network

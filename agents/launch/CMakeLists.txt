@@ -4,4 +4,4 @@ target_include_directories(fleet_launch_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fleet_launch_lib PUBLIC fleet_dds)
 
 add_executable(fleet_launch fleet_launch.cpp)
-target_link_libraries(fleet_launch PRIVATE fleet_launch_lib fleet_tool_support CLI11::CLI11)
+target_link_libraries(fleet_launch PRIVATE fleet_launch_lib fleet_tool_support fleet_http CLI11::CLI11)

@@ -1,7 +1,9 @@
 // fleet_launch: the whole fleet over DDS for one scenario: starts fleet_daemon and
 // one fleet_agent process per agent (or K fleet_agent_swarm processes with
 // --swarm K), waits until every agent has arrived (or the scenario's time limit),
-// stops them, prints the metrics and writes CSV/SVG.
+// stops them, prints the metrics and writes CSV/SVG. With --http the daemon serves
+// its live web view (and can replay the runs in --out-dir); --hold keeps the fleet
+// running after that, for goals from the page or fleet_ctl, until Ctrl-C.
 // Exit codes (service/tools/tool_exit.hpp): 0 every agent arrived, no collision,
 // nothing missing; 1 the scenario refused (or does not fit --capacity, or --swarm
 // without --realtime); 2 bad command line; 3 the run failed; 4 unexpected error.
@@ -19,6 +21,8 @@
 #include "fleet/metrics/run_metrics.hpp"
 #include "fleet/report/svg_picture.hpp"
 #include "fleet/report/trajectory_csv.hpp"
+#include "fleet/report/world_json.hpp"
+#include "fleet/http/view_server.hpp"
 #include "fleet/scenario/scenario_limits.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 #include "fleet/sim/experiment.hpp"
@@ -67,6 +71,12 @@ int main(int argc, char** argv) try {
   app.add_option("--daemon-prefix", daemon_prefix,
                  "Words (space-separated, the first an absolute path) run before the daemon's command, which "
                  "they must exec, e.g. '/usr/sbin/ip netns exec NS' (deploy/netfault.sh)");
+  std::string http_listen;
+  bool hold = false;
+  app.add_option("--http", http_listen,
+                 "The daemon serves its live web view on HOST:PORT (e.g. 127.0.0.1:8080); the page's URL, with "
+                 "the token for goals, is printed (token in OUT/web-token)");
+  app.add_flag("--hold", hold, "Keep the fleet running once every agent has arrived, until Ctrl-C");
   if (const auto rc = fleet::tools::parse_command_line(app, argc, argv)) return *rc;
   o.lockstep = !realtime;
   {
@@ -108,6 +118,25 @@ int main(int argc, char** argv) try {
   }
   std::filesystem::create_directories(out_dir);
   o.log_dir = out_dir;
+  std::string web_url;
+  if (!http_listen.empty()) {
+    std::string host;
+    int port = 0;
+    try {
+      fleet::http::parse_listen_address(http_listen, host, port);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "fleet_launch: " << e.what() << "\n";
+      return fleet::tools::kExitUsage;
+    }
+    const std::string token_file = out_dir + "/web-token", token = fleet::http::random_token();
+    {
+      std::ofstream(token_file) << token << "\n";
+    }
+    std::filesystem::permissions(token_file, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+    o.daemon_args.insert(o.daemon_args.end(),
+                         {"--http", http_listen, "--http-token-file", token_file, "--http-runs", out_dir});
+    web_url = "http://" + host + ":" + std::to_string(port) + "/#token=" + token;
+  }
   o.measure_latency = true;
   for (const auto& e : std::filesystem::directory_iterator(out_dir))  // a previous run's
     if (e.path().filename().string().rfind("latency_", 0) == 0) std::filesystem::remove(e.path());
@@ -126,6 +155,8 @@ int main(int argc, char** argv) try {
     else
       std::printf("fleet_launch: daemon and %zu agent processes on domain %d (%s), capacity %d\n", s.agents.size(),
                   o.domain, o.lockstep ? "lockstep" : "real-time", o.capacity);
+    if (!web_url.empty()) std::printf("fleet_launch: live web view at %s\n", web_url.c_str());
+    std::fflush(stdout);
     // Wall time by the clock: lockstep may run slower than real time, real time
     // gets 10 s beyond the scenario's limit for start-up.
     const double wall_limit = o.lockstep ? 600.0 : s.run.time_limit + 10.0;
@@ -135,6 +166,12 @@ int main(int argc, char** argv) try {
         if (run.latest_tick(i) * s.controller.dt >= s.run.time_limit) return true;
       return false;
     }, wall_limit) && run.all_arrived();
+    if (hold && !g_stop.load()) {
+      std::printf("fleet_launch: %s; the fleet keeps running for new goals until Ctrl-C (--hold)\n",
+                  arrived ? "every agent arrived" : "the scenario's time is up");
+      std::fflush(stdout);
+      while (!g_stop.load()) run.poll_until([] { return g_stop.load(); }, 3600.0);
+    }
     // Every agent's last tick too: the recorder hears the agents one by one.
     const std::uint64_t last = run.settle();
     rec = run.record(last);
@@ -208,7 +245,9 @@ int main(int argc, char** argv) try {
   std::string err;
   fleet::write_trajectory_csv_file(rec, base + ".csv", &err);
   fleet::write_svg_file(s, rec, {}, base + ".svg", &err);
-  std::printf("  wrote %s.{csv,svg}; process logs in %s/\n", base.c_str(), out_dir.c_str());
+  fleet::write_world_json_file(s, base + "_world.json", &err);
+  std::printf("  wrote %s.{csv,svg} and %s_world.json (to replay it: --http); process logs in %s/\n", base.c_str(),
+              base.c_str(), out_dir.c_str());
   return m.success ? fleet::tools::kExitOk : fleet::tools::kExitRunFailed;
 } catch (...) {
   // Unwinding stops the fleet's processes (FleetRun's destructor) before the exit.

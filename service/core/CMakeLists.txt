@@ -41,11 +41,12 @@ add_library(fleet_core STATIC
   src/report/svg_picture.cpp
   src/report/line_plot.cpp
   src/report/markdown_sections.cpp
+  src/report/world_json.cpp
   src/study/summary.cpp
   src/study/scale_search.cpp
 )
 target_include_directories(fleet_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fleet_core
   PUBLIC Eigen3::Eigen
-  PRIVATE yaml-cpp fleet_ompl PkgConfig::IPOPT)
+  PRIVATE yaml-cpp fleet_ompl PkgConfig::IPOPT nlohmann_json::nlohmann_json)
 set_target_properties(fleet_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,3 +1,8 @@
-# The fleet-manager daemon: a small program over fleet_dds and fleet_core.
-add_executable(fleet_daemon fleet_daemon.cpp coordinator_node.cpp)
-target_link_libraries(fleet_daemon PRIVATE fleet_dds spdlog::spdlog CLI11::CLI11)
+# The fleet-manager daemon: a small program over fleet_dds, fleet_http and fleet_core.
+add_executable(fleet_daemon fleet_daemon.cpp coordinator_node.cpp web_view.cpp)
+target_link_libraries(fleet_daemon PRIVATE fleet_dds fleet_http spdlog::spdlog CLI11::CLI11)
+# The page's files: installed under share/fleet/web; a build that is not installed
+# serves them from the source tree.
+target_compile_definitions(fleet_daemon PRIVATE FLEET_WEB_SOURCE_DIR="${PROJECT_SOURCE_DIR}/service/web")
+install(TARGETS fleet_daemon RUNTIME DESTINATION bin)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/service/web/ DESTINATION share/fleet/web)

@@ -116,6 +116,7 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
                options_.domain, scenario_.name, scenario_.world.walls.size(), scenario_.agents.size(),
                options_.capacity, options_.lockstep ? "lockstep" : "real-time",
                to_string(options_.controller.controller));
+  if (options_.web.enabled()) web_ = std::make_unique<DaemonWebView>(scenario_, options_.web);
 }
 
 CoordinatorNode::~CoordinatorNode() = default;
@@ -398,25 +399,70 @@ void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fas
 }
 
 void CoordinatorNode::handle_goal(const msg::GoalRequest& m) {
-  auto it = index_.find(m.agent_id());
-  if (it == index_.end())
-    return reject_unknown(m.agent_id(), "goal request " + std::to_string(m.request_id()) + " rejected: " +
-                                            (pending_joins_.count(m.agent_id()) ? "the agent has sent no state yet"
-                                                                                : "unknown agent id"));
+  decide_goal(m.agent_id(), "goal request " + std::to_string(m.request_id()), dds::from_msg(m.goal()));
+}
+
+http::GoalOutcome CoordinatorNode::decide_goal(const std::string& id, const std::string& request, const Vec2& goal) {
+  using Kind = http::GoalOutcome::Kind;
+  auto it = index_.find(id);
+  if (it == index_.end()) {
+    const std::string why = request + " rejected: " +
+                            (pending_joins_.count(id) ? "the agent has sent no state yet" : "unknown agent id");
+    reject_unknown(id, why);
+    return {Kind::UnknownAgent, why};
+  }
   const std::size_t i = it->second;
   Slot& s = slots_[i];
-  const Vec2 goal = dds::from_msg(m.goal());
-  const std::string req = "goal request " + std::to_string(m.request_id());
+  bool accepted = false;
   if (!is_finite(goal)) {
-    s.reason = req + " rejected: goal is not finite";
+    s.reason = request + " rejected: goal is not finite";
   } else {
     std::string error;
-    if (controller_.set_goal(i, s.state.position, goal, &error))
-      s.reason = req + " accepted: goal " + fmt_point(goal);
-    else
-      s.reason = req + " rejected: " + error;
+    accepted = controller_.set_goal(i, s.state.position, goal, &error);
+    s.reason = request + (accepted ? " accepted: goal " + fmt_point(goal) : " rejected: " + error);
   }
-  spdlog::info("agent '{}': {}", m.agent_id(), s.reason);
+  spdlog::info("agent '{}': {}", id, s.reason);
+  return {accepted ? Kind::Accepted : Kind::Rejected, s.reason};
+}
+
+void CoordinatorNode::update_view(const msg::TickDiagnostics& d) {
+  const double now = wall_clock();
+  if (!web_ || !web_->view().due(now)) return;
+  std::vector<http::AgentView> agents;
+  agents.reserve(slots_.size());
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    const Slot& s = slots_[i];
+    if (!s.have_state) continue;
+    const AgentSpec& spec = controller_.spec(i);
+    http::AgentView a;
+    a.id = spec.id;
+    a.position = s.state.position;
+    a.velocity = s.state.velocity;
+    a.radius = spec.radius;
+    a.max_speed = spec.max_speed;
+    a.mode = s.stale || s.unheard ? "stale" : to_string(controller_.mode(i));
+    if (controller_.has_goal(i)) a.goal = spec.goal;
+    if (controller_.perturbing(i)) a.pseudo_goal = controller_.pseudo_goal(i);
+    a.reason = s.reason;
+    a.path = controller_.path(i);
+    agents.push_back(std::move(a));
+  }
+  http::DiagnosticsView v;
+  v.tick = d.tick();
+  v.period = d.period();
+  v.compute_ms = d.compute_ms();
+  v.late_ms = d.late_ms();
+  v.agents_served = d.agents_served();
+  v.stale_agents = d.stale_agents();
+  v.qp_components = d.qp_components();
+  v.qp_fast = d.qp_fast();
+  v.qp_ipopt = d.qp_ipopt();
+  v.fallbacks = d.fallbacks();
+  v.overruns = d.overruns();
+  v.on_time_ratio = d.on_time_ratio();
+  v.oldest_state_ms = d.oldest_state_ms();
+  v.lockstep = options_.lockstep;
+  web_->view().publish(d.tick(), static_cast<double>(d.tick()) * scenario_.controller.dt, agents, v, now);
 }
 
 void CoordinatorNode::listen_to_states_of(const std::string& id) {
@@ -460,6 +506,10 @@ void CoordinatorNode::drain_inputs(double wall_now) {
     }
   }
   while (goal_reader_.take(goal)) handle_goal(goal);
+  if (web_)
+    web_->goals().drain([this](const std::string& id, const Vec2& g) {
+      return decide_goal(id, "web goal " + std::to_string(++web_goals_), g);
+    });
   report_refused();
 }
 
@@ -617,6 +667,7 @@ void CoordinatorNode::account(const TickTiming& timing, msg::TickDiagnostics& d)
   d.on_time_ratio(options_.lockstep ? 1.0 : schedule_.on_time_ratio());
   diagnostics_writer_.write(d);
   mirror(d);
+  update_view(d);
   const double dt = scenario_.controller.dt;
   if (!timing.overran && timing.skipped == 0 && timing.late_s <= 0.5 * dt) return;
   ++behind_ticks_;

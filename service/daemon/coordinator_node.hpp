@@ -15,6 +15,7 @@
 #include "fleet/realtime/command_validity.hpp"
 #include "fleet/realtime/tick_schedule.hpp"
 #include "fleet/scenario/scenario.hpp"
+#include "web_view.hpp"
 
 namespace fleet {
 
@@ -40,6 +41,7 @@ struct DaemonOptions {
   dds::Security security;         ///< DDS Security credentials (off unless security.dir is set)
   bool ros2_names = false;        ///< also write states, commands, statuses, diagnostics and the
                                   ///< map on ROS 2 named topics (dds/ros2_mirror.hpp)
+  WebViewOptions web;             ///< the live web view (--http); off unless web.listen is set
 };
 
 class CoordinatorNode {
@@ -58,6 +60,11 @@ class CoordinatorNode {
   void handle_info(const msg::AgentInfo& m, const eprosima::fastdds::dds::SampleInfo& info);
   void handle_state(const msg::AgentState& m, const eprosima::fastdds::dds::SampleInfo& info, double wall_now);
   void handle_goal(const msg::GoalRequest& m);
+  /// A goal for agent `id` from DDS or the web view, decided alike; `request` names it
+  /// in the status reason ("goal request 7", "web goal 3").
+  http::GoalOutcome decide_goal(const std::string& id, const std::string& request, const Vec2& goal);
+  /// A snapshot for the web view, a few times a second.
+  void update_view(const msg::TickDiagnostics& d);
   std::size_t join(const std::string& id, const Vec2& at, double wall_now);
   void reject_unknown(const std::string& id, const std::string& reason);
   /// Secured: a sample for agent `id` from a writer not granted its partition.
@@ -104,6 +111,8 @@ class CoordinatorNode {
   dds::Writer<msg::AgentStatus> status_writer_;
   dds::Writer<msg::TickDiagnostics> diagnostics_writer_;
   std::unique_ptr<dds::Ros2Mirror> ros2_;  ///< with --ros2-names
+  std::unique_ptr<DaemonWebView> web_;     ///< with --http
+  std::uint64_t web_goals_ = 0;            ///< goals from the web view so far
   dds::Reader<msg::AgentInfo> info_reader_;
   dds::Reader<msg::AgentState> state_reader_;  ///< every agent's states (not secured)
   std::map<std::string, dds::Reader<msg::AgentState>> agent_states_;  ///< secured: one reader per agent

@@ -1,7 +1,8 @@
 // fleet_daemon: the fleet-manager daemon. Loads a world (a scenario file, whose
 // agents are expected and keep their goals, or a map with none), serves agents
-// over Fast DDS on the given domain. Exit codes: 0 clean stop (SIGINT/SIGTERM or
-// --max-time), 1 bad scenario or arguments, 2 DDS failure.
+// over Fast DDS on the given domain; with --http, a live web view of the fleet.
+// Exit codes: 0 clean stop (SIGINT/SIGTERM or --max-time), 1 bad scenario or
+// arguments, 2 DDS or web view failure (e.g. its port is taken).
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -49,6 +50,14 @@ int main(int argc, char** argv) {
   app.add_flag("--ros2-names", o.ros2_names,
                "Also write states, commands, statuses, diagnostics and the map under ROS 2's names (rt/fleet/..., "
                "fleet_msgs::msg::dds_::*_ types, keyless) for ROS 2 tools; not with --security (docs/interop.md)");
+  app.add_option("--http", o.web.listen,
+                 "Serve the live web view on HOST:PORT (e.g. 127.0.0.1:8080; off by default; docs/operations.md)");
+  app.add_option("--http-token-file", o.web.token_file,
+                 "File whose first line is the token that sending goals from the web needs (default: a random "
+                 "token, printed at start)");
+  app.add_option("--http-assets", o.web.assets_dir, "The web page's files (default: installed, else the source tree's)");
+  app.add_option("--http-runs", o.web.runs_dir,
+                 "Directory of recorded runs (fleet_sim run / fleet_launch --out-dir) the page can replay");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   CLI11_PARSE(app, argc, argv);
@@ -60,6 +69,12 @@ int main(int argc, char** argv) {
     scenario = fleet::load_scenario(scenario_file);
     o.controller.controller = fleet::parse_controller(controller);
     o.controller.qp_solver = fleet::parse_qp_solver(qp_solver);
+    if (o.web.enabled()) {  // bad web options are bad arguments, before any DDS
+      std::string host;
+      int port = 0;
+      fleet::http::parse_listen_address(o.web.listen, host, port);
+      if (!o.web.token_file.empty()) (void)fleet::read_token_file(o.web.token_file);
+    }
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

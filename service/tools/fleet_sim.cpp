@@ -18,6 +18,7 @@
 #include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/report/svg_picture.hpp"
 #include "fleet/report/trajectory_csv.hpp"
+#include "fleet/report/world_json.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 #include "fleet/sim/experiment.hpp"
 #include "fleet/study/summary.hpp"
@@ -73,7 +74,8 @@ int run_one(const std::string& file, const std::string& controller, const std::s
     const std::string base = out_dir + "/" + s.name + "_" + controller + "_s" + std::to_string(seed);
     std::string err;
     if (!write_trajectory_csv_file(e.record, base + ".csv", &err) ||
-        !write_svg_file(s, e.record, e.nominal_paths, base + ".svg", &err)) {
+        !write_svg_file(s, e.record, e.nominal_paths, base + ".svg", &err) ||
+        !write_world_json_file(s, base + "_world.json", &err)) {
       std::cerr << err << "\n";
       return tools::kExitInvalidInput;
     }
@@ -82,7 +84,7 @@ int run_one(const std::string& file, const std::string& controller, const std::s
       std::cerr << base << ".json: cannot write\n";
       return tools::kExitInvalidInput;
     }
-    std::printf("  wrote %s.{csv,json,svg}\n", base.c_str());
+    std::printf("  wrote %s.{csv,json,svg} and %s_world.json\n", base.c_str(), base.c_str());
   }
   return e.metrics.success ? tools::kExitOk : tools::kExitRunFailed;
 }

@@ -1,0 +1,70 @@
+#include "web_view.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "fleet/report/world_json.hpp"
+
+namespace fleet {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Installed beside the daemon (PREFIX/bin/fleet_daemon, PREFIX/share/fleet/web),
+// else the source tree's (a build that was not installed).
+std::string default_assets_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "fleet" / "web";
+    if (fs::exists(installed / "index.html", ec)) return installed.string();
+  }
+  return FLEET_WEB_SOURCE_DIR;
+}
+
+http::ViewServerOptions server_options(const WebViewOptions& o) {
+  http::ViewServerOptions s;
+  http::parse_listen_address(o.listen, s.host, s.port);
+  s.token = o.token_file.empty() ? http::random_token() : read_token_file(o.token_file);
+  s.assets_dir = o.assets_dir.empty() ? default_assets_dir() : o.assets_dir;
+  if (!fs::exists(fs::path(s.assets_dir) / "index.html"))
+    throw std::runtime_error("web view: no index.html in " + s.assets_dir + " (--http-assets)");
+  s.runs_dir = o.runs_dir;
+  if (!s.runs_dir.empty() && !fs::is_directory(s.runs_dir))
+    throw std::runtime_error("web view: --http-runs " + s.runs_dir + " is not a directory");
+  return s;
+}
+
+}  // namespace
+
+std::string read_token_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("--http-token-file " + path + ": cannot be read");
+  std::string line;
+  std::getline(in, line);
+  const auto first = line.find_first_not_of(" \t\r");
+  const auto last = line.find_last_not_of(" \t\r");
+  const std::string token = first == std::string::npos ? std::string() : line.substr(first, last - first + 1);
+  if (token.size() < 16)
+    throw std::runtime_error("--http-token-file " + path + ": the token (first line) must have 16 characters or more");
+  return token;
+}
+
+DaemonWebView::DaemonWebView(const Scenario& scenario, const WebViewOptions& options)
+    : view_(world_json(scenario, false)) {
+  const http::ViewServerOptions o = server_options(options);
+  server_ = std::make_unique<http::ViewServer>(view_, goals_, o);
+  if (o.host != "127.0.0.1" && o.host != "localhost" && o.host != "::1")
+    spdlog::warn("web view listens on {}, not on loopback: anyone who can reach it can watch the fleet", o.host);
+  if (options.token_file.empty())
+    spdlog::info("web view on {} ; goals need the token {} (open {}#token={})", server_->url(), o.token,
+                 server_->url(), o.token);
+  else
+    spdlog::info("web view on {} ; goals need the token in {}", server_->url(), options.token_file);
+}
+
+}  // namespace fleet

@@ -1,0 +1,41 @@
+#pragma once
+// The daemon's live web view (--http): the page's snapshot, the inbox of goals
+// from the page, and the HTTP server, built from the command-line options.
+#include <memory>
+#include <string>
+
+#include "fleet/http/goal_inbox.hpp"
+#include "fleet/http/live_view.hpp"
+#include "fleet/http/view_server.hpp"
+#include "fleet/scenario/scenario.hpp"
+
+namespace fleet {
+
+struct WebViewOptions {
+  std::string listen;      ///< HOST:PORT; empty: no web view
+  std::string token_file;  ///< the goal token's file; empty: a random token, printed at start
+  std::string assets_dir;  ///< the page's files; empty: installed, else the source tree's
+  std::string runs_dir;    ///< recorded runs to replay; empty: none
+  bool enabled() const { return !listen.empty(); }
+};
+
+class DaemonWebView {
+ public:
+  /// Starts serving; throws std::runtime_error (or invalid_argument) naming what is wrong:
+  /// the address, the token file, the page's directory.
+  DaemonWebView(const Scenario& scenario, const WebViewOptions& options);
+
+  http::LiveView& view() { return view_; }
+  http::GoalInbox& goals() { return goals_; }
+
+ private:
+  http::LiveView view_;
+  http::GoalInbox goals_;
+  std::unique_ptr<http::ViewServer> server_;  ///< last: stops before the view and inbox go
+};
+
+/// The token in `path`: its first line, without surrounding blanks; throws naming
+/// the file when it is missing, unreadable, empty or shorter than 16 characters.
+std::string read_token_file(const std::string& path);
+
+}  // namespace fleet

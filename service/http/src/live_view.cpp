@@ -1,0 +1,95 @@
+#include "fleet/http/live_view.hpp"
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+namespace fleet::http {
+namespace {
+
+nlohmann::json point(const Vec2& p) { return nlohmann::json::array({p.x(), p.y()}); }
+nlohmann::json maybe_point(const std::optional<Vec2>& p) { return p ? point(*p) : nlohmann::json(nullptr); }
+
+}  // namespace
+
+std::string agents_json(std::uint64_t tick, double time_s, const std::vector<AgentView>& agents) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const AgentView& a : agents) {
+    nlohmann::json path = nlohmann::json::array();
+    for (const Vec2& w : a.path) path.push_back(point(w));
+    list.push_back({{"id", a.id}, {"x", a.position.x()}, {"y", a.position.y()}, {"vx", a.velocity.x()},
+                    {"vy", a.velocity.y()}, {"radius", a.radius}, {"max_speed", a.max_speed}, {"mode", a.mode},
+                    {"goal", maybe_point(a.goal)}, {"pseudo_goal", maybe_point(a.pseudo_goal)},
+                    {"reason", a.reason}, {"path", std::move(path)}});
+  }
+  // Ids and reasons come from the network: an invalid UTF-8 byte is replaced, not thrown on.
+  return nlohmann::json{{"tick", tick}, {"time", time_s}, {"agents", std::move(list)}}.dump(
+      -1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+std::string diagnostics_json(const DiagnosticsView& d) {
+  return nlohmann::json{{"tick", d.tick},
+                        {"period", d.period},
+                        {"compute_ms", d.compute_ms},
+                        {"late_ms", d.late_ms},
+                        {"agents_served", d.agents_served},
+                        {"stale_agents", d.stale_agents},
+                        {"qp_components", d.qp_components},
+                        {"qp_fast", d.qp_fast},
+                        {"qp_ipopt", d.qp_ipopt},
+                        {"fallbacks", d.fallbacks},
+                        {"overruns", d.overruns},
+                        {"on_time_ratio", d.on_time_ratio},
+                        {"oldest_state_ms", d.oldest_state_ms},
+                        {"lockstep", d.lockstep}}
+      .dump();
+}
+
+LiveView::LiveView(std::string world_json, double period)
+    : world_(std::move(world_json)), period_(period), latest_(std::make_shared<Snapshot>()) {}
+
+bool LiveView::due(double now_s) const {
+  std::lock_guard<std::mutex> lock(m_);
+  return now_s - last_publish_ >= period_;
+}
+
+void LiveView::publish(std::uint64_t tick, double time_s, const std::vector<AgentView>& agents,
+                       const DiagnosticsView& d, double now_s) {
+  auto s = std::make_shared<Snapshot>();
+  s->agents = agents_json(tick, time_s, agents);
+  s->diagnostics = diagnostics_json(d);
+  s->event = "event: snapshot\ndata: {\"agents\":" + s->agents + ",\"diagnostics\":" + s->diagnostics + "}\n\n";
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    s->version = latest_->version + 1;
+    latest_ = std::move(s);
+    last_publish_ = now_s;
+  }
+  changed_.notify_all();
+}
+
+std::shared_ptr<const LiveView::Snapshot> LiveView::latest() const {
+  std::lock_guard<std::mutex> lock(m_);
+  return latest_;
+}
+
+std::shared_ptr<const LiveView::Snapshot> LiveView::wait_newer(std::uint64_t version, double timeout_s) const {
+  std::unique_lock<std::mutex> lock(m_);
+  changed_.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                    [&] { return closed_ || latest_->version > version; });
+  return latest_;
+}
+
+void LiveView::close() {
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    closed_ = true;
+  }
+  changed_.notify_all();
+}
+
+bool LiveView::closed() const {
+  std::lock_guard<std::mutex> lock(m_);
+  return closed_;
+}
+
+}  // namespace fleet::http

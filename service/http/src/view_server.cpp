@@ -1,0 +1,216 @@
+#include "fleet/http/view_server.hpp"
+
+#include <httplib.h>
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <stdexcept>
+
+namespace fleet::http {
+namespace {
+
+constexpr std::size_t kMaxAgentId = 256;  // the wire's limit is lower; the daemon names which
+
+void reply_json(httplib::Response& res, int status, const nlohmann::json& body) {
+  res.status = status;
+  res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), "application/json");
+}
+
+void reply_goal(httplib::Response& res, int status, bool accepted, const std::string& reason) {
+  reply_json(res, status, {{"accepted", accepted}, {"reason", reason}});
+}
+
+// Compares in time that does not depend on where the strings differ.
+bool same_secret(const std::string& a, const std::string& b) {
+  unsigned char diff = a.size() != b.size();
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return diff == 0;
+}
+
+std::string bearer(const httplib::Request& req) {
+  const std::string h = req.get_header_value("Authorization");
+  const std::string scheme = "Bearer ";
+  return h.compare(0, scheme.size(), scheme) == 0 ? h.substr(scheme.size()) : std::string();
+}
+
+// The value of field `name` of a goal body as metres, or an error saying what it is.
+bool coordinate(const nlohmann::json& body, const char* name, double& out, std::string& error) {
+  const auto it = body.find(name);
+  if (it == body.end()) {
+    error = std::string("'") + name + "' is missing (metres, world frame)";
+    return false;
+  }
+  if (!it->is_number()) {
+    std::string got = it->dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    if (got.size() > 40) got = got.substr(0, 40) + "...";
+    error = std::string("'") + name + "' must be a number (metres), got " + got;
+    return false;
+  }
+  out = it->get<double>();
+  if (!std::isfinite(out)) {
+    error = std::string("'") + name + "' is not finite";
+    return false;
+  }
+  return true;
+}
+
+int status_of(GoalOutcome::Kind k) {
+  switch (k) {
+    case GoalOutcome::Kind::Accepted: return 200;
+    case GoalOutcome::Kind::Rejected: return 422;
+    case GoalOutcome::Kind::UnknownAgent: return 404;
+    case GoalOutcome::Kind::Unanswered: return 504;
+  }
+  return 500;
+}
+
+}  // namespace
+
+void parse_listen_address(const std::string& text, std::string& host, int& port) {
+  const auto colon = text.rfind(':');
+  host = colon == std::string::npos ? "127.0.0.1" : text.substr(0, colon);
+  if (host.empty()) host = "127.0.0.1";
+  const std::string p = colon == std::string::npos ? text : text.substr(colon + 1);
+  std::size_t used = 0;
+  long v = -1;
+  try {
+    v = std::stol(p, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (p.empty() || used != p.size() || v < 0 || v > 65535)
+    throw std::invalid_argument("--http '" + text + "': expected HOST:PORT with a port of 0-65535");
+  port = static_cast<int>(v);
+}
+
+std::string random_token() {
+  std::random_device rd;
+  std::string t;
+  char buf[9];
+  for (int i = 0; i < 4; ++i) {
+    std::snprintf(buf, sizeof buf, "%08x", static_cast<unsigned>(rd()));
+    t += buf;
+  }
+  return t;
+}
+
+ViewServer::ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions options)
+    : view_(view), goals_(goals), o_(std::move(options)), runs_(o_.runs_dir), server_(std::make_unique<httplib::Server>()) {
+  if (o_.token.empty()) throw std::invalid_argument("the web view needs a token");
+  const std::size_t workers = static_cast<std::size_t>(o_.max_streams) + 32;
+  server_->new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
+  server_->set_payload_max_length(o_.max_body);
+  server_->set_read_timeout(5, 0);
+  server_->set_write_timeout(5, 0);
+  routes();
+  port_ = o_.port == 0 ? server_->bind_to_any_port(o_.host) : (server_->bind_to_port(o_.host, o_.port) ? o_.port : -1);
+  if (port_ < 0)
+    throw std::runtime_error("web view: cannot listen on " + o_.host + ":" + std::to_string(o_.port) +
+                             " (address in use, or not an address of this host)");
+  thread_ = std::thread([this] { server_->listen_after_bind(); });
+}
+
+ViewServer::~ViewServer() {
+  view_.close();  // ends the event streams
+  goals_.close();
+  server_->stop();
+  if (thread_.joinable()) thread_.join();
+}
+
+std::string ViewServer::url() const { return "http://" + o_.host + ":" + std::to_string(port_) + "/"; }
+
+void ViewServer::routes() {
+  auto& s = *server_;
+  if (!o_.assets_dir.empty() && !s.set_mount_point("/", o_.assets_dir))
+    throw std::runtime_error("web view: the page's files are not in " + o_.assets_dir + " (--http-assets)");
+  s.Get("/api/world", [this](const httplib::Request&, httplib::Response& res) {
+    res.set_content(view_.world(), "application/json");
+  });
+  s.Get("/api/agents", [this](const httplib::Request&, httplib::Response& res) {
+    const auto snap = view_.latest();
+    res.set_content(snap->version ? snap->agents : std::string(R"({"tick":0,"time":0,"agents":[]})"), "application/json");
+  });
+  s.Get("/api/diagnostics", [this](const httplib::Request&, httplib::Response& res) {
+    const auto snap = view_.latest();
+    res.set_content(snap->version ? snap->diagnostics : std::string("{}"), "application/json");
+  });
+  route_events();
+  route_goal();
+  route_runs();
+  s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    const std::string what = res.status == 413 ? "the request body is too large"
+                             : res.status == 404 ? "no such resource: " + req.path
+                                                 : "HTTP " + std::to_string(res.status);
+    if (req.path.rfind("/api/", 0) == 0)
+      reply_json(res, res.status, {{"accepted", false}, {"reason", what}, {"error", what}});
+    else
+      res.set_content(what + "\n", "text/plain");
+  });
+}
+
+void ViewServer::route_events() {
+  server_->Get("/api/events", [this](const httplib::Request&, httplib::Response& res) {
+    if (streams_.fetch_add(1) >= o_.max_streams) {
+      --streams_;
+      reply_json(res, 503, {{"error", std::to_string(o_.max_streams) + " event streams are open already"}});
+      return;
+    }
+    res.set_header("Cache-Control", "no-cache");
+    res.set_chunked_content_provider(
+        "text/event-stream",
+        [this, seen = std::uint64_t{0}](std::size_t, httplib::DataSink& sink) mutable {
+          const auto snap = view_.wait_newer(seen, 1.0);
+          if (view_.closed()) {
+            sink.done();
+            return true;
+          }
+          // A comment when nothing changed: a client that went away is noticed by the failed write.
+          const std::string& text = snap->version > seen ? snap->event : std::string(": idle\n\n");
+          seen = snap->version;
+          return sink.write(text.data(), text.size());
+        },
+        [this](bool) { --streams_; });
+  });
+}
+
+void ViewServer::route_goal() {
+  server_->Post("/api/goal", [this](const httplib::Request& req, httplib::Response& res) {
+    const std::string token = bearer(req);
+    if (token.empty())
+      return reply_goal(res, 401, false,
+                        "sending a goal needs the token: header 'Authorization: Bearer TOKEN' (the daemon prints "
+                        "it at start, or reads it from --http-token-file)");
+    if (!same_secret(token, o_.token)) return reply_goal(res, 401, false, "wrong token");
+    const auto body = nlohmann::json::parse(req.body, nullptr, false);
+    if (body.is_discarded() || !body.is_object())
+      return reply_goal(res, 400, false, R"(the body must be a JSON object {"agent": ID, "x": metres, "y": metres})");
+    const auto agent = body.find("agent");
+    if (agent == body.end() || !agent->is_string() || agent->get_ref<const std::string&>().empty() ||
+        agent->get_ref<const std::string&>().size() > kMaxAgentId)
+      return reply_goal(res, 400, false, "'agent' must be an agent id (a non-empty string)");
+    double x = 0.0, y = 0.0;
+    std::string error;
+    if (!coordinate(body, "x", x, error) || !coordinate(body, "y", y, error)) return reply_goal(res, 400, false, error);
+    const GoalOutcome out = goals_.submit(agent->get<std::string>(), Vec2(x, y), o_.goal_timeout_s);
+    reply_goal(res, status_of(out.kind), out.kind == GoalOutcome::Kind::Accepted, out.reason);
+  });
+}
+
+void ViewServer::route_runs() {
+  server_->Get("/api/runs", [this](const httplib::Request&, httplib::Response& res) {
+    reply_json(res, 200, {{"runs", runs_.names()}});
+  });
+  server_->Get(R"(/api/runs/([^/]+)/trajectory\.csv)", [this](const httplib::Request& req, httplib::Response& res) {
+    if (const auto text = runs_.trajectory(req.matches[1])) return res.set_content(*text, "text/csv");
+    reply_json(res, 404, {{"error", "no recorded run named '" + std::string(req.matches[1]) + "'"}});
+  });
+  server_->Get(R"(/api/runs/([^/]+)/world\.json)", [this](const httplib::Request& req, httplib::Response& res) {
+    if (const auto text = runs_.world(req.matches[1])) return res.set_content(*text, "application/json");
+    reply_json(res, 404, {{"error", "no world file for the run '" + std::string(req.matches[1]) + "'"}});
+  });
+}
+
+}  // namespace fleet::http
