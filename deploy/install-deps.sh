@@ -12,6 +12,8 @@ PACKAGES=(
   openssl libssl-dev  # DDS Security: deploy/security/make-fleet-pki.sh, credential checks
   iproute2 nftables  # deploy/netfault.sh: network namespaces, veth, packet loss
   cyclonedds-dev cyclonedds-tools  # the Cyclone DDS agent (agents/cyclone, its tests; idlc): docs/interop.md
+  libcpp-httplib-dev  # the daemon's live web view (--http): docs/operations.md
+  chromium  # the web view's browser test (headless; label browser)
 )
 # Optional, only for deploy/fuzz.sh (libFuzzer needs clang), which passes --fuzz.
 FUZZ_PACKAGES=(clang-15 libfuzzer-15-dev)
