@@ -13,6 +13,7 @@ PACKAGES=(
   iproute2 nftables  # deploy/netfault.sh: network namespaces, veth, packet loss
   cyclonedds-dev cyclonedds-tools  # the Cyclone DDS agent (agents/cyclone, its tests; idlc): docs/interop.md
   libcpp-httplib-dev  # the daemon's live web view (--http): docs/operations.md
+  python3  # the browser test's driver (tests/browser)
   chromium  # the web view's browser test (headless; label browser)
 )
 # Optional, only for deploy/fuzz.sh (libFuzzer needs clang), which passes --fuzz.

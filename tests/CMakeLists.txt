@@ -37,6 +37,7 @@ add_subdirectory(tools)
 add_subdirectory(idl)
 add_subdirectory(dds)
 add_subdirectory(http)
+add_subdirectory(browser)
 add_subdirectory(fuzz)
 
 # Fault tests on a real network (deploy/netfault.sh): daemon and agents in two network

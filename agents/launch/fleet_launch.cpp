@@ -77,6 +77,9 @@ int main(int argc, char** argv) try {
                  "The daemon serves its live web view on HOST:PORT (e.g. 127.0.0.1:8080); the page's URL, with "
                  "the token for goals, is printed (token in OUT/web-token)");
   app.add_flag("--hold", hold, "Keep the fleet running once every agent has arrived, until Ctrl-C");
+  double pace = 0.0;
+  app.add_option("--pace", pace, "Lockstep: at most this many ticks per second (20: the scenario's own pace)")
+      ->check(CLI::NonNegativeNumber);
   if (const auto rc = fleet::tools::parse_command_line(app, argc, argv)) return *rc;
   o.lockstep = !realtime;
   {
@@ -118,6 +121,7 @@ int main(int argc, char** argv) try {
   }
   std::filesystem::create_directories(out_dir);
   o.log_dir = out_dir;
+  if (pace > 0.0) o.daemon_args.insert(o.daemon_args.end(), {"--lockstep-pace", std::to_string(pace)});
   std::string web_url;
   if (!http_listen.empty()) {
     std::string host;

@@ -690,6 +690,8 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
   bool started = false;
   const double t_start = wall_clock();
   double waiting_since = t_start;
+  double paced_from = t_start;  // --lockstep-pace: tick paced_tick is due at paced_from
+  std::uint64_t paced_tick = 0;
   while (!stop.load()) {
     const double now = wall_clock();
     drain_inputs(now);
@@ -710,7 +712,8 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
         }
         for (const Slot& s : slots_) k = std::max(k, s.tick);
         started = true;
-        waiting_since = now;
+        waiting_since = paced_from = now;
+        paced_tick = k;
       }
       if (!any_live()) {  // nobody to serve: wait instead of spinning through ticks
         wait_for_states(0.01);
@@ -730,6 +733,13 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
           }
         } else {
           wait_for_states(0.005);
+          continue;
+        }
+      }
+      if (options_.lockstep_pace > 0.0) {  // not before its time on the paced clock
+        const double due = paced_from + static_cast<double>(k - paced_tick) / options_.lockstep_pace;
+        if (wall_clock() < due) {
+          wait_for_states(std::min(due - wall_clock(), 0.01));
           continue;
         }
       }

@@ -26,6 +26,8 @@ struct DaemonOptions {
   bool lockstep = false;          ///< tick k waits for every agent's state of tick k
   double stale_after = 1.0;       ///< s without a state: the agent is stale (an obstacle)
   double lockstep_timeout = 0.3;  ///< s a lockstep tick waits before marking agents stale
+  double lockstep_pace = 0.0;     ///< lockstep: ticks per wall-clock s at most (0: as fast as the
+                                  ///< agents answer), to watch a reproducible run as it happens
   double state_grace = 0.003;     ///< real time: s past T_k a tick waits for a state of its period
                                   ///< still on its way (a miss costs that agent a whole period)
                                   ///< (below the agents' 0.5 s watchdog)

@@ -40,6 +40,10 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.controller.seed, "Random seed (pseudo-goals, planning)");
   app.add_option("--stale-after", o.stale_after, "Seconds without a state before an agent is stale");
   app.add_option("--lockstep-timeout", o.lockstep_timeout, "Seconds a lockstep tick waits for a state");
+  app.add_option("--lockstep-pace", o.lockstep_pace,
+                 "Lockstep: at most this many ticks per second (e.g. 20 for the scenario's own pace, to watch it "
+                 "in the web view); 0: as fast as the agents answer")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--startup-timeout", o.startup_timeout, "Seconds lockstep waits for the scenario's agents");
   app.add_option("--max-time", o.max_time, "Stop after this much simulated time (0: run until signalled)");
   app.add_option("--security", o.security.dir,
