@@ -8,3 +8,6 @@ target_link_libraries(fleet_bench_dds PRIVATE fleet_launch_lib CLI11::CLI11)
 add_executable(fleet_bench_qp fleet_bench_qp.cpp)
 target_link_libraries(fleet_bench_qp PRIVATE fleet_core benchmark::benchmark)
 target_include_directories(fleet_bench_qp PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+
+add_executable(fleet_bench_view fleet_bench_view.cpp)
+target_link_libraries(fleet_bench_view PRIVATE fleet_http benchmark::benchmark)

@@ -462,7 +462,7 @@ void CoordinatorNode::update_view(const msg::TickDiagnostics& d) {
   v.on_time_ratio = d.on_time_ratio();
   v.oldest_state_ms = d.oldest_state_ms();
   v.lockstep = options_.lockstep;
-  web_->view().publish(d.tick(), static_cast<double>(d.tick()) * scenario_.controller.dt, agents, v, now);
+  web_->view().publish(d.tick(), static_cast<double>(d.tick()) * scenario_.controller.dt, std::move(agents), v, now);
 }
 
 void CoordinatorNode::listen_to_states_of(const std::string& id) {

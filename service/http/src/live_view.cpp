@@ -44,6 +44,31 @@ std::string diagnostics_json(const DiagnosticsView& d) {
       .dump();
 }
 
+LiveView::Snapshot::Snapshot(std::uint64_t version, std::uint64_t tick, double time_s, std::vector<AgentView> agents,
+                             DiagnosticsView d)
+    : version_(version), tick_(tick), time_s_(time_s), views_(std::move(agents)), diagnostics_view_(d) {}
+
+void LiveView::Snapshot::encode() const {
+  std::call_once(encoded_, [this] {
+    agents_ = version_ ? agents_json(tick_, time_s_, views_) : R"({"tick":0,"time":0,"agents":[]})";
+    diagnostics_ = version_ ? diagnostics_json(diagnostics_view_) : "{}";
+    event_ = "event: snapshot\ndata: {\"agents\":" + agents_ + ",\"diagnostics\":" + diagnostics_ + "}\n\n";
+  });
+}
+
+const std::string& LiveView::Snapshot::agents() const {
+  encode();
+  return agents_;
+}
+const std::string& LiveView::Snapshot::diagnostics() const {
+  encode();
+  return diagnostics_;
+}
+const std::string& LiveView::Snapshot::event() const {
+  encode();
+  return event_;
+}
+
 LiveView::LiveView(std::string world_json, double period)
     : world_(std::move(world_json)), period_(period), latest_(std::make_shared<Snapshot>()) {}
 
@@ -52,16 +77,11 @@ bool LiveView::due(double now_s) const {
   return now_s - last_publish_ >= period_;
 }
 
-void LiveView::publish(std::uint64_t tick, double time_s, const std::vector<AgentView>& agents,
-                       const DiagnosticsView& d, double now_s) {
-  auto s = std::make_shared<Snapshot>();
-  s->agents = agents_json(tick, time_s, agents);
-  s->diagnostics = diagnostics_json(d);
-  s->event = "event: snapshot\ndata: {\"agents\":" + s->agents + ",\"diagnostics\":" + s->diagnostics + "}\n\n";
+void LiveView::publish(std::uint64_t tick, double time_s, std::vector<AgentView> agents, const DiagnosticsView& d,
+                       double now_s) {
   {
     std::lock_guard<std::mutex> lock(m_);
-    s->version = latest_->version + 1;
-    latest_ = std::move(s);
+    latest_ = std::make_shared<Snapshot>(latest_->version() + 1, tick, time_s, std::move(agents), d);
     last_publish_ = now_s;
   }
   changed_.notify_all();
@@ -75,7 +95,7 @@ std::shared_ptr<const LiveView::Snapshot> LiveView::latest() const {
 std::shared_ptr<const LiveView::Snapshot> LiveView::wait_newer(std::uint64_t version, double timeout_s) const {
   std::unique_lock<std::mutex> lock(m_);
   changed_.wait_for(lock, std::chrono::duration<double>(timeout_s),
-                    [&] { return closed_ || latest_->version > version; });
+                    [&] { return closed_ || latest_->version() > version; });
   return latest_;
 }
 

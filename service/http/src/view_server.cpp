@@ -102,6 +102,11 @@ ViewServer::ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions optio
   const std::size_t workers = static_cast<std::size_t>(o_.max_streams) + 32;
   server_->new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
   server_->set_payload_max_length(o_.max_body);
+  // The page loads nothing from elsewhere and runs no inline code: say so to the browser.
+  server_->set_default_headers({{"Content-Security-Policy",
+                                 "default-src 'self'; img-src 'self' data:; style-src 'self'; script-src 'self'; "
+                                 "connect-src 'self'; frame-ancestors 'none'"},
+                                {"X-Content-Type-Options", "nosniff"}});
   server_->set_read_timeout(5, 0);
   server_->set_write_timeout(5, 0);
   routes();
@@ -129,12 +134,10 @@ void ViewServer::routes() {
     res.set_content(view_.world(), "application/json");
   });
   s.Get("/api/agents", [this](const httplib::Request&, httplib::Response& res) {
-    const auto snap = view_.latest();
-    res.set_content(snap->version ? snap->agents : std::string(R"({"tick":0,"time":0,"agents":[]})"), "application/json");
+    res.set_content(view_.latest()->agents(), "application/json");
   });
   s.Get("/api/diagnostics", [this](const httplib::Request&, httplib::Response& res) {
-    const auto snap = view_.latest();
-    res.set_content(snap->version ? snap->diagnostics : std::string("{}"), "application/json");
+    res.set_content(view_.latest()->diagnostics(), "application/json");
   });
   route_events();
   route_goal();
@@ -167,9 +170,11 @@ void ViewServer::route_events() {
             sink.done();
             return true;
           }
-          // A comment when nothing changed: a client that went away is noticed by the failed write.
-          const std::string& text = snap->version > seen ? snap->event : std::string(": idle\n\n");
-          seen = snap->version;
+          // A ping when nothing changed (the daemon waits for its agents, or stalls): the page
+          // sees the stream is alive, and a client that went away is noticed by the failed write.
+          static const std::string idle = "event: ping\ndata: {}\n\n";
+          const std::string& text = snap->version() > seen ? snap->event() : idle;
+          seen = snap->version();
           return sink.write(text.data(), text.size());
         },
         [this](bool) { --streams_; });

@@ -49,11 +49,26 @@ std::string diagnostics_json(const DiagnosticsView& d);
 
 class LiveView {
  public:
-  struct Snapshot {
-    std::uint64_t version = 0;  ///< 0: nothing published yet
-    std::string agents;         ///< agents_json
-    std::string diagnostics;    ///< diagnostics_json
-    std::string event;          ///< both, as one server-sent event
+  /// One snapshot. Encoded as JSON on first use, by the HTTP thread that asks first
+  /// (none when nobody watches): the daemon's loop only moves the views in.
+  class Snapshot {
+   public:
+    Snapshot() = default;
+    Snapshot(std::uint64_t version, std::uint64_t tick, double time_s, std::vector<AgentView> agents,
+             DiagnosticsView d);
+    std::uint64_t version() const { return version_; }  ///< 0: nothing published yet
+    const std::string& agents() const;       ///< agents_json
+    const std::string& diagnostics() const;  ///< diagnostics_json
+    const std::string& event() const;        ///< both, as one server-sent event
+
+   private:
+    void encode() const;
+    std::uint64_t version_ = 0, tick_ = 0;
+    double time_s_ = 0.0;
+    std::vector<AgentView> views_;
+    DiagnosticsView diagnostics_view_;
+    mutable std::once_flag encoded_;
+    mutable std::string agents_, diagnostics_, event_;
   };
 
   /// `world_json`: fleet/report/world_json.hpp. `period`: s between snapshots.
@@ -62,7 +77,7 @@ class LiveView {
   const std::string& world() const { return world_; }
   /// Daemon loop: whether a snapshot is wanted at wall-clock time `now_s`.
   bool due(double now_s) const;
-  void publish(std::uint64_t tick, double time_s, const std::vector<AgentView>& agents, const DiagnosticsView& d,
+  void publish(std::uint64_t tick, double time_s, std::vector<AgentView> agents, const DiagnosticsView& d,
                double now_s);
   std::shared_ptr<const Snapshot> latest() const;
   /// Blocks until a snapshot newer than `version`, the timeout, or close().
