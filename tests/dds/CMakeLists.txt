@@ -53,3 +53,24 @@ target_link_libraries(dds_ros2_tests PRIVATE fleet_launch_lib fleet_ros2_msgs GT
 target_compile_definitions(dds_ros2_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}")
 add_dependencies(dds_ros2_tests fleet_daemon fleet_agent)
 gtest_discover_tests(dds_ros2_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds)
+
+# fleet_ctl, the operator's command line, run as a subprocess against a lockstep daemon
+# and agents (domains 127-129). One resource lock: its tests take turns on three domains.
+add_executable(dds_ctl_tests dds_ctl_test.cpp)
+target_link_libraries(dds_ctl_tests PRIVATE fleet_launch_lib GTest::gtest_main)
+target_compile_definitions(dds_ctl_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}"
+  FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(dds_ctl_tests fleet_daemon fleet_agent fleet_ctl)
+gtest_discover_tests(dds_ctl_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 120 LABELS dds RESOURCE_LOCK fleet_ctl_domains)
+
+# The daemon's web view with a real fleet (domain 115, 127.0.0.1:18115): options,
+# a taken port, a hundred page clients and bad goals beside a lockstep run.
+pkg_check_modules(HTTPLIB_TEST_CLIENT QUIET IMPORTED_TARGET cpp-httplib)
+add_executable(dds_web_view_tests dds_web_view_test.cpp)
+target_link_libraries(dds_web_view_tests PRIVATE fleet_launch_lib PkgConfig::HTTPLIB_TEST_CLIENT
+  nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(dds_web_view_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}"
+  FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(dds_web_view_tests fleet_daemon fleet_agent)
+gtest_discover_tests(dds_web_view_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds)

@@ -160,15 +160,6 @@ struct RawCommandReader {
   std::map<std::string, std::size_t> seen;
 };
 
-struct Exit {
-  int code;
-  std::string output;
-};
-Exit run_program(const std::string& args, const std::string& log) {
-  const int rc = std::system((std::string(FLEET_BIN_DIR) + "/" + args + " >" + log + " 2>&1").c_str());
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, read_text(log)};
-}
-
 }  // namespace
 
 TEST(Credentials, MissingExpiredForeignAndUnsignedFilesAreNamed) {

@@ -2,6 +2,7 @@
 // Fixtures for the DDS integration tests: each test owns a domain id (so ctest -j
 // cannot cross-talk), real daemon and agent processes, and cleans up after itself.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -55,6 +56,19 @@ inline std::string read_text(const std::string& path) {
   std::ifstream in(path);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
+
+#ifdef FLEET_BIN_DIR
+struct Exit {
+  int code;            ///< the exit code; -1 when killed by a signal
+  std::string output;  ///< stdout and stderr
+};
+/// Runs "PROGRAM ARGS..." (a program of the build, words split by the shell) to its
+/// end, its output into `log`.
+inline Exit run_program(const std::string& args, const std::string& log) {
+  const int rc = std::system((std::string(FLEET_BIN_DIR) + "/" + args + " >" + log + " 2>&1").c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, read_text(log)};
+}
+#endif
 
 /// Shared-memory segments of killed processes are left in /dev/shm; remove them.
 inline void clean_shared_memory() {

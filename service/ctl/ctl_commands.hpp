@@ -1,0 +1,39 @@
+#pragma once
+// fleet_ctl's subcommands; each returns the process's exit code (below) and throws
+// UsageError for bad input, anything else for a DDS failure.
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "fleet_view.hpp"
+
+namespace fleet::ctl {
+
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitRejected = 1,  ///< the daemon rejected the goal
+  kExitUsage = 2,     ///< bad usage or input: nothing was sent
+  kExitNoAnswer = 3,  ///< no daemon within --wait, or no answer within --timeout
+  kExitFailure = 4,   ///< DDS or credentials failure
+};
+
+struct GoalArgs {
+  std::string id, x, y;  ///< as typed: checked before anything is sent
+  double timeout = 5.0;  ///< s for the daemon's answer, once it is found
+};
+
+struct WatchArgs {
+  bool json = false;        ///< one JSON object per line even on a terminal
+  std::uint64_t count = 0;  ///< lines (or redraws) after which to exit; 0: until signalled
+  double interval = 1.0;    ///< s between diagnostics lines (the daemon sends one per tick)
+};
+
+int run_agents(const CtlOptions& o, bool json, bool all, const std::atomic<bool>& stop);
+int run_goal(const CtlOptions& o, const GoalArgs& g, const std::atomic<bool>& stop);
+int run_watch(const CtlOptions& o, const WatchArgs& w, const std::atomic<bool>& stop);
+int run_world(const CtlOptions& o, bool json, const std::atomic<bool>& stop);
+
+/// Waits for the daemon; on failure says so on stderr (exit kExitNoAnswer).
+bool found_daemon(FleetView& view, const CtlOptions& o);
+
+}  // namespace fleet::ctl

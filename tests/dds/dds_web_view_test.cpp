@@ -1,0 +1,116 @@
+// The daemon's web view with a real fleet (domain 115, the page on 127.0.0.1:18115):
+// bad options refused before anything starts, a taken port named; and while a
+// hundred page clients stream snapshots and bad goals are posted, the daemon keeps
+// serving its agents: the run is still the in-process simulator's, bit for bit.
+#include "dds_test_support.hpp"  // first: httplib.h defines macros Eigen's headers trip on
+#include "fleet/sim/simulator.hpp"
+
+#include <httplib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+namespace fleet::test {
+namespace {
+
+int view_port() { return 18115 + domain_offset(); }
+
+std::string token_file(const std::string& dir) { return write_file(dir + "/token", "web-view-test-token-0123\n"); }
+
+TEST_F(DdsTest, BadWebViewOptionsAreRefusedBeforeAnythingStartsAndATakenPortIsNamed) {
+  const std::string dir = scratch_dir("web_options");
+  const std::string daemon = "fleet_daemon " + scenario_path("doorway") + " --domain " + std::to_string(test_domain(115));
+  Exit e = run_program(daemon + " --http 127.0.0.1:http", dir + "/bad_port.log");
+  EXPECT_EQ(e.code, 1) << e.output;
+  EXPECT_NE(e.output.find("--http '127.0.0.1:http': expected HOST:PORT"), std::string::npos) << e.output;
+  e = run_program(daemon + " --http 127.0.0.1:" + std::to_string(view_port()) + " --http-token-file " + dir + "/none",
+                  dir + "/no_token.log");
+  EXPECT_EQ(e.code, 1) << e.output;
+  EXPECT_NE(e.output.find("/none: cannot be read"), std::string::npos) << e.output;
+  write_file(dir + "/short", "abc\n");
+  e = run_program(daemon + " --http :" + std::to_string(view_port()) + " --http-token-file " + dir + "/short",
+                  dir + "/short_token.log");
+  EXPECT_EQ(e.code, 1) << e.output;
+  EXPECT_NE(e.output.find("16 characters or more"), std::string::npos) << e.output;
+  // The port is someone else's: named, exit 2 (the unit restarts it, docs/operations.md).
+  const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(view_port()));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::listen(s, 1), 0);
+  e = run_program(daemon + " --http 127.0.0.1:" + std::to_string(view_port()), dir + "/taken.log");
+  ::close(s);
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_NE(e.output.find("cannot listen on 127.0.0.1:" + std::to_string(view_port())), std::string::npos) << e.output;
+}
+
+// Bad goals through the web view: every one refused with its reason and status.
+void post_bad_goals(const std::string& token) {
+  httplib::Client c("127.0.0.1", view_port());
+  auto post = [&](const std::string& body, const std::string& tok) {
+    httplib::Headers h;
+    if (!tok.empty()) h.emplace("Authorization", "Bearer " + tok);
+    return c.Post("/api/goal", h, body, "application/json");
+  };
+  const std::string ok = R"({"agent":"a","x":3,"y":2})";
+  auto r = post(ok, "");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 401) << r->body;
+  EXPECT_EQ(post(ok, "not-the-token-not-the-token")->status, 401);
+  r = post(R"({"agent":"a","x":"three","y":2})", token);
+  EXPECT_EQ(r->status, 400) << r->body;
+  EXPECT_NE(r->body.find("'x' must be a number"), std::string::npos) << r->body;
+  r = post(R"({"agent":"a","x":300,"y":2})", token);
+  EXPECT_EQ(r->status, 422) << r->body;
+  EXPECT_NE(r->body.find("out of bounds"), std::string::npos) << r->body;
+  r = post(R"({"agent":"nobody","x":3,"y":2})", token);
+  EXPECT_EQ(r->status, 404) << r->body;
+  EXPECT_NE(r->body.find("unknown agent id"), std::string::npos) << r->body;
+  r = post(std::string(1 << 20, 'x'), token);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 413);
+}
+
+TEST_F(DdsTest, AHundredPageClientsAndBadGoalsLeaveTheLockstepRunTheSimulators) {
+  const Scenario s = load_scenario(scenario_path("doorway"));
+  const std::string dir = scratch_dir("web_clients");
+  FleetRunOptions o = options(scenario_path("doorway"), 115, dir);
+  o.daemon_args = {"--http", "127.0.0.1:" + std::to_string(view_port()), "--http-token-file", token_file(dir),
+                   "--lockstep-pace", "80"};  // about 6 s: long enough for the clients to be served during it
+  FleetRun run(s, o);
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 5; }, 60.0)) << "logs in " << dir;
+  std::atomic<int> served{0};
+  std::vector<std::thread> clients;
+  for (int i = 0; i < 100; ++i)
+    clients.emplace_back([&served] {
+      httplib::Client c("127.0.0.1", view_port());
+      c.set_read_timeout(20, 0);
+      std::string got;
+      int snapshots = 0;
+      c.Get("/api/events", [&](const char* data, size_t n) {
+        got.append(data, n);
+        for (std::size_t at; (at = got.find("\n\n")) != std::string::npos; got.erase(0, at + 2))
+          snapshots += got.compare(0, 15, "event: snapshot") == 0 && got.find("\"agents\"") != std::string::npos;
+        return snapshots < 2;
+      });
+      if (snapshots >= 2) ++served;
+    });
+  post_bad_goals("web-view-test-token-0123");
+  for (auto& t : clients) t.join();
+  EXPECT_EQ(served, 100);
+  ASSERT_TRUE(run.poll_until([&] { return run.all_arrived(); }, 120.0)) << "logs in " << dir;
+  const RunRecord r = run.record(run.settle());
+  run.shutdown();
+  Simulator sim(s, SimulatorOptions{});
+  EXPECT_TRUE(same_trajectories(r, sim.run()));
+}
+
+}  // namespace
+}  // namespace fleet::test
