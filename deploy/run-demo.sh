@@ -7,14 +7,22 @@
 # With --secure (first), the fleet runs with DDS Security (docs/security.md): credentials
 # for the scenario's agents are made under ./out/fleet-pki (kept between runs) and
 # every process presents its own.
-#   deploy/run-demo.sh [--secure] [SCENARIO] [extra fleet_launch options, e.g. --realtime]
+# With --view (first), the daemon serves its live web view on 127.0.0.1:8080
+# (FLEET_VIEW_PORT): the run goes at the scenario's own pace (lockstep, 20 ticks/s),
+# the page's URL with the token for goals is printed, and the fleet keeps running
+# for goals from the page or fleet_ctl until Ctrl-C (docs/operations.md).
+#   deploy/run-demo.sh [--secure] [--view] [SCENARIO] [extra fleet_launch options, e.g. --realtime]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 secure=()
-if [ "${1:-}" = "--secure" ]; then
-  secure=(--security "$root/out/fleet-pki")
-  shift
-fi
+view=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --secure) secure=(--security "$root/out/fleet-pki"); shift ;;
+    --view) view=(--pace 20 --http "127.0.0.1:${FLEET_VIEW_PORT:-8080}" --hold); shift ;;
+    *) break ;;
+  esac
+done
 scenario="${1:-$root/service/scenarios/doorway.yaml}"
 shift || true
 "$root/deploy/build.sh"
@@ -26,4 +34,4 @@ fi
 export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$root/deploy/fastdds/local_host.xml}"
 "$root/build/bin/fleet_scenario" check "$scenario"
 exec "$root/build/bin/fleet_launch" "$scenario" --controller spgp --seed 1 --domain "${FLEET_DOMAIN:-42}" \
-  --out-dir "$root/out" "${secure[@]}" "$@"
+  --out-dir "$root/out" "${secure[@]}" "${view[@]}" "$@"
