@@ -34,6 +34,23 @@ TEST(FleetController, AnAbsentAgentIsNotPlannedAroundButADeadOneIs) {
 }
 
 
+// A goal the controller refuses (outside the world) leaves no trace: later replans
+// draw the same random streams, so the run stays the one without that request
+// (a lockstep run over DDS must stay the in-process simulator's whatever operators send).
+TEST(FleetController, ARefusedGoalChangesNothingLater) {
+  BlockedLine plain, refused;
+  std::string error;
+  EXPECT_FALSE(refused.c.set_goal(0, refused.states[0].position, Vec2(9.0, 9.0), &error));
+  EXPECT_FALSE(error.empty());
+  for (BlockedLine* f : {&plain, &refused}) {
+    f->c.set_obstacle(1, true);  // b is gone: a replans around it
+    f->c.tick(0.0, f->states);
+  }
+  ASSERT_GT(plain.c.path(0).size(), 2u);
+  EXPECT_EQ(plain.c.path(0), refused.c.path(0));
+  EXPECT_EQ(plain.c.spec(0).goal, refused.c.spec(0).goal);
+}
+
 TEST(FleetController, AnUnheardAgentIsADiscWhereItCanBeAndShrinksBackWhenHeard) {
   // a drives at 0.5 m/s straight at b, 0.75 m away (centres). Bodies of 0.2 m leave
   // 0.35 m, more than its 0.125 m braking distance; b held 0.3 m wider leaves 0.05 m.

@@ -112,11 +112,12 @@ bool FleetController::set_goal(std::size_t i, const Vec2& position, const Vec2& 
                                std::string* error) {
   Agent& a = agents_.at(i);
   const PlanResult plan = planner_->plan(position, goal, a.spec.radius,
-                                         derive_seed(options_.seed, kReplanStream + 65536ULL * a.index + a.replans++));
-  if (!plan.ok()) {
+                                         derive_seed(options_.seed, kReplanStream + 65536ULL * a.index + a.replans));
+  if (!plan.ok()) {  // refused: no trace, not even a random draw (later replans keep their seeds)
     if (error) *error = plan.message;
     return false;
   }
+  ++a.replans;
   a.spec.goal = goal;
   a.has_goal = true;
   a.tracker.set_path(plan.waypoints);
