@@ -257,6 +257,24 @@ TEST_F(ViewServerTest, RecordedRunsAreListedAndServedButNothingOutsideTheirDirec
   EXPECT_TRUE(RunLibrary::plain_name("doorway_dds_spgp_s1"));
 }
 
+// httplib's own socket options would let a second server share the port (SO_REUSEPORT).
+TEST_F(ViewServerTest, ASecondServerOnTheSamePortIsRefusedNotShared) {
+  start();
+  ViewServerOptions o;
+  o.port = server_->port();
+  o.token = kToken;
+  LiveView other_view("{}");
+  GoalInbox other_goals;
+  try {
+    ViewServer second(other_view, other_goals, o);
+    ADD_FAILURE() << "a second server bound port " << o.port;
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot listen on 127.0.0.1:" + std::to_string(o.port)), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(client().Get("/api/world")->status, 200);  // the first still serves
+}
+
 TEST(ListenAddress, HostAndPortAreParsedAndNonsenseIsNamed) {
   std::string host;
   int port = 0;

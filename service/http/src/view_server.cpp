@@ -1,6 +1,7 @@
 #include "fleet/http/view_server.hpp"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <cmath>
 #include <cstdio>
@@ -110,10 +111,22 @@ ViewServer::ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions optio
   server_->set_read_timeout(5, 0);
   server_->set_write_timeout(5, 0);
   routes();
+  // httplib's default socket options set SO_REUSEPORT: a second daemon on the same
+  // port would then share it silently. SO_REUSEADDR only (a restart is not held up by
+  // the old socket's TIME_WAIT), and the socket is kept to widen its backlog below.
+  int listener = -1;
+  server_->set_socket_options([&listener](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    listener = sock;
+  });
   port_ = o_.port == 0 ? server_->bind_to_any_port(o_.host) : (server_->bind_to_port(o_.host, o_.port) ? o_.port : -1);
   if (port_ < 0)
     throw std::runtime_error("web view: cannot listen on " + o_.host + ":" + std::to_string(o_.port) +
                              " (address in use, or not an address of this host)");
+  // Debian's cpp-httplib listens with a backlog of 5: a hundred pages opening at once
+  // lost SYNs and waited for TCP's retries (1, 3, 7 s). Listening again widens it.
+  if (listener >= 0) ::listen(listener, SOMAXCONN);
   thread_ = std::thread([this] { server_->listen_after_bind(); });
 }
 
