@@ -447,22 +447,8 @@ void CoordinatorNode::update_view(const msg::TickDiagnostics& d) {
     a.path = controller_.path(i);
     agents.push_back(std::move(a));
   }
-  http::DiagnosticsView v;
-  v.tick = d.tick();
-  v.period = d.period();
-  v.compute_ms = d.compute_ms();
-  v.late_ms = d.late_ms();
-  v.agents_served = d.agents_served();
-  v.stale_agents = d.stale_agents();
-  v.qp_components = d.qp_components();
-  v.qp_fast = d.qp_fast();
-  v.qp_ipopt = d.qp_ipopt();
-  v.fallbacks = d.fallbacks();
-  v.overruns = d.overruns();
-  v.on_time_ratio = d.on_time_ratio();
-  v.oldest_state_ms = d.oldest_state_ms();
-  v.lockstep = options_.lockstep;
-  web_->view().publish(d.tick(), static_cast<double>(d.tick()) * scenario_.controller.dt, std::move(agents), v, now);
+  web_->view().publish(d.tick(), static_cast<double>(d.tick()) * scenario_.controller.dt, std::move(agents),
+                       diagnostics_view(d, options_.lockstep), now);
 }
 
 void CoordinatorNode::listen_to_states_of(const std::string& id) {

@@ -41,6 +41,25 @@ http::ViewServerOptions server_options(const WebViewOptions& o) {
 
 }  // namespace
 
+http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool lockstep) {
+  http::DiagnosticsView v;
+  v.tick = d.tick();
+  v.period = d.period();
+  v.compute_ms = d.compute_ms();
+  v.late_ms = d.late_ms();
+  v.agents_served = d.agents_served();
+  v.stale_agents = d.stale_agents();
+  v.qp_components = d.qp_components();
+  v.qp_fast = d.qp_fast();
+  v.qp_ipopt = d.qp_ipopt();
+  v.fallbacks = d.fallbacks();
+  v.overruns = d.overruns();
+  v.on_time_ratio = d.on_time_ratio();
+  v.oldest_state_ms = d.oldest_state_ms();
+  v.lockstep = lockstep;
+  return v;
+}
+
 std::string read_token_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("--http-token-file " + path + ": cannot be read");

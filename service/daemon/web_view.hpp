@@ -7,6 +7,7 @@
 #include "fleet/http/goal_inbox.hpp"
 #include "fleet/http/live_view.hpp"
 #include "fleet/http/view_server.hpp"
+#include "FleetMsgs.h"
 #include "fleet/scenario/scenario.hpp"
 
 namespace fleet {
@@ -33,6 +34,9 @@ class DaemonWebView {
   http::GoalInbox goals_;
   std::unique_ptr<http::ViewServer> server_;  ///< last: stops before the view and inbox go
 };
+
+/// A tick's diagnostics sample as the view shows it.
+http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool lockstep);
 
 /// The token in `path`: its first line, without surrounding blanks; throws naming
 /// the file when it is missing, unreadable, empty or shorter than 16 characters.
