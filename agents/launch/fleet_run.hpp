@@ -123,6 +123,8 @@ class FleetRun {
   }
   std::uint64_t latest_tick(std::size_t i) const { return tracks_[i].empty() ? 0 : tracks_[i].rbegin()->first; }
 
+  /// Every state recorded of agent i, by tick: measured ones only (no gap filled).
+  const std::map<std::uint64_t, AgentState>& track(std::size_t i) const { return tracks_[i]; }
   /// Every recorded position of agent i, in tick order.
   std::vector<Vec2> positions(std::size_t i) const {
     std::vector<Vec2> out;

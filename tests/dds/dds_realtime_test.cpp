@@ -51,6 +51,35 @@ class CpuHogs {
 };
 }  // namespace
 
+namespace {
+
+// The smallest gap between two agents' measured states of one tick, or between an
+// agent's measured state and a wall, over every recorded tick (none interpolated).
+struct MeasuredClearance {
+  double worst = 1e9;  ///< m; below 0: an overlap
+  std::string where;
+};
+MeasuredClearance measured_clearance(const Scenario& s, const FleetRun& run) {
+  MeasuredClearance c;
+  const WallMap walls = s.world.wall_map();
+  auto note = [&](double gap, const std::string& what, std::uint64_t k) {
+    if (gap >= c.worst) return;
+    c.worst = gap;
+    c.where = "smallest gap " + std::to_string(gap) + " m, " + what + " at tick " + std::to_string(k);
+  };
+  for (std::size_t i = 0; i < s.agents.size(); ++i)
+    for (const auto& [k, si] : run.track(i)) {
+      note(walls.clearance(si.position, 1.0) - s.agents[i].radius, s.agents[i].id + " and a wall", k);
+      for (std::size_t j = i + 1; j < s.agents.size(); ++j)
+        if (const auto it = run.track(j).find(k); it != run.track(j).end())
+          note((si.position - it->second.position).norm() - s.agents[i].radius - s.agents[j].radius,
+               s.agents[i].id + " and " + s.agents[j].id, k);
+    }
+  return c;
+}
+
+}  // namespace
+
 TEST_F(DdsTest, RealTimeUnderCpuStarvationHasNoCollisionNorOverspeed) {
   // Both cores hogged by busy processes while ten agent processes and the daemon run
   // the hallway in real time: ticks come late and commands miss their steps, and the
@@ -68,10 +97,14 @@ TEST_F(DdsTest, RealTimeUnderCpuStarvationHasNoCollisionNorOverspeed) {
   for (std::size_t i = 0; i < s.agents.size(); ++i) final_speed.push_back(run.latest(i).velocity.norm());
   std::vector<bool> at_goal;
   for (std::size_t i = 0; i < s.agents.size(); ++i) at_goal.push_back(run.at_goal(i));
+  const MeasuredClearance measured = measured_clearance(s, run);
   run.shutdown();
   const RunMetrics m = compute_metrics(s, r, {});
   EXPECT_EQ(m.collisions, 0) << "min separation " << m.min_separation << " m, min wall clearance "
-                             << m.min_wall_clearance << " m";
+                             << m.min_wall_clearance << " m in the record (" << run.interpolated_ticks()
+                             << " agent ticks interpolated); measured states only: " << measured.where;
+  // The whole run, past any gap the record ends at, without interpolation.
+  EXPECT_GE(measured.worst, -1e-6) << measured.where;
   EXPECT_GT(r.ticks, 100);
   double top = 0.0;
   for (std::size_t i = 0; i < r.agents.size(); ++i)
