@@ -44,16 +44,8 @@ self="$root/deploy/multicast-starts.sh"
 if [[ "${1:-}" == "--exec-in" ]]; then
   ns="$2"
   shift 2
-  here="$(ip netns identify $$ 2>/dev/null || true)"
-  if [[ "$here" != "$ns" ]]; then
-    echo "multicast-starts: refusing to start $1 outside network namespace $ns (in '${here:-the host}')" >&2
-    exit 70
-  fi
-  links="$(ip -o link show | awk -F': ' '{print $2}' | sed 's/@.*//' | tr '\n' ' ')"
-  if [[ "$links" != "lo " ]]; then
-    echo "multicast-starts: namespace $ns has interfaces '$links'; expected only lo" >&2
-    exit 70
-  fi
+  source "$root/deploy/netns-guard.sh"
+  netns_guard multicast-starts "$ns" lo
   exec "$@"
 fi
 

@@ -37,16 +37,8 @@ self="$root/deploy/netfault.sh"
 if [[ "${1:-}" == "--exec-in" ]]; then
   ns="$2" profile="$3"
   shift 3
-  here="$(ip netns identify $$ 2>/dev/null || true)"
-  if [[ "$here" != "$ns" ]]; then
-    echo "netfault: refusing to start $1 outside network namespace $ns (in '${here:-the host}')" >&2
-    exit 70
-  fi
-  links="$(ip -o link show | awk -F': ' '{print $2}' | sed 's/@.*//' | sort | tr '\n' ' ')"
-  if [[ "$links" != "lo ${ns#fleetnf_}v " && "$links" != "${ns#fleetnf_}v lo " ]]; then
-    echo "netfault: namespace $ns has interfaces '$links'; expected only lo and its veth" >&2
-    exit 70
-  fi
+  source "$root/deploy/netns-guard.sh"
+  netns_guard netfault "$ns" lo "${ns#fleetnf_}v"
   export FASTRTPS_DEFAULT_PROFILES_FILE="$profile"
   exec "$@"
 fi

@@ -426,8 +426,9 @@ http::GoalOutcome CoordinatorNode::decide_goal(const std::string& id, const std:
 }
 
 void CoordinatorNode::update_view(const msg::TickDiagnostics& d) {
+  if (!web_) return;  // every tick: nothing more without a view
   const double now = wall_clock();
-  if (!web_ || !web_->view().due(now)) return;
+  if (!web_->view().due(now)) return;
   std::vector<http::AgentView> agents;
   agents.reserve(slots_.size());
   for (std::size_t i = 0; i < slots_.size(); ++i) {

@@ -1,7 +1,6 @@
 #include "web_view.hpp"
 
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>

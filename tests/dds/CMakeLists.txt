@@ -73,4 +73,6 @@ target_link_libraries(dds_web_view_tests PRIVATE fleet_launch_lib PkgConfig::HTT
 target_compile_definitions(dds_web_view_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}"
   FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(dds_web_view_tests fleet_daemon fleet_agent)
-gtest_discover_tests(dds_web_view_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds)
+# Both tests use domain 115 and port 18115: they take turns.
+gtest_discover_tests(dds_web_view_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300 LABELS dds RESOURCE_LOCK fleet_web_view_domain)

@@ -38,6 +38,8 @@ TEST_F(DdsTest, BadWebViewOptionsAreRefusedBeforeAnythingStartsAndATakenPortIsNa
   EXPECT_NE(e.output.find("16 characters or more"), std::string::npos) << e.output;
   // The port is someone else's: named, exit 2 (the unit restarts it, docs/operations.md).
   const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+  const int yes = 1;  // a listener of the port's last user may linger in TIME_WAIT
+  ::setsockopt(s, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(static_cast<std::uint16_t>(view_port()));

@@ -27,7 +27,7 @@ std::string world_json(const Scenario& s, bool with_agents) {
     for (const AgentSpec& a : s.agents) agents.push_back({{"id", a.id}, {"radius", a.radius}, {"goal", point(a.goal)}});
     j["agents"] = std::move(agents);
   }
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);  // a name not UTF-8 is not fatal
 }
 
 bool write_world_json_file(const Scenario& s, const std::string& path, std::string* error) {
