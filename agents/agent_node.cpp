@@ -38,24 +38,28 @@ AgentNode::AgentNode(AgentNodeOptions options)
 }
 
 void AgentNode::publish_state(std::uint32_t command_lag) {
+  publish({0, sim_.tick(), sim_.state(), command_lag});
+  if (!o_.latency_out.empty()) {
+    sent_at_[sim_.tick()] = wall_clock();
+    while (sent_at_.size() > 256) sent_at_.erase(sent_at_.begin());
+  }
+}
+
+void AgentNode::publish(const StateOut& st) {
   msg::AgentState m;
   m.agent_id(o_.id);
-  m.position(dds::to_msg(sim_.state().position));
-  m.velocity(dds::to_msg(sim_.state().velocity));
+  m.position(dds::to_msg(st.state.position));
+  m.velocity(dds::to_msg(st.state.velocity));
   m.stamp(dds::now_msg());
-  m.tick(sim_.tick());
-  m.command_lag(command_lag);
+  m.tick(st.tick);
+  m.command_lag(st.command_lag);
   const double t0 = wall_clock();
   state_writer_.write(m);
   // A write is a copy into a transport; one that takes half a watchdog period held
   // up this loop, watchdog included. Seen while the daemon was stopped (SIGSTOP) in
   // mid-exchange over shared memory: the write returned only when it resumed.
   if (const double took = wall_clock() - t0; took > 0.5 * o_.watchdog)
-    spdlog::warn("agent '{}': publishing the state of tick {} blocked for {:.2f} s", o_.id, sim_.tick(), took);
-  if (!o_.latency_out.empty()) {
-    sent_at_[sim_.tick()] = wall_clock();
-    while (sent_at_.size() > 256) sent_at_.erase(sent_at_.begin());
-  }
+    spdlog::warn("agent '{}': publishing the state of tick {} blocked for {:.2f} s", o_.id, st.tick, took);
 }
 
 void AgentNode::take_commands(double now) {
@@ -69,32 +73,16 @@ void AgentNode::take_commands(double now) {
       continue;
     }
     const Vec2 u = dds::from_msg(cmd.acceleration());
-    if (o_.lockstep) {
-      // The command of this very step; a restarted coordinator may be ahead of us.
-      if (!is_finite(u) || u.norm() > o_.max_accel * (1.0 + 1e-6) || cmd.tick() < sim_.tick()) {
-        if (cmd.tick() >= sim_.tick())
-          spdlog::warn("agent '{}': command of tick {} ignored (non-finite or beyond alpha)", o_.id, cmd.tick());
-        continue;
-      }
-      sim_.set_tick(cmd.tick());
-      sim_.step_with(u);
-      publish_state(0);
-      last_publish_ = now;
-    } else {
-      const auto receipt = sim_.receive(u, cmd.state_tick(), cmd.valid_through_tick());
-      if (receipt == SimulatedAgent::Receipt::Invalid) {
-        if (now - last_invalid_note_ > 1.0) {
-          spdlog::warn("agent '{}': command for state {} (valid through {}) ignored: non-finite, beyond alpha "
-                       "or for a state not yet sent", o_.id, cmd.state_tick(), cmd.valid_through_tick());
-          last_invalid_note_ = now;
-        }
-        continue;
-      }
-      // The wait of the state just sent tells where the coordinator's tick is: move
-      // the next sample now, before it is due.
-      if (cmd.state_tick() == sim_.tick()) clock_.correct(cmd.state_wait(), cmd.tick() == cmd.state_tick());
-      sim_.answered(cmd.state_tick(), cmd.tick());
+    // The command of this very step; a restarted coordinator may be ahead of us.
+    if (!is_finite(u) || u.norm() > o_.max_accel * (1.0 + 1e-6) || cmd.tick() < sim_.tick()) {
+      if (cmd.tick() >= sim_.tick())
+        spdlog::warn("agent '{}': command of tick {} ignored (non-finite or beyond alpha)", o_.id, cmd.tick());
+      continue;
     }
+    sim_.set_tick(cmd.tick());
+    sim_.step_with(u);
+    publish_state(0);
+    last_publish_ = now;
     if (braking_) spdlog::info("agent '{}': commands are back", o_.id);
     braking_ = false;
     last_command_ = now;
@@ -105,41 +93,90 @@ void AgentNode::take_commands(double now) {
   }
 }
 
-int AgentNode::run(const std::atomic<bool>& stop) {
-  // Speak only once a coordinator can answer: a state the daemon sees before our
-  // command reader has matched would get its command lost (commands are volatile).
+void AgentNode::wait_for_coordinator(const std::atomic<bool>& stop) {
   const double t0 = wall_clock();
   while (!stop.load() && command_reader_.matched() == 0 && wall_clock() - t0 < 30.0)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
+}
+
+int AgentNode::run(const std::atomic<bool>& stop) {
+  const int rc = o_.lockstep ? run_lockstep(stop) : run_realtime(stop);
+  if (!o_.latency_out.empty() && !write_latency_log(o_.latency_out, latencies_))
+    spdlog::error("agent '{}': cannot write {}", o_.id, o_.latency_out);
+  return rc;
+}
+
+int AgentNode::run_realtime(const std::atomic<bool>& stop) {
+  AgentLoopOptions lo;
+  lo.dt = o_.dt;
+  lo.watchdog = o_.watchdog;
+  lo.target_wait = o_.target_wait;
+  lo.record_latency = !o_.latency_out.empty();
+  AgentLoop loop({{o_.id, {o_.start, Vec2::Zero()}, o_.max_accel, o_.max_speed}}, lo,
+                 [](bool warning, const std::string& line) {
+                   if (warning)
+                     spdlog::warn("{}", line);
+                   else
+                     spdlog::info("{}", line);
+                 });
+  wait_for_coordinator(stop);
+  std::vector<StateOut> out;
+  loop.start(wall_clock(), out);
+  msg::AgentCommand cmd;
+  while (!stop.load()) {
+    for (const StateOut& st : out) publish(st);
+    out.clear();
+    // Sleep until a command arrives or the next step is due (and look at `stop` now
+    // and then). Polling every 2 ms instead cost each agent process about half of its CPU.
+    command_reader_.wait(std::clamp(loop.next_wake() - wall_clock(), 0.0, 0.1));
+    const double now = wall_clock();
+    while (command_reader_.take(cmd)) {
+      if (cmd.agent_id() != o_.id) {  // the content filter should have kept it away
+        if (now - last_invalid_note_ > 1.0) {
+          spdlog::warn("agent '{}': a command for '{}' reached it; ignored", o_.id, cmd.agent_id());
+          last_invalid_note_ = now;
+        }
+        continue;
+      }
+      loop.receive({cmd.agent_id(), dds::from_msg(cmd.acceleration()), cmd.tick(), cmd.state_tick(),
+                    cmd.valid_through_tick(), cmd.state_wait()},
+                   now);
+    }
+    loop.step_due(now, out);
+  }
+  latencies_ = loop.latencies();
+  return 0;
+}
+
+int AgentNode::run_lockstep(const std::atomic<bool>& stop) {
+  wait_for_coordinator(stop);
   publish_state(kNoCommandLag);
   last_command_ = last_publish_ = wall_clock();
   clock_.start(last_command_);
   double last_slow_note = 0.0;
   while (!stop.load()) {
-    // Sleep until a command arrives or the next thing to do: a step (real time,
-    // or braking), a repeat of an unanswered lockstep state, the watchdog. Polling
-    // every 2 ms instead cost each agent process about half of its CPU.
+    // Sleep until a command arrives or the next thing to do: a repeat of an unanswered
+    // state, the watchdog, or (braking) a step.
     double deadline = wall_clock() + 0.1;  // and look at `stop` now and then
-    deadline = std::min(deadline, (!o_.lockstep || braking_) ? clock_.next() : last_publish_ + o_.republish);
+    deadline = std::min(deadline, braking_ ? clock_.next() : last_publish_ + o_.republish);
     if (!braking_) deadline = std::min(deadline, last_command_ + o_.watchdog);
     command_reader_.wait(std::max(0.0, deadline - wall_clock()));
     double now = wall_clock();
     take_commands(now);
     if (!braking_ && now - last_command_ > o_.watchdog) {
-      // Real time: the world moves on, so no command means brake. Lockstep: the
-      // world waits for the daemon; brake only when it is gone (its World writer's
-      // liveliness lease ran out, or it left the domain), not when it is merely
-      // slow, so the trajectory does not depend on the machine's load.
-      if (!o_.lockstep || world_reader_.writers_not_known_dead() == 0) {
-        spdlog::warn("agent '{}': no command for {:.2f} s{}, braking to rest", o_.id, now - last_command_,
-                     o_.lockstep ? " and the daemon is gone" : "");
+      // The world waits for the daemon; brake only when it is gone (its World writer's
+      // liveliness lease ran out, or it left the domain), not when it is merely slow,
+      // so the trajectory does not depend on the machine's load.
+      if (world_reader_.writers_not_known_dead() == 0) {
+        spdlog::warn("agent '{}': no command for {:.2f} s and the daemon is gone, braking to rest", o_.id,
+                     now - last_command_);
         braking_ = true;
       } else if (now - last_slow_note > 5.0) {
         spdlog::info("agent '{}': no command for {:.2f} s; the daemon is alive, waiting", o_.id, now - last_command_);
         last_slow_note = now;
       }
     }
-    if (o_.lockstep && !braking_) {
+    if (!braking_) {
       if (now - last_publish_ > o_.republish) {  // the coordinator may not have heard us
         publish_state(0);
         last_publish_ = now;
@@ -147,23 +184,14 @@ int AgentNode::run(const std::atomic<bool>& stop) {
       clock_.start(now);
       continue;
     }
-    // Every step that fell due (a late process catches up: its robot did not stop),
-    // each with the held command if it may drive that step, else braking.
+    // Braking to rest, one step per period (every step that fell due).
     const int due = clock_.take_due(now);
-    if (due == 0) continue;
     for (int k = 0; k < due; ++k) {
-      std::uint32_t lag = kNoCommandLag;
-      if (braking_) {
-        sim_.step_braking();
-      } else {
-        lag = sim_.step();
-      }
-      publish_state(lag);
+      sim_.step_braking();
+      publish_state(kNoCommandLag);
     }
-    last_publish_ = now;
+    if (due > 0) last_publish_ = now;
   }
-  if (!o_.latency_out.empty() && !write_latency_log(o_.latency_out, latencies_))
-    spdlog::error("agent '{}': cannot write {}", o_.id, o_.latency_out);
   return 0;
 }
 

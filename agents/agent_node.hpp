@@ -13,6 +13,7 @@
 
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dynamics/double_integrator.hpp"
+#include "fleet/realtime/agent_loop.hpp"
 #include "fleet/realtime/latency_log.hpp"
 #include "fleet/realtime/sample_phase_lock.hpp"
 #include "fleet/realtime/simulated_agent.hpp"
@@ -45,8 +46,15 @@ class AgentNode {
   int run(const std::atomic<bool>& stop);
 
  private:
+  int run_lockstep(const std::atomic<bool>& stop);
+  /// Real time: the shared AgentLoop (fleet/realtime/agent_loop.hpp) with one robot.
+  int run_realtime(const std::atomic<bool>& stop);
   void publish_state(std::uint32_t command_lag);
+  void publish(const StateOut& s);
   void take_commands(double now);
+  /// Speak only once a coordinator can answer: a state the daemon sees before our
+  /// command reader has matched would get its command lost (commands are volatile).
+  void wait_for_coordinator(const std::atomic<bool>& stop);
 
   AgentNodeOptions o_;
   dds::FleetParticipant participant_;

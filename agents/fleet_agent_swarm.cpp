@@ -11,17 +11,14 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
-#include <deque>
 #include <memory>
-#include <map>
 #include <vector>
 #include <thread>
 
 #include "fleet/dds/convert.hpp"
 #include "fleet/dds/fleet_participant.hpp"
+#include "fleet/realtime/agent_loop.hpp"
 #include "fleet/realtime/latency_log.hpp"
-#include "fleet/realtime/sample_phase_lock.hpp"
-#include "fleet/realtime/simulated_agent.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 
 namespace {
@@ -30,12 +27,6 @@ void on_signal(int) { g_stop.store(true); }
 double wall_clock() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
-struct Sim {
-  fleet::SimulatedAgent agent;
-  double last_command = 0.0;
-  std::uint64_t answered = 0;  ///< newest state tick whose command latency was counted
-  std::deque<std::pair<std::uint64_t, double>> sent;  ///< recent (state tick, when published)
-};
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -108,10 +99,10 @@ int main(int argc, char** argv) {
     spdlog::error("{}", e.what());
     return 2;
   }
-  std::map<std::string, Sim> sims;
+  std::vector<fleet::AgentSetup> robots;
   for (std::size_t i = from; i < to; ++i) {
     const fleet::AgentSpec& a = s.agents[i];
-    sims.emplace(a.id, Sim{fleet::SimulatedAgent({a.start, fleet::Vec2::Zero()}, a.max_accel, a.max_speed, dt), 0.0, 0, {}});
+    robots.push_back({a.id, {a.start, fleet::Vec2::Zero()}, a.max_accel, a.max_speed});
     fleet::msg::AgentInfo m;
     m.agent_id(a.id);
     m.radius(a.radius);
@@ -124,89 +115,46 @@ int main(int argc, char** argv) {
   const double t0 = wall_clock();
   while (!g_stop.load() && commands.matched() == 0 && wall_clock() - t0 < 30.0)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  auto publish = [&](const std::string& id, Sim& sim, std::uint32_t lag) {
-    fleet::msg::AgentState m;
-    m.agent_id(id);
-    m.position(fleet::dds::to_msg(sim.agent.state().position));
-    m.velocity(fleet::dds::to_msg(sim.agent.state().velocity));
-    m.stamp(fleet::dds::now_msg());
-    m.tick(sim.agent.tick());
-    m.command_lag(lag);
-    state.write(m);
-    if (!latency_out.empty()) {
-      sim.sent.emplace_back(sim.agent.tick(), wall_clock());
-      if (sim.sent.size() > 8) sim.sent.pop_front();
+  fleet::AgentLoopOptions lo;
+  lo.dt = dt;
+  lo.watchdog = watchdog;
+  lo.adaptive_target = true;  // 50 states go out one write after the other
+  lo.record_latency = !latency_out.empty();
+  fleet::AgentLoop loop(std::move(robots), lo, [](bool warning, const std::string& line) {
+    spdlog::log(warning ? spdlog::level::warn : spdlog::level::info, "{}", line);
+  });
+  std::vector<fleet::StateOut> out;
+  auto publish = [&]() {
+    for (const fleet::StateOut& st : out) {
+      fleet::msg::AgentState m;
+      m.agent_id(loop.id(st.agent));
+      m.position(fleet::dds::to_msg(st.state.position));
+      m.velocity(fleet::dds::to_msg(st.state.velocity));
+      m.stamp(fleet::dds::now_msg());
+      m.tick(st.tick);
+      m.command_lag(st.command_lag);
+      state.write(m);
     }
+    out.clear();
   };
-  const double start = wall_clock();
-  for (auto& [id, sim] : sims) {
-    sim.last_command = start;
-    publish(id, sim, fleet::kNoCommandLag);  // tick 0: where it starts
-  }
-  spdlog::info("{} agents on domain {}, capacity {}", sims.size(), domain, capacity);
-  // The wait aimed at grows while some of our states miss their tick (a burst of many
-  // states spreads out: locking on the least waited one is not enough) and shrinks
-  // back slowly once none does.
-  double target = fleet::kTargetStateWait;
-  bool missed = false;
-  fleet::SampleClock clock(dt, target);
-  clock.start(start);
-  std::size_t braking = 0;
-  double shortest_wait = 1e9;  // over the commands answering our newest states
-  std::vector<fleet::LatencySample> latencies;
+  loop.start(wall_clock(), out);
+  publish();
+  spdlog::info("{} agents on domain {}, capacity {}", loop.size(), domain, capacity);
   fleet::msg::AgentCommand c;
   while (!g_stop.load()) {
     const double now = wall_clock();
-    while (commands.take(c)) {
-      auto it = sims.find(c.agent_id());
-      if (it == sims.end()) continue;
-      fleet::SimulatedAgent& agent = it->second.agent;
-      const fleet::Vec2 u = fleet::dds::from_msg(c.acceleration());
-      if (agent.receive(u, c.state_tick(), c.valid_through_tick()) == fleet::SimulatedAgent::Receipt::Invalid) continue;
-      it->second.last_command = now;
-      if (c.state_tick() == agent.tick() && c.state_wait() < shortest_wait) {
-        // Move the next sample now, before it is due, by the least waited state: the
-        // agent closest to missing its tick.
-        shortest_wait = c.state_wait();
-        clock.correct(shortest_wait, c.tick() == c.state_tick());
-      }
-      missed |= c.tick() > c.state_tick();  // answered a tick late
-      agent.answered(c.state_tick(), c.tick());
-      for (const auto& [tick, at] : it->second.sent)
-        if (tick == c.state_tick() && tick >= it->second.answered) {
-          latencies.push_back({now - at, c.state_wait()});
-          it->second.answered = tick + 1;
-        }
-    }
-    // Every step that fell due (a late process catches up: its robots did not stop).
-    const int due = clock.take_due(now);
-    if (due == 0) {
-      commands.wait(std::min(clock.next() - now, 0.005));
+    while (commands.take(c))
+      loop.receive({c.agent_id(), fleet::dds::from_msg(c.acceleration()), c.tick(), c.state_tick(),
+                    c.valid_through_tick(), c.state_wait()},
+                   now);
+    loop.step_due(now, out);
+    if (out.empty()) {
+      commands.wait(std::clamp(loop.next_wake() - now, 0.0, 0.005));
       continue;
     }
-    shortest_wait = 1e9;
-    std::size_t braking_now = 0;
-    for (int k = 0; k < due; ++k) {
-      braking_now = 0;
-      for (auto& [id, sim] : sims) {
-        const bool gone = now - sim.last_command > watchdog;
-        braking_now += gone;
-        std::uint32_t lag = fleet::kNoCommandLag;
-        if (gone)
-          sim.agent.step_braking();
-        else
-          lag = sim.agent.step();
-        publish(id, sim, lag);
-      }
-    }
-    target = missed ? std::min(target + 0.001, 0.25 * dt) : std::max(fleet::kTargetStateWait, target - 0.0001);
-    clock.set_target(target);
-    missed = false;
-    if (braking_now != braking)
-      spdlog::log(braking_now > braking ? spdlog::level::warn : spdlog::level::info,
-                  "{} of {} agents without a command for {} s, braking to rest", braking_now, sims.size(), watchdog);
-    braking = braking_now;
+    publish();
   }
+  const std::vector<fleet::LatencySample>& latencies = loop.latencies();
   if (!latency_out.empty() && !fleet::write_latency_log(latency_out, latencies))
     spdlog::error("cannot write {}", latency_out);
   return 0;

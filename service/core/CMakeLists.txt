@@ -20,10 +20,12 @@ add_library(fleet_core STATIC
   src/qp/kkt_certificate.cpp
   src/qp/coupling_components.cpp
   src/runtime/allocator_setup.cpp
+  src/coordination/coordinator.cpp
   src/realtime/tick_schedule.cpp
   src/realtime/sample_phase_lock.cpp
   src/realtime/command_validity.cpp
   src/realtime/simulated_agent.cpp
+  src/realtime/agent_loop.cpp
   src/realtime/latency_log.cpp
   src/realtime/possible_travel.cpp
   src/qp/safety_filter.cpp

@@ -32,20 +32,20 @@ int main(int argc, char** argv) {
                  "Agents served at most (scenario agents plus joiners); sizes every DDS resource limit")
       ->check(CLI::Range(1, fleet::dds::kMaxCapacity))
       ->capture_default_str();
-  app.add_flag("--lockstep", o.lockstep, "Tick k waits for every agent's state of tick k (reproducible)");
+  app.add_flag("--lockstep", o.coordinator.lockstep, "Tick k waits for every agent's state of tick k (reproducible)");
   app.add_option("--controller", controller, "sbc, spgp, orca or nhttc")
       ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc"}));
   app.add_option("--qp-solver", qp_solver, "SBC/SPGP safety-filter QP: auto (certified fast path) or ipopt")
       ->check(CLI::IsMember({"auto", "ipopt"}));
-  app.add_option("--seed", o.controller.seed, "Random seed (pseudo-goals, planning)");
-  app.add_option("--stale-after", o.stale_after, "Seconds without a state before an agent is stale");
-  app.add_option("--lockstep-timeout", o.lockstep_timeout, "Seconds a lockstep tick waits for a state");
-  app.add_option("--lockstep-pace", o.lockstep_pace,
+  app.add_option("--seed", o.coordinator.controller.seed, "Random seed (pseudo-goals, planning)");
+  app.add_option("--stale-after", o.coordinator.stale_after, "Seconds without a state before an agent is stale");
+  app.add_option("--lockstep-timeout", o.coordinator.lockstep_timeout, "Seconds a lockstep tick waits for a state");
+  app.add_option("--lockstep-pace", o.coordinator.lockstep_pace,
                  "Lockstep: at most this many ticks per second (e.g. 20 for the scenario's own pace, to watch it "
                  "in the web view); 0: as fast as the agents answer")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--startup-timeout", o.startup_timeout, "Seconds lockstep waits for the scenario's agents");
-  app.add_option("--max-time", o.max_time, "Stop after this much simulated time (0: run until signalled)");
+  app.add_option("--startup-timeout", o.coordinator.startup_timeout, "Seconds lockstep waits for the scenario's agents");
+  app.add_option("--max-time", o.coordinator.max_time, "Stop after this much simulated time (0: run until signalled)");
   app.add_option("--security", o.security.dir,
                  "DDS Security: the fleet's credentials (deploy/security/make-fleet-pki.sh OUT); off when unset");
   o.security.identity = "daemon";
@@ -71,8 +71,8 @@ int main(int argc, char** argv) {
   fleet::Scenario scenario;
   try {
     scenario = fleet::load_scenario(scenario_file);
-    o.controller.controller = fleet::parse_controller(controller);
-    o.controller.qp_solver = fleet::parse_qp_solver(qp_solver);
+    o.coordinator.controller.controller = fleet::parse_controller(controller);
+    o.coordinator.controller.qp_solver = fleet::parse_qp_solver(qp_solver);
     if (o.web.enabled()) {  // bad web options are bad arguments, before any DDS
       std::string host;
       int port = 0;

@@ -1,0 +1,236 @@
+#pragma once
+// The fleet manager's decisions, without DDS: which agents are in the fleet, which
+// of their states are believed, when a tick runs, what each agent is commanded and
+// what its status says. It takes timestamped inputs (announcements, states, goals)
+// and a clock reading with each call, and returns commands and statuses; the daemon
+// (service/daemon) moves them over DDS, and fleet_chaos runs the same decisions in
+// virtual time. Lockstep runs are bit-identical to the in-process Simulator.
+// Times are seconds of one monotonic clock (the caller's: steady clock or virtual);
+// positions in the world frame, m; velocities m/s; accelerations m/s^2.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fleet/control/fleet_controller.hpp"
+#include "fleet/realtime/command_validity.hpp"
+#include "fleet/realtime/tick_schedule.hpp"
+#include "fleet/scenario/scenario.hpp"
+
+namespace fleet {
+
+/// Opaque identity of the process that sends an agent's samples (a DDS participant's
+/// GUID prefix): a second process with the same id is ignored while the first lives.
+using SenderId = std::array<std::uint8_t, 12>;
+
+enum class LogLevel { Debug, Info, Warn, Error };
+using LogSink = std::function<void(LogLevel, const std::string&)>;
+
+struct CoordinatorOptions {
+  bool lockstep = false;          ///< tick k waits for every agent's state of tick k
+  double stale_after = 1.0;       ///< s without a state: the agent is stale (an obstacle)
+  double lockstep_timeout = 0.3;  ///< s a lockstep tick waits before marking agents stale
+  double lockstep_pace = 0.0;     ///< lockstep: ticks per s at most (0: as fast as the agents answer)
+  double state_grace = 0.003;     ///< real time: s past T_k a tick waits for a state of its period
+  double early_window = 0.0125;   ///< real time: s before T_k a tick may start once every state is in
+  double startup_timeout = 30.0;  ///< s lockstep waits for the scenario's agents at start
+  double jump_margin = 0.5;       ///< m tolerated beyond what the dynamics allow
+  double max_time = 0.0;          ///< simulated s after which the run ends (0: never)
+  CommandValidityParams validity; ///< real time: command validity and barrier margin per agent
+  FleetControllerOptions controller;
+};
+
+/// The status the coordinator publishes for one agent.
+enum class StatusMode { Idle, Navigating, Perturbing, Arrived, Braking, Stale, Rejected };
+const char* to_string(StatusMode m);
+
+struct AgentStatusReport {
+  std::string agent_id;
+  StatusMode mode = StatusMode::Idle;
+  std::uint64_t tick = 0;
+  Vec2 goal{0.0, 0.0};
+  bool has_pseudo_goal = false;
+  Vec2 pseudo_goal{0.0, 0.0};
+  std::string reason;
+};
+
+/// An agent's announcement (AgentInfo).
+struct Announcement {
+  std::string agent_id;
+  double radius = 0.0, max_accel = 0.0, max_speed = 0.0;  ///< m, m/s^2, m/s
+  SenderId sender{};
+};
+
+/// A state as an agent published it (AgentState).
+struct StateReport {
+  std::string agent_id;
+  Vec2 position{0.0, 0.0}, velocity{0.0, 0.0};
+  std::uint64_t tick = 0;
+  std::uint32_t command_lag = kNoCommandLag;
+  SenderId sender{};
+};
+
+/// A command for one agent (AgentCommand).
+struct AgentCommandOut {
+  std::size_t agent = 0;     ///< the coordinator's index
+  std::string agent_id;
+  Vec2 acceleration{0.0, 0.0};
+  std::uint64_t tick = 0;           ///< the coordinator's tick
+  AgentMode mode = AgentMode::Idle;
+  std::uint64_t state_tick = 0;     ///< the state it answers
+  std::uint64_t valid_through = 0;  ///< the last agent step it may drive
+  double state_wait = 0.0;          ///< s from the state's arrival to T_k
+};
+
+/// What one tick decided; its storage is reused by the next tick.
+struct CoordinatorTick {
+  std::uint64_t tick = 0;
+  std::vector<AgentCommandOut> commands;
+  std::vector<std::pair<std::size_t, PseudoGoalEvent>> new_pseudo_goals;
+  // Diagnostics of this tick (TickDiagnostics without its timing).
+  std::uint32_t served = 0, stale = 0;
+  TickStats stats;
+  double oldest_state_s = 0.0, max_margin_m = 0.0;
+};
+
+/// Why an announcement or a goal was refused for an id the coordinator cannot serve.
+struct Refusal {
+  bool refused = false;
+  std::string reason;
+};
+
+/// The outcome of a goal request.
+struct GoalDecision {
+  enum class Kind { Accepted, Rejected, UnknownAgent };
+  Kind kind = Kind::Rejected;
+  std::string reason;
+};
+
+/// What the caller's loop does next.
+struct LoopStep {
+  bool run_tick = false;  ///< run a tick now (begin_tick ... end_tick)
+  double wait_s = 0.0;    ///< otherwise: wait this long, or until a state arrives
+  bool finished = false;  ///< max_time reached
+};
+
+class Coordinator {
+ public:
+  /// `scenario` gives the world; its agents (may be none) are expected and keep their
+  /// goals, in order, so a lockstep run equals the in-process simulator. `log` receives
+  /// the coordinator's log lines (may be empty).
+  Coordinator(const Scenario& scenario, CoordinatorOptions options, LogSink log = {});
+  ~Coordinator();
+
+  const Scenario& scenario() const { return scenario_; }
+  const CoordinatorOptions& options() const { return options_; }
+
+  // ---- Inputs.
+  /// An announcement of an id the caller's gate admitted. Refused (the caller publishes
+  /// the refusal as a rejection status) when its limits are not finite and > 0; a second
+  /// process announcing a served id is ignored (its reason says so). Returns in
+  /// `announced` whether this was a new joiner's first announcement (the caller then
+  /// publishes `status` for it and listens to its states).
+  Refusal announce(const Announcement& a, double now, bool* announced = nullptr,
+                   AgentStatusReport* status = nullptr);
+  /// What became of a state sample.
+  enum class Intake {
+    Accepted,
+    Refused,  ///< implausible or not finite: the reason is the agent's status reason
+    Ignored,  ///< from a second process carrying a live agent's id
+    Unknown,  ///< an id never announced (or a first state without a position): `reason`
+              ///< is for the caller's rejection status
+  };
+  /// A state sample received at `now`.
+  Intake receive_state(const StateReport& s, double now, std::string* reason = nullptr);
+  /// A goal for agent `id`, from DDS or the web view; `request` names it in the reason.
+  GoalDecision decide_goal(const std::string& id, const std::string& request, const Vec2& goal);
+  /// A sample for agent `id` refused by the caller (e.g. a writer outside its partition):
+  /// kept as its status reason, logged at most once a second. False when `id` is not served.
+  bool refuse(const std::string& id, const std::string& why, double now);
+  /// Whether `id` holds a slot, and whether it announced itself but sent no state yet.
+  bool serves(const std::string& id) const { return index_.count(id) > 0; }
+  bool pending_join(const std::string& id) const { return pending_joins_.count(id) > 0; }
+
+  // ---- The loop.
+  /// What to do at `now`: run a tick, or wait (lockstep: for states; real time: for T_k).
+  /// `ready_to_start` (lockstep only): the caller's command writers have matched every
+  /// expected agent.
+  LoopStep poll(double now, bool ready_to_start = true);
+  /// Runs the tick `poll` asked for; `start` is the clock at its start. The caller sends
+  /// its commands (reporting any it could not send), then takes the statuses and calls
+  /// end_tick with the clock at the end.
+  const CoordinatorTick& begin_tick(double start);
+  /// The command of this tick for agent i could not be sent: its status says so.
+  void command_not_sent(std::size_t i);
+  /// This tick's statuses (changed ones, and each unchanged one once a second).
+  const std::vector<AgentStatusReport>& statuses();
+  /// Accounts the tick's timing (lateness, overruns) and returns it.
+  TickTiming end_tick(double end);
+  bool started() const { return started_; }
+  /// max_time reached: the run is over.
+  bool finished() const { return finished_; }
+  /// The tick the loop runs next.
+  std::uint64_t next_tick() const { return options_.lockstep ? k_ : schedule_.next_tick(); }
+
+  // ---- What it knows.
+  std::size_t size() const;
+  const AgentSpec& spec(std::size_t i) const { return controller_.spec(i); }
+  const std::string& id(std::size_t i) const { return controller_.spec(i).id; }
+  bool has_state(std::size_t i) const;
+  /// Stale, or (real time) not heard from recently enough to be commanded.
+  bool stale(std::size_t i) const;
+  /// The newest accepted state (the start before any).
+  const AgentState& state(std::size_t i) const;
+  const std::string& reason(std::size_t i) const;
+  std::uint64_t latest_tick() const { return latest_tick_; }
+  const FleetController& controller() const { return controller_; }
+  const TickSchedule& schedule() const { return schedule_; }
+
+  // Totals over the run.
+  struct Totals {
+    std::uint64_t qp_components = 0, qp_fast = 0, qp_ipopt = 0, ipopt_calls = 0, fallbacks = 0;
+  };
+  const Totals& totals() const { return totals_; }
+
+ private:
+  struct Slot;
+  void log(LogLevel level, const std::string& line) const {
+    if (log_) log_(level, line);
+  }
+  std::size_t join(const std::string& id, const Vec2& at, double now);
+  std::string implausible(const Slot& s, const AgentSpec& spec, const StateReport& m, double now) const;
+  void refuse_state(Slot& s, const std::string& id, const std::string& why, double now);
+  bool tick_ready(std::uint64_t k) const;
+  bool any_live() const;
+  void update_staleness(double now);
+  void mark_lockstep_stale(std::uint64_t k);
+  void hold_if_unheard(std::size_t i, double tick_start);
+  void compute(std::uint64_t k, double tick_start, double due_at);
+  void status_of(std::size_t i, std::uint64_t k, AgentMode mode);
+  std::vector<AgentStatusReport> statuses_;
+  std::vector<AgentMode> modes_;  ///< this tick's decided mode per agent
+
+  Scenario scenario_;
+  CoordinatorOptions options_;
+  LogSink log_;
+  FleetController controller_;
+  std::vector<Slot> slots_;
+  std::map<std::string, std::size_t> index_;
+  std::map<std::string, Announcement> pending_joins_;  ///< announced, no state yet
+  TickSchedule schedule_;
+  CoordinatorTick out_;
+  Totals totals_;
+  std::uint64_t latest_tick_ = 0;  ///< the last tick computed
+  // The loop.
+  bool started_ = false;
+  std::uint64_t k_ = 0;            ///< lockstep: the next tick
+  double t_start_ = -1.0, waiting_since_ = 0.0, paced_from_ = 0.0;
+  std::uint64_t paced_tick_ = 0;
+  double tick_start_ = 0.0;
+  bool finished_ = false, idle_ = false;
+};
+
+}  // namespace fleet

@@ -1,0 +1,103 @@
+#pragma once
+// The real-time side of an agent process without DDS: one robot (fleet_agent) or many
+// on one sampling clock (fleet_agent_swarm), and the same in fleet_chaos's virtual
+// time. Each robot is a SimulatedAgent (exact steps within its own limits; a command
+// drives only the steps it is valid for, else the robot brakes); the process samples
+// on the coordinator's tick grid (SampleClock, locked by the waits commands report),
+// takes every step that fell due when it wakes late, and brakes a robot that has had
+// no command for the watchdog period. Times are seconds of the caller's clock.
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "fleet/realtime/latency_log.hpp"
+#include "fleet/realtime/sample_phase_lock.hpp"
+#include "fleet/realtime/simulated_agent.hpp"
+
+namespace fleet {
+
+struct AgentSetup {
+  std::string id;
+  AgentState start;
+  double max_accel = 1.0;  ///< m/s^2
+  double max_speed = 0.5;  ///< m/s
+};
+
+struct AgentLoopOptions {
+  double dt = 0.05;        ///< s
+  double watchdog = 0.5;   ///< s without a command before a robot brakes on its own
+  double target_wait = kTargetStateWait;  ///< s a state should wait at the coordinator
+  /// Many robots in one process: their states go out one after the other, so the wait
+  /// aimed at grows while some of them are answered a tick late, and shrinks back slowly.
+  bool adaptive_target = false;
+  bool record_latency = false;  ///< keep state-to-command latencies (latencies())
+};
+
+/// A command as received (AgentCommand).
+struct CommandIn {
+  std::string agent_id;
+  Vec2 acceleration{0.0, 0.0};
+  std::uint64_t tick = 0, state_tick = 0, valid_through = 0;
+  double state_wait = 0.0;
+};
+
+/// A state to publish (AgentState).
+struct StateOut {
+  std::size_t agent = 0;  ///< index into the loop's robots
+  std::uint64_t tick = 0;
+  AgentState state;
+  std::uint32_t command_lag = kNoCommandLag;
+};
+
+class AgentLoop {
+ public:
+  using Log = std::function<void(bool warning, const std::string&)>;
+  AgentLoop(std::vector<AgentSetup> robots, AgentLoopOptions options, Log log = {});
+
+  /// The first sample, at `now`: every robot's state of tick 0 into `out`.
+  void start(double now, std::vector<StateOut>& out);
+  /// One command received at `now` (dropped when it is for no robot of ours or invalid).
+  void receive(const CommandIn& c, double now);
+  /// Every step that fell due by `now`, each robot's new state into `out`.
+  void step_due(double now, std::vector<StateOut>& out);
+  /// When the process should wake next (its next sample), s.
+  double next_wake() const { return clock_.next(); }
+
+  std::size_t size() const { return robots_.size(); }
+  const SimulatedAgent& robot(std::size_t i) const { return robots_[i].agent; }
+  const std::string& id(std::size_t i) const { return robots_[i].id; }
+  /// Robots braking because their commands stopped for the watchdog period.
+  std::size_t braking() const { return braking_; }
+  const std::vector<LatencySample>& latencies() const { return latencies_; }
+  /// Commands dropped as invalid (non-finite, beyond alpha, for a state not yet sent).
+  std::uint64_t invalid_commands() const { return invalid_; }
+
+ private:
+  struct Robot {
+    std::string id;
+    SimulatedAgent agent;
+    double last_command = 0.0;
+    bool gone = false;           ///< braking: no command for the watchdog period
+    std::uint64_t answered = 0;  ///< newest state tick whose latency was counted
+    std::deque<std::pair<std::uint64_t, double>> sent;  ///< recent (state tick, when published)
+  };
+  void publish(std::size_t i, std::uint32_t lag, double now, std::vector<StateOut>& out);
+
+  AgentLoopOptions o_;
+  Log log_;
+  std::vector<Robot> robots_;
+  std::map<std::string, std::size_t> index_;
+  SampleClock clock_;
+  double target_;
+  bool missed_ = false;
+  double shortest_wait_ = 1e9;  ///< over the commands answering our newest states
+  std::size_t braking_ = 0;
+  std::vector<LatencySample> latencies_;
+  std::uint64_t invalid_ = 0;
+  double last_invalid_note_ = -1e9;
+};
+
+}  // namespace fleet

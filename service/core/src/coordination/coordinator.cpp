@@ -1,0 +1,589 @@
+#include "fleet/coordination/coordinator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "fleet/realtime/possible_travel.hpp"
+
+namespace fleet {
+
+const char* to_string(StatusMode m) {
+  switch (m) {
+    case StatusMode::Idle: return "idle";
+    case StatusMode::Navigating: return "navigating";
+    case StatusMode::Perturbing: return "perturbing";
+    case StatusMode::Arrived: return "arrived";
+    case StatusMode::Braking: return "braking";
+    case StatusMode::Stale: return "stale";
+    case StatusMode::Rejected: return "rejected";
+  }
+  return "unknown";
+}
+
+namespace {
+std::string fmt_point(const Vec2& p) {
+  std::ostringstream os;
+  os << "(" << p.x() << ", " << p.y() << ")";
+  return os.str();
+}
+StatusMode status_mode(AgentMode m) {
+  switch (m) {
+    case AgentMode::Idle: return StatusMode::Idle;
+    case AgentMode::Navigating: return StatusMode::Navigating;
+    case AgentMode::Perturbing: return StatusMode::Perturbing;
+    case AgentMode::Arrived: return StatusMode::Arrived;
+    case AgentMode::Braking: return StatusMode::Braking;
+  }
+  return StatusMode::Idle;
+}
+/// Real time: periods of travel always in every barrier radius: a command answers a
+/// state up to a period old (the agents' phase locks keep it a few ms old). The rest
+/// of the measured delay is added where the state leaves room (BarrierAgent::delay).
+constexpr double kBaseDelaySteps = 1.0;
+/// Ticks beyond this are refused: 2^40 periods of 50 ms are 1700 years (a tick of
+/// 2^64 - 1 used to pass the jump check and end a lockstep run).
+constexpr std::uint64_t kMaxPlausibleTick = 1ULL << 40;
+/// An unchanged status is sent again after this many ticks.
+constexpr std::uint64_t kStatusRefreshTicks = 20;
+}  // namespace
+
+struct Coordinator::Slot {
+  bool connected = false;      ///< has announced itself (or was expected and sent a state)
+  bool have_state = false;
+  bool stale = true;
+  AgentState state;
+  std::uint64_t tick = 0;
+  double last_seen = 0.0;      ///< s of the last accepted state
+  SenderId owner{};            ///< the process that owns this id
+  bool has_owner = false;
+  std::string reason;          ///< shown on the status topic
+  double received_at = 0.0;    ///< s the current state arrived
+  bool commanded = false;      ///< a command was sent (its lag reports count from then)
+  CommandValidity validity;    ///< real time: steps a command may drive, and the margin
+  double last_refusal_log = -1e9;  ///< s of the last refused-state log line
+  bool unheard = false;        ///< real time: its newest state is older than any command could
+                               ///< drive; an obstacle where it can be (hold_if_unheard)
+  AgentStatusReport last_status;  ///< the last one published
+  bool status_sent = false;
+  bool rejoining = false;  ///< lockstep: back from stale with a state older than the next tick;
+                           ///< commanded at that tick (it jumps to it), not waited for
+};
+
+Coordinator::Coordinator(const Scenario& scenario, CoordinatorOptions options, LogSink log)
+    : scenario_(scenario),
+      options_(options),
+      log_(std::move(log)),
+      controller_(scenario.world, scenario.controller, [&] {
+        // Real time: one period of travel is always in the radius; measured delay
+        // beyond it is added where the state leaves room (BarrierAgent::delay).
+        FleetControllerOptions c = options.controller;
+        if (!options.lockstep) c.barrier_margin_ticks = kBaseDelaySteps;
+        return c;
+      }()),
+      schedule_(scenario.controller.dt, options.lockstep ? 0.0 : options.early_window) {
+  for (const AgentSpec& a : scenario_.agents) {
+    std::string error;
+    const std::size_t i = controller_.add_agent(a, true, &error);
+    if (!error.empty()) log(LogLevel::Error, "agent '" + a.id + "': " + error);
+    index_[a.id] = i;
+    Slot s;
+    s.state = {a.start, Vec2::Zero()};
+    s.validity = CommandValidity(options_.validity);
+    slots_.push_back(s);
+    controller_.set_obstacle(i, true, /*plan_around=*/false);  // until it shows up
+  }
+}
+
+Coordinator::~Coordinator() = default;
+
+std::size_t Coordinator::size() const { return slots_.size(); }
+bool Coordinator::has_state(std::size_t i) const { return slots_.at(i).have_state; }
+bool Coordinator::stale(std::size_t i) const { return slots_.at(i).stale || slots_.at(i).unheard; }
+const AgentState& Coordinator::state(std::size_t i) const { return slots_.at(i).state; }
+const std::string& Coordinator::reason(std::size_t i) const { return slots_.at(i).reason; }
+
+Refusal Coordinator::announce(const Announcement& m, double now, bool* announced, AgentStatusReport* status) {
+  (void)now;
+  if (announced) *announced = false;
+  const std::string& id = m.agent_id;
+  if (!(std::isfinite(m.radius) && m.radius > 0 && std::isfinite(m.max_accel) && m.max_accel > 0 &&
+        std::isfinite(m.max_speed) && m.max_speed > 0))
+    return {true, "radius, max_accel and max_speed must be finite and > 0"};
+  auto it = index_.find(id);
+  if (it != index_.end()) {
+    Slot& s = slots_[it->second];
+    if (s.has_owner && s.owner != m.sender && !s.stale) {
+      log(LogLevel::Warn, "agent '" + id + "': a second process announced the same id; ignoring it");
+      s.reason = "duplicate agent id: a second process announced '" + id + "' and is ignored";
+      return {};
+    }
+    s.owner = m.sender;
+    s.has_owner = true;
+    s.connected = true;
+    return {};
+  }
+  // A new agent holds its slot (the caller's gate admitted it) but enters the world
+  // only with its first state: until then its position is unknown, and an obstacle
+  // at a made-up place would push the others around.
+  const bool first = pending_joins_.count(id) == 0;
+  pending_joins_[id] = m;
+  if (!first) return {};
+  std::ostringstream os;
+  os << "agent '" << id << "' announced (radius " << m.radius << " m, alpha " << m.max_accel << " m/s^2, v_max "
+     << m.max_speed << " m/s); it joins with its first state";
+  log(LogLevel::Info, os.str());
+  if (announced) *announced = true;
+  if (status) {
+    *status = {};
+    status->agent_id = id;
+    status->mode = StatusMode::Idle;
+    status->reason = "announced: joins the fleet with its first state";
+  }
+  return {};
+}
+
+std::size_t Coordinator::join(const std::string& id, const Vec2& at, double now) {
+  auto pj = pending_joins_.find(id);
+  AgentSpec spec;
+  spec.id = id;
+  spec.radius = pj->second.radius;
+  spec.max_accel = pj->second.max_accel;
+  spec.max_speed = pj->second.max_speed;
+  spec.start = at;
+  spec.goal = at;
+  const std::size_t i = controller_.add_agent(spec, false, nullptr);
+  index_[id] = i;
+  Slot s;
+  s.validity = CommandValidity(options_.validity);
+  s.connected = true;
+  s.owner = pj->second.sender;
+  s.has_owner = true;
+  s.last_seen = now;
+  s.state = {at, Vec2::Zero()};
+  s.reason = "joined at " + fmt_point(at);
+  slots_.push_back(s);
+  controller_.set_obstacle(i, true, /*plan_around=*/false);  // until the state is accepted
+  pending_joins_.erase(pj);
+  log(LogLevel::Info, "agent '" + id + "' joined at " + fmt_point(at));
+  return i;
+}
+
+std::string Coordinator::implausible(const Slot& s, const AgentSpec& spec, const StateReport& m, double now) const {
+  std::ostringstream os;
+  const Vec2& p = m.position;
+  const Vec2& v = m.velocity;
+  const Aabb& world = scenario_.world.bounds;
+  if (p.x() < world.min.x() || p.y() < world.min.y() || p.x() > world.max.x() || p.y() > world.max.y()) {
+    os << "position " << fmt_point(p) << " is outside the world";
+    return os.str();
+  }
+  // An agent keeps its own speed limit; a little over it is rounding.
+  if (v.norm() > spec.max_speed * 1.05 + 1e-6) {
+    os << "speed " << v.norm() << " m/s is above the agent's limit " << spec.max_speed << " m/s";
+    return os.str();
+  }
+  if (m.tick > kMaxPlausibleTick) {
+    os << "tick " << m.tick << " is implausible (above " << kMaxPlausibleTick << ")";
+    return os.str();
+  }
+  const double dt = scenario_.controller.dt;
+  if (!s.have_state) {
+    // A scenario agent starts at its start; one that has driven for `tick` periods
+    // (a restarted daemon finds it on its way) is at most that far from it. (A joiner's
+    // start is where this very state put it.)
+    const double t = static_cast<double>(m.tick) * dt;
+    const double reach = spec.max_speed * t + options_.jump_margin;
+    const double away = (p - spec.start).norm();
+    if (away > reach) {
+      os << "first state at " << fmt_point(p) << " is " << away << " m from the scenario's start "
+         << fmt_point(spec.start) << ", farther than it can drive by tick " << m.tick << " (" << reach << " m)";
+      return os.str();
+    }
+    return {};
+  }
+  const double silence = now - s.last_seen;
+  if (!s.stale) {  // a stale agent's id may be carried by a new process, counting afresh
+    // Ticks go forward (a repeated or older sample is not news), by at most what the
+    // time since the last state allows, or up to the coordinator's own tick numbers
+    // (a real-time agent takes them with its first command).
+    // Backwards only from another coordinator's numbering onto ours (an agent
+    // realigning to a restarted coordinator).
+    const bool ours = s.tick > latest_tick_ + 20 && m.tick + 20 >= latest_tick_ && m.tick <= latest_tick_ + 20;
+    if (m.tick < s.tick && !ours) return "tick goes backwards (last accepted " + std::to_string(s.tick) + ")";
+    const double allowed = std::max(static_cast<double>(s.tick) + 2.0 * silence / dt + 20.0,
+                                    static_cast<double>(latest_tick_) + 20.0);
+    if (static_cast<double>(m.tick) > allowed)
+      return "tick jumps ahead by " + std::to_string(m.tick - s.tick) + " after " + std::to_string(silence) + " s";
+  }
+  // However long it was silent, it cannot have moved faster than its limits allow.
+  const double ticks = m.tick > s.tick ? static_cast<double>(m.tick - s.tick) : 0.0;
+  const double elapsed = s.stale ? silence : std::max(ticks * dt, silence);
+  const double reach = spec.max_speed * elapsed + 0.5 * spec.max_accel * elapsed * elapsed + options_.jump_margin;
+  const double reach_capped = std::min(reach, spec.max_speed * elapsed + options_.jump_margin +
+                                                  0.5 * spec.max_speed * spec.max_speed / spec.max_accel);
+  const double jump = (p - s.state.position).norm();
+  if (jump > reach_capped) {
+    os << "jumped " << jump << " m in " << elapsed << " s (at most " << reach_capped << " m possible)";
+    return os.str();
+  }
+  return {};
+}
+
+void Coordinator::refuse_state(Slot& s, const std::string& id, const std::string& why, double now) {
+  s.reason = why;
+  if (now - s.last_refusal_log >= 1.0) {  // a stream of them is one line a second
+    log(LogLevel::Warn, "agent '" + id + "': " + why);
+    s.last_refusal_log = now;
+  }
+}
+
+bool Coordinator::refuse(const std::string& id, const std::string& why, double now) {
+  auto it = index_.find(id);
+  if (it == index_.end()) return false;
+  refuse_state(slots_[it->second], id, why, now);
+  return true;
+}
+
+Coordinator::Intake Coordinator::receive_state(const StateReport& m, double now, std::string* reason) {
+  auto it = index_.find(m.agent_id);
+  if (it == index_.end()) {
+    auto unknown = [&](const std::string& why) {
+      if (reason) *reason = why;
+      return Intake::Unknown;
+    };
+    if (!pending_joins_.count(m.agent_id)) return unknown("unknown agent id: publish AgentInfo first");
+    if (!is_finite(m.position)) return unknown("first state rejected: non-finite position");
+    join(m.agent_id, m.position, now);
+    it = index_.find(m.agent_id);
+  }
+  const std::size_t i = it->second;
+  Slot& s = slots_[i];
+  if (s.has_owner && s.owner != m.sender && !s.stale) return Intake::Ignored;  // a duplicate while the owner lives
+  s.owner = m.sender;
+  s.has_owner = true;
+  s.connected = true;
+  const Vec2& p = m.position;
+  const Vec2& v = m.velocity;
+  if (!is_finite(p) || !is_finite(v)) {
+    s.reason = "state of tick " + std::to_string(m.tick) + " rejected: non-finite position or velocity";
+    log(LogLevel::Warn, "agent '" + m.agent_id + "': " + s.reason);
+    return Intake::Refused;
+  }
+  const AgentSpec& spec = controller_.spec(i);
+  if (const std::string why = implausible(s, spec, m, now); !why.empty()) {
+    refuse_state(s, m.agent_id, "state of tick " + std::to_string(m.tick) + " rejected: " + why, now);
+    return Intake::Refused;
+  }
+  const bool first = !s.have_state;
+  const bool was_stale = s.stale;
+  if (s.reason.rfind("state of tick ", 0) == 0) s.reason.clear();  // its states are good again
+  s.state = {p, v};
+  s.tick = m.tick;
+  s.have_state = true;
+  s.last_seen = now;
+  s.received_at = now;
+  if (s.commanded) s.validity.report(m.command_lag);
+  s.stale = false;
+  s.unheard = false;
+  controller_.set_obstacle(i, false);
+  if (was_stale && !first) log(LogLevel::Info, "agent '" + m.agent_id + "' is back at " + fmt_point(p));
+  // Held stale, it still waits for the command of its own tick, which is past: were it
+  // waited for again it would be held stale again, and never hear from us.
+  s.rejoining = options_.lockstep && was_stale && !first && s.tick <= latest_tick_;
+  // A restarted daemon (or a late agent) finds it away from where its plan starts.
+  if (first && controller_.has_goal(i) && (controller_.path(i).front() - p).norm() > 1e-9) {
+    std::string error;
+    if (!controller_.set_goal(i, p, controller_.spec(i).goal, &error)) s.reason = "replan failed: " + error;
+  }
+  return Intake::Accepted;
+}
+
+GoalDecision Coordinator::decide_goal(const std::string& id, const std::string& request, const Vec2& goal) {
+  using Kind = GoalDecision::Kind;
+  auto it = index_.find(id);
+  if (it == index_.end()) {
+    const std::string why = request + " rejected: " +
+                            (pending_joins_.count(id) ? "the agent has sent no state yet" : "unknown agent id");
+    return {Kind::UnknownAgent, why};
+  }
+  const std::size_t i = it->second;
+  Slot& s = slots_[i];
+  bool accepted = false;
+  if (!is_finite(goal)) {
+    s.reason = request + " rejected: goal is not finite";
+  } else {
+    std::string error;
+    accepted = controller_.set_goal(i, s.state.position, goal, &error);
+    s.reason = request + (accepted ? " accepted: goal " + fmt_point(goal) : " rejected: " + error);
+  }
+  log(LogLevel::Info, "agent '" + id + "': " + s.reason);
+  return {accepted ? Kind::Accepted : Kind::Rejected, s.reason};
+}
+
+void Coordinator::update_staleness(double now) {
+  for (auto& [id, i] : index_) {
+    Slot& s = slots_[i];
+    if (!s.have_state || s.stale || now - s.last_seen <= options_.stale_after) continue;
+    s.stale = true;
+    controller_.set_obstacle(i, true);
+    std::ostringstream os;
+    os << "no state for " << now - s.last_seen << " s: kept as a static obstacle at " << fmt_point(s.state.position);
+    s.reason = os.str();
+    log(LogLevel::Warn, "agent '" + id + "' is stale: " + s.reason);
+  }
+}
+
+bool Coordinator::any_live() const {
+  for (const Slot& s : slots_)
+    if (s.have_state && !s.stale) return true;
+  return false;
+}
+
+bool Coordinator::tick_ready(std::uint64_t k) const {
+  for (const Slot& s : slots_)
+    if (!s.stale && s.have_state && !s.rejoining && s.tick < k) return false;
+  return true;
+}
+
+void Coordinator::mark_lockstep_stale(std::uint64_t k) {
+  for (auto& [id, i] : index_) {
+    Slot& s = slots_[i];
+    if (s.stale || !s.have_state || s.rejoining || s.tick >= k) continue;
+    s.stale = true;
+    controller_.set_obstacle(i, true);
+    s.reason = "no state for tick " + std::to_string(k) + " within " + std::to_string(options_.lockstep_timeout) +
+               " s: kept as a static obstacle";
+    log(LogLevel::Warn, "agent '" + id + "' is stale: " + s.reason);
+  }
+}
+
+LoopStep Coordinator::poll(double now, bool ready_to_start) {
+  LoopStep step;
+  if (finished_) {
+    step.finished = true;
+    return step;
+  }
+  if (t_start_ < 0.0) t_start_ = waiting_since_ = now;
+  if (options_.lockstep) {
+    if (!started_) {
+      // Wait for the scenario's agents (all of them, or until the startup timeout),
+      // and for the caller's command writers to have matched each of their readers.
+      bool all = ready_to_start;
+      for (const Slot& s : slots_) all &= s.have_state;
+      if (!all && now - t_start_ < options_.startup_timeout) {
+        step.wait_s = 0.01;
+        return step;
+      }
+      for (const Slot& s : slots_) k_ = std::max(k_, s.tick);
+      started_ = true;
+      waiting_since_ = paced_from_ = now;
+      paced_tick_ = k_;
+    }
+    if (idle_) {
+      waiting_since_ = now;
+      idle_ = false;
+    }
+    if (!any_live()) {  // nobody to serve: wait instead of spinning through ticks
+      idle_ = true;
+      step.wait_s = 0.01;
+      return step;
+    }
+    if (!tick_ready(k_)) {
+      if (now - waiting_since_ <= options_.lockstep_timeout) {
+        step.wait_s = 0.005;
+        return step;
+      }
+      mark_lockstep_stale(k_);
+    }
+    if (options_.lockstep_pace > 0.0) {  // not before its time on the paced clock
+      const double due = paced_from_ + static_cast<double>(k_ - paced_tick_) / options_.lockstep_pace;
+      if (now < due) {
+        step.wait_s = std::min(due - now, 0.01);
+        return step;
+      }
+    }
+    step.run_tick = true;
+    return step;
+  }
+  if (!started_) {
+    schedule_.start(now);
+    started_ = true;
+  }
+  // Due at T_k; the agents' phase locks put their states just before it, and the
+  // tick starts as soon as the last of them is in.
+  const bool all_in = tick_ready(schedule_.next_tick());
+  if (!schedule_.due(now, all_in)) {
+    step.wait_s = std::clamp(schedule_.scheduled() - now, 0.0002, 0.002);  // or a state arrives
+    return step;
+  }
+  // A state of this period still on its way is waited for a little: answered a
+  // tick later, it would cost its agent a whole period and a step of lag.
+  const double grace_end = schedule_.scheduled() + options_.state_grace;
+  if (now < grace_end && !all_in) {
+    step.wait_s = std::clamp(grace_end - now, 0.0002, 0.001);
+    return step;
+  }
+  step.run_tick = true;
+  return step;
+}
+
+const CoordinatorTick& Coordinator::begin_tick(double start) {
+  tick_start_ = start;
+  if (options_.lockstep) {
+    compute(k_++, start, start);
+  } else {
+    update_staleness(start);
+    compute(schedule_.next_tick(), start, schedule_.scheduled());
+  }
+  return out_;
+}
+
+TickTiming Coordinator::end_tick(double end) {
+  TickTiming timing;
+  const double dt = scenario_.controller.dt;
+  if (options_.lockstep) {
+    // Lockstep has no clock to keep: a tick is never late nor an overrun; the
+    // schedule only counts it.
+    waiting_since_ = end;
+    timing.tick = out_.tick;
+    timing.compute_s = end - tick_start_;
+    schedule_.finish(schedule_.scheduled(), schedule_.scheduled());
+  } else {
+    timing = schedule_.finish(tick_start_, end);
+    k_ = schedule_.next_tick();
+  }
+  if (options_.max_time > 0 && static_cast<double>(k_) * dt >= options_.max_time) finished_ = true;
+  return timing;
+}
+
+void Coordinator::hold_if_unheard(std::size_t i, double tick_start) {
+  Slot& s = slots_[i];
+  const double dt = scenario_.controller.dt;
+  // Its age counts from its arrival (an agent's tick numbers are the daemon's only once
+  // it has aligned to its first command); a delay on the way in shows in the command
+  // lags it reports, and so in its validity.
+  const double age = tick_start - s.received_at;
+  const double drive = s.validity.steps() * dt;  // what its held commands may still drive
+  // A command of this tick answers that state; valid through its last step, it would
+  // reach the agent after it (half a period of slack against clock rounding).
+  const bool unheard = s.stale || age > drive - 0.5 * dt;
+  if (!unheard) {
+    s.unheard = false;
+    return;
+  }
+  const AgentSpec& spec = controller_.spec(i);
+  const TravelLimits limits{spec.max_accel, spec.max_speed, dt};
+  const double speed = s.state.velocity.norm();
+  if (!s.unheard && !s.stale && log_) {  // transient under loss: the status says STALE, the reason stays
+    std::ostringstream os;
+    os << "agent '" << spec.id << "': no state for " << age
+       << " s, no command can reach it in time; held as an obstacle where it can be (a disc growing with its "
+          "possible travel, at most "
+       << possible_travel(speed, 1e9, drive, limits) << " m wider, at rest "
+       << must_have_stopped_after(speed, drive, limits) << " s after its last state)";
+    log(LogLevel::Debug, os.str());
+  }
+  s.unheard = true;
+  controller_.set_obstacle(i, true, /*plan_around=*/s.stale);
+  // Where it can be by the end of this period, when the next tick sees it again.
+  controller_.set_obstacle_reach(i, possible_travel(speed, age + dt, drive, limits));
+}
+
+void Coordinator::compute(std::uint64_t k, double tick_start, double due_at) {
+  const double dt = scenario_.controller.dt;
+  std::vector<AgentState> states;
+  states.reserve(slots_.size());
+  double max_margin = 0.0, oldest = 0.0;
+  std::uint32_t stale = 0;
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    Slot& s = slots_[i];
+    states.push_back(s.state);
+    stale += s.have_state && s.stale;
+    if (!options_.lockstep && s.have_state) hold_if_unheard(i, tick_start);
+    if (options_.lockstep || !s.have_state || s.stale || s.unheard) continue;
+    // Real time: a command may act on a state up to (L - 1) dt newer than it saw;
+    // the first period is in every radius already.
+    const double delay = s.validity.delay(dt);
+    controller_.set_command_delay(i, std::max(0.0, delay - kBaseDelaySteps * dt));
+    max_margin = std::max(max_margin, std::max(delay, kBaseDelaySteps * dt) * controller_.spec(i).max_speed);
+    oldest = std::max(oldest, tick_start - s.received_at);
+  }
+  latest_tick_ = k;
+  const FleetTick& t = controller_.tick(static_cast<double>(k) * dt, states);
+  out_.tick = k;
+  out_.commands.clear();
+  out_.new_pseudo_goals = t.new_pseudo_goals;
+  for (const auto& [i, e] : t.new_pseudo_goals)
+    log(LogLevel::Info, "agent '" + controller_.spec(i).id + "' deadlocked at " + fmt_point(e.from) +
+                            ": pseudo-goal " + fmt_point(e.pseudo_goal));
+  modes_.resize(slots_.size());
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    Slot& s = slots_[i];
+    modes_[i] = t.agents[i].mode;
+    if (!s.have_state || s.stale || s.unheard) continue;
+    AgentCommandOut c;
+    c.agent = i;
+    c.agent_id = controller_.spec(i).id;
+    c.acceleration = t.agents[i].u;
+    c.tick = k;
+    c.mode = t.agents[i].mode;
+    c.state_tick = s.tick;
+    // Lockstep: the agent waits for exactly this command. Real time: it may also
+    // drive the next L - 1 steps if their commands are late.
+    c.valid_through = options_.lockstep ? s.tick : s.tick + static_cast<std::uint64_t>(s.validity.steps() - 1);
+    // Against T_k, not the start: the agents' phase locks aim at the grid.
+    c.state_wait = options_.lockstep ? 0.0 : due_at - s.received_at;
+    out_.commands.push_back(std::move(c));
+    s.commanded = true;
+    s.rejoining = false;
+  }
+  out_.served = static_cast<std::uint32_t>(out_.commands.size());
+  out_.stale = stale;
+  out_.stats = t.stats;
+  out_.oldest_state_s = oldest;
+  out_.max_margin_m = max_margin;
+  totals_.qp_components += static_cast<std::uint64_t>(t.stats.qp_solves);
+  totals_.qp_fast += static_cast<std::uint64_t>(t.stats.fast_solves);
+  totals_.qp_ipopt += static_cast<std::uint64_t>(t.stats.ipopt_components);
+  totals_.ipopt_calls += static_cast<std::uint64_t>(t.stats.ipopt_calls);
+  totals_.fallbacks += static_cast<std::uint64_t>(t.stats.fallbacks);
+}
+
+void Coordinator::command_not_sent(std::size_t i) {
+  if (i >= slots_.size()) return;
+  slots_[i].reason =
+      "command of tick " + std::to_string(out_.tick) + " not sent: the command writer refused it (see daemon log)";
+}
+
+const std::vector<AgentStatusReport>& Coordinator::statuses() {
+  statuses_.clear();
+  for (std::size_t i = 0; i < slots_.size(); ++i)
+    if (slots_[i].connected || slots_[i].have_state) status_of(i, out_.tick, i < modes_.size() ? modes_[i] : AgentMode::Idle);
+  return statuses_;
+}
+
+void Coordinator::status_of(std::size_t i, std::uint64_t k, AgentMode mode) {
+  Slot& s = slots_[i];
+  AgentStatusReport st;
+  st.agent_id = controller_.spec(i).id;
+  st.tick = k;
+  st.mode = s.stale || s.unheard ? StatusMode::Stale : status_mode(mode);
+  st.goal = controller_.spec(i).goal;
+  st.has_pseudo_goal = controller_.perturbing(i);
+  st.pseudo_goal = controller_.pseudo_goal(i);
+  st.reason = s.reason;
+  // On a change, and once a second otherwise: a status per agent and tick was half
+  // of the daemon's DDS writes, and nobody needs it at 20 Hz.
+  const AgentStatusReport& last = s.last_status;
+  const bool changed = !s.status_sent || st.mode != last.mode || st.reason != last.reason ||
+                       st.has_pseudo_goal != last.has_pseudo_goal || st.goal != last.goal ||
+                       st.pseudo_goal != last.pseudo_goal;
+  if (!changed && k < last.tick + kStatusRefreshTicks) return;
+  statuses_.push_back(st);
+  s.last_status = st;
+  s.status_sent = true;
+}
+
+}  // namespace fleet
