@@ -21,6 +21,8 @@ add_library(fleet_core STATIC
   src/qp/coupling_components.cpp
   src/runtime/allocator_setup.cpp
   src/coordination/coordinator.cpp
+  src/chaos/fault_profile.cpp
+  src/chaos/chaos_run.cpp
   src/realtime/tick_schedule.cpp
   src/realtime/sample_phase_lock.cpp
   src/realtime/command_validity.cpp

@@ -11,3 +11,6 @@ target_include_directories(fleet_tool_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 
 add_executable(fleet_experiments fleet_experiments.cpp)
 target_link_libraries(fleet_experiments PRIVATE fleet_tool_support CLI11::CLI11)
+
+add_executable(fleet_chaos fleet_chaos.cpp)
+target_link_libraries(fleet_chaos PRIVATE fleet_tool_support CLI11::CLI11)

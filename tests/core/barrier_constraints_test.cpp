@@ -68,6 +68,30 @@ TEST(BarrierConstraints, WallRowSlackIsHdotPlusGammaH3ForTheHalfPlane) {
   }
 }
 
+TEST(BarrierConstraints, ACentreInsideAWallIsNeverLetDeeper) {
+  // The wall is the half-plane y < 0; the agent's centre is 0.1 m inside it, at rest.
+  // Its closest boundary point is straight above: the way out. Found by fleet_chaos: the
+  // row used to take p - c, which points deeper, for the normal, and let a robot that had
+  // overlapped a wall drive straight through it.
+  const BarrierParams p{1.0, 0.05, 1e-4};
+  const BarrierAgent a = agent({1.0, -0.1}, {0.0, 0.0});
+  const Vec2 c(1.0, 0.0);
+  WallMap walls({Polygon({{-5, -5}, {5, -5}, {5, 0}, {-5, 0}})});
+  std::vector<WallContact> contacts;
+  walls.contacts(a.state.position, 1.0, contacts);
+  ASSERT_EQ(contacts.size(), 1u);
+  ASSERT_LT(contacts[0].signed_distance, 0.0);
+  const LinearRow row = wall_row(0, a, contacts[0].closest, p, 0.0, contacts[0].signed_distance < 0.0);
+  EXPECT_LT(row.slack({Vec2(0.0, -1.0)}), 0.0) << "deeper into the wall is refused";
+  EXPECT_GT(row.slack({Vec2(0.0, 1.0)}), 0.0) << "out of it is allowed";
+  // The builder takes the inside into account by itself.
+  BarrierBuilder b(walls, p);
+  std::vector<LinearRow> rows;
+  b.build({a}, rows);
+  ASSERT_FALSE(rows.empty());
+  EXPECT_LT(rows[0].slack({Vec2(0.0, -1.0)}), 0.0);
+}
+
 TEST(BarrierConstraints, SpeedRowKeepsNextSpeedWithinLimit) {
   const BarrierParams p{1.0, 0.05, 1e-4};
   std::mt19937 rng(3);

@@ -38,11 +38,13 @@ struct WallGeometry {
   Vec2 n;
   double closing, gap;
 };
-WallGeometry wall_geometry(const BarrierAgent& a, const Vec2& closest) {
-  const Vec2 d = a.state.position - closest;
+WallGeometry wall_geometry(const BarrierAgent& a, const Vec2& closest, bool inside) {
+  // A centre inside the wall (an overlap already) has its way out towards the closest
+  // boundary point: the row must not take the wall's inside for free space.
+  const Vec2 d = inside ? closest - a.state.position : a.state.position - closest;
   const double dist = d.norm();
   const Vec2 n = d / std::max(dist, 1e-9);
-  return {n, n.dot(a.state.velocity), dist - a.radius};
+  return {n, n.dot(a.state.velocity), (inside ? -dist : dist) - a.radius};
 }
 }  // namespace
 
@@ -51,8 +53,8 @@ double pair_margin(const BarrierAgent& i, const BarrierAgent& j, double held) {
   return usable_margin(g.gap, g.closing, g.a, delay_margin(i) + delay_margin(j), held);
 }
 
-double wall_margin(const BarrierAgent& a, const Vec2& closest, double held) {
-  const WallGeometry g = wall_geometry(a, closest);
+double wall_margin(const BarrierAgent& a, const Vec2& closest, double held, bool inside) {
+  const WallGeometry g = wall_geometry(a, closest, inside);
   return usable_margin(g.gap, g.closing, a.max_accel, delay_margin(a), held);
 }
 
@@ -83,16 +85,16 @@ LinearRow pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& ai, const
   return pair_row(i, j, ai, aj, p, pair_margin(ai, aj));
 }
 
-double wall_barrier(const BarrierAgent& a, const Vec2& closest, const BarrierParams& p, double held) {
-  const WallGeometry g = wall_geometry(a, closest);
+double wall_barrier(const BarrierAgent& a, const Vec2& closest, const BarrierParams& p, double held, bool inside) {
+  const WallGeometry g = wall_geometry(a, closest, inside);
   const double alpha = a.max_accel;
   const double gap = g.gap - usable_margin(g.gap, g.closing, alpha, delay_margin(a), held);
   return guarded_sqrt(2.0 * alpha * gap, 2.0 * alpha * p.min_gap) + g.closing;
 }
 
 LinearRow wall_row(std::int32_t i, const BarrierAgent& a, const Vec2& closest, const BarrierParams& p,
-                   double margin) {
-  const WallGeometry g = wall_geometry(a, closest);
+                   double margin, bool inside) {
+  const WallGeometry g = wall_geometry(a, closest, inside);
   const double alpha = a.max_accel;
   const double root = guarded_sqrt(2.0 * alpha * (g.gap - margin), 2.0 * alpha * p.min_gap);
   const double h = root + g.closing;
@@ -193,9 +195,10 @@ void BarrierBuilder::add_single_agent_rows(std::int32_t i, const BarrierAgent& a
   const bool delayed = delay_margin(a) > 0.0;
   for (const WallContact& c : contacts_) {
     const std::uint64_t key = wall_key(a, c.wall);
-    const double margin = delayed ? wall_margin(a, c.closest, held(key)) : 0.0;
+    const bool inside = c.signed_distance < 0.0;
+    const double margin = delayed ? wall_margin(a, c.closest, held(key), inside) : 0.0;
     hold(key, margin);
-    rows.push_back(wall_row(i, a, c.closest, params_, margin));
+    rows.push_back(wall_row(i, a, c.closest, params_, margin, inside));
   }
   LinearRow speed;
   if (speed_row(i, a, params_, speed)) rows.push_back(speed);

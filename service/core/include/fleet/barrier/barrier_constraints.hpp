@@ -49,7 +49,8 @@ double usable_margin(double gap, double closing, double a, double wanted, double
 /// The margin (m) a pair row takes: usable_margin of m_i + m_j.
 double pair_margin(const BarrierAgent& i, const BarrierAgent& j, double held = 0.0);
 /// The margin (m) a wall row against the closest point c takes: usable_margin of m_i.
-double wall_margin(const BarrierAgent& a, const Vec2& closest, double held = 0.0);
+/// `inside`: the agent's centre is inside the wall (its closest boundary point is its way out).
+double wall_margin(const BarrierAgent& a, const Vec2& closest, double held = 0.0, bool inside = false);
 
 /// h_ij = sqrt(2 a (||dp|| - D_s - m_ij)) + dp.dv / ||dp||, a = alpha_i + alpha_j (m/s).
 double pair_barrier(const BarrierAgent& i, const BarrierAgent& j, const BarrierParams& p, double held = 0.0);
@@ -66,9 +67,12 @@ LinearRow pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& ai, const
 /// Wall barrier against the closest wall point c, as a static agent that takes no
 /// share of braking (a = alpha_i), treated as the half-plane through c with normal
 /// n = (p - c)/||p - c||: h = sqrt(2 alpha_i (n.(p - c) - r_i - m_i'))  (m_i' = wall_margin) + n.v.
-double wall_barrier(const BarrierAgent& a, const Vec2& closest, const BarrierParams& p, double held = 0.0);
+/// With `inside` (the centre is inside the wall) n points from the centre to c, out of
+/// the wall, and the gap is -||p - c|| - r_i: deeper is never free space.
+double wall_barrier(const BarrierAgent& a, const Vec2& closest, const BarrierParams& p, double held = 0.0,
+                    bool inside = false);
 LinearRow wall_row(std::int32_t i, const BarrierAgent& a, const Vec2& closest, const BarrierParams& p,
-                   double margin);
+                   double margin, bool inside = false);
 LinearRow wall_row(std::int32_t i, const BarrierAgent& a, const Vec2& closest, const BarrierParams& p);
 
 /// Discrete-time speed barrier: keeps ||v + u dt|| <= v_max for every ||u|| <= alpha.

@@ -67,6 +67,8 @@ class AgentLoop {
   double next_wake() const { return clock_.next(); }
 
   std::size_t size() const { return robots_.size(); }
+  /// A robot carried on by a new process keeps its tick numbers.
+  void set_tick(std::size_t i, std::uint64_t tick) { robots_[i].agent.set_tick(tick); }
   const SimulatedAgent& robot(std::size_t i) const { return robots_[i].agent; }
   const std::string& id(std::size_t i) const { return robots_[i].id; }
   /// Robots braking because their commands stopped for the watchdog period.

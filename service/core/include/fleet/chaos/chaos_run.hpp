@@ -1,0 +1,59 @@
+#pragma once
+// A deterministic fault simulator for the real-time fleet: the daemon's decisions
+// (Coordinator) and the agent processes' loops (AgentLoop, SimulatedAgent,
+// SampleClock) are the very code the DDS programs run, joined by modelled channels
+// in virtual time (fault_profile.hpp), with a modelled CPU for every process. One
+// seed fixes every draw, so a run replays bit for bit. What the robots did is read
+// from the robots themselves, every tick (the ground truth), not from what a
+// receiver happened to get: the verdict (collisions, separation, arrivals) comes
+// from measured states only. Seconds of virtual time; world frame, SI units.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fleet/chaos/fault_profile.hpp"
+#include "fleet/coordination/coordinator.hpp"
+#include "fleet/metrics/run_metrics.hpp"
+#include "fleet/scenario/scenario.hpp"
+#include "fleet/sim/run_record.hpp"
+
+namespace fleet {
+
+struct ChaosOptions {
+  FaultProfile faults;
+  std::uint64_t seed = 1;             ///< every fault draw (the controller's own seed is coordinator.controller.seed)
+  CoordinatorOptions coordinator;     ///< real time (lockstep is forced off)
+  std::size_t agents_per_process = 1; ///< > 1: swarm processes, robots in scenario order
+  double time_limit = 0.0;            ///< virtual s (0: the scenario's)
+  double start_spread = 0.5;          ///< agent processes start uniformly within this, s
+};
+
+/// The worst moment of a run: the smallest gap between two robots (or a robot and a
+/// wall) on the robots' own states, with who and when.
+struct ChaosWorst {
+  double gap = 1e9;     ///< m; < 0 is an overlap
+  std::uint64_t tick = 0;
+  std::string what;     ///< "a1 and a3", "s1 and the walls"
+};
+
+struct ChaosResult {
+  RunRecord record;     ///< every robot's own states, tick by tick
+  RunMetrics metrics;   ///< from the record (collisions beyond 1e-6 m)
+  ChaosWorst worst_pair, worst_wall;
+  double overlap_seconds = 0.0;  ///< robot-ticks spent overlapping something, times dt
+  bool all_arrived = false;
+  bool all_at_rest = false;      ///< at the end, every robot at rest (|v| < 1e-9)
+  double makespan = -1.0;        ///< s, when the last robot arrived (-1: not all)
+  // What happened on the way.
+  std::uint64_t states_sent = 0, states_lost = 0, commands_sent = 0, commands_lost = 0;
+  std::uint64_t ticks = 0, overruns = 0, fallbacks = 0;
+  std::uint64_t daemon_stalls = 0, agent_stalls = 0, daemon_crashes = 0, agent_crashes = 0;
+  double longest_daemon_stall = 0.0, longest_agent_stall = 0.0;
+  double virtual_seconds = 0.0;
+};
+
+/// Runs `scenario` under the options' faults until every robot has arrived (and its
+/// last command has run out) or the time limit.
+ChaosResult run_chaos(const Scenario& scenario, const ChaosOptions& options);
+
+}  // namespace fleet

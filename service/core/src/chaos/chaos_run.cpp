@@ -1,0 +1,621 @@
+#include "fleet/chaos/chaos_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <memory>
+#include <queue>
+#include <random>
+
+#include "fleet/random/derive_seed.hpp"
+#include "fleet/realtime/agent_loop.hpp"
+#include "fleet/sim/simulator.hpp"
+
+namespace fleet {
+
+namespace {
+
+using Rng = std::mt19937_64;
+
+double uniform(Rng& r) { return std::uniform_real_distribution<double>(0.0, 1.0)(r); }
+bool chance(Rng& r, double p) { return p > 0.0 && uniform(r) < p; }
+double exponential(Rng& r, double mean) {
+  return mean > 0.0 ? std::exponential_distribution<double>(1.0 / mean)(r) : 0.0;
+}
+/// Pareto(scale, shape), at most `max`: a heavy tail of rare long ones.
+double pareto(Rng& r, double scale, double shape, double max) {
+  const double u = std::max(1e-12, 1.0 - uniform(r));
+  return std::min(max, scale / std::pow(u, 1.0 / shape));
+}
+
+// Random streams, one per purpose (derive_seed keeps them independent).
+constexpr std::uint64_t kUplinkStream = 1ULL << 20;
+constexpr std::uint64_t kDownlinkStream = 2ULL << 20;
+constexpr std::uint64_t kAgentCpuStream = 3ULL << 20;
+constexpr std::uint64_t kDaemonCpuStream = 4ULL << 20;
+constexpr std::uint64_t kCrashStream = 5ULL << 20;
+constexpr std::uint64_t kClockStream = 6ULL << 20;
+
+/// Disjoint time intervals [begin, end) during which something is off (a stall, a
+/// loss burst, a partition), sorted.
+struct Intervals {
+  std::vector<std::pair<double, double>> spans;
+
+  /// A process stopped during an interval resumes at its end.
+  double resume(double t) const {
+    for (const auto& [b, e] : spans) {
+      if (t < b) break;
+      if (t < e) t = e;
+    }
+    return t;
+  }
+  bool contains(double t) const {
+    for (const auto& [b, e] : spans) {
+      if (t < b) return false;
+      if (t < e) return true;
+    }
+    return false;
+  }
+  /// When a computation of `cpu` seconds started at `start` ends, paused during intervals.
+  double finish(double start, double cpu) const {
+    double t = resume(start), left = cpu;
+    for (const auto& [b, e] : spans) {
+      if (e <= t) continue;
+      if (t + left <= b) break;
+      left -= std::max(0.0, b - t);
+      t = e;
+    }
+    return t + left;
+  }
+  /// Starts at `rate` per second over [0, horizon), each lasting draw(rng).
+  template <typename Draw>
+  static Intervals poisson(Rng& rng, double rate, double horizon, Draw draw) {
+    Intervals out;
+    if (!(rate > 0.0)) return out;
+    double t = exponential(rng, 1.0 / rate);
+    while (t < horizon) {
+      const double d = draw();
+      out.spans.push_back({t, t + d});
+      t += d + exponential(rng, 1.0 / rate);
+    }
+    return out;
+  }
+};
+
+/// One direction of one agent's link: loss (independent, bursts, partitions), delay.
+class Channel {
+ public:
+  Channel(const ChannelModel& m, const Intervals* partitions, std::uint64_t seed, double horizon)
+      : m_(m), partitions_(partitions), rng_(seed) {
+    bursts_ = Intervals::poisson(rng_, m.loss.burst_rate, horizon,
+                                 [&] { return std::min(m_.loss.burst_max, exponential(rng_, m_.loss.burst_mean)); });
+  }
+  /// Arrival times of a packet sent at `t` (none, one, or two with a duplicate).
+  int send(double t, double arrivals[2]) {
+    int n = 0;
+    const int copies = chance(rng_, m_.duplicate) ? 2 : 1;
+    for (int c = 0; c < copies; ++c) {
+      const bool lost = partitions_->contains(t) ||
+                        (bursts_.contains(t) ? chance(rng_, m_.loss.burst_loss) : chance(rng_, m_.loss.loss));
+      double d = m_.delay.base + exponential(rng_, m_.delay.jitter_mean);
+      if (chance(rng_, m_.delay.tail)) d += exponential(rng_, m_.delay.tail_mean);
+      d = std::min(d, m_.delay.max);
+      if (!lost) arrivals[n++] = t + d;
+    }
+    return n;
+  }
+
+ private:
+  ChannelModel m_;
+  const Intervals* partitions_;
+  Rng rng_;
+  Intervals bursts_;
+};
+
+/// A newest-wins (best-effort, KEEP_LAST) reader: per writer it drops what is not
+/// newer than the last sample received (as DDS does), per instance it keeps `depth`.
+template <typename Msg>
+class Inbox {
+ public:
+  Inbox(std::size_t instances, std::size_t depth) : pending_(instances), depth_(depth) {}
+  void deliver(std::size_t instance, std::uint64_t writer, std::uint64_t seq, const Msg& m) {
+    std::uint64_t& last = last_seq_[writer];
+    if (seq <= last) return;  // older than one already received from that writer, or a copy
+    last = seq;
+    std::deque<std::pair<std::uint64_t, Msg>>& q = pending_[instance];
+    q.push_back({order_++, m});
+    if (q.size() > depth_) q.pop_front();
+  }
+  /// Every waiting sample, in the order they arrived.
+  void take(std::vector<Msg>& out) {
+    taken_.clear();
+    for (auto& q : pending_) {
+      for (auto& p : q) taken_.push_back(std::move(p));
+      q.clear();
+    }
+    std::sort(taken_.begin(), taken_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    out.clear();
+    for (auto& p : taken_) out.push_back(std::move(p.second));
+  }
+  void forget_writers() { last_seq_.clear(); }
+
+ private:
+  std::vector<std::deque<std::pair<std::uint64_t, Msg>>> pending_;
+  std::size_t depth_;
+  std::map<std::uint64_t, std::uint64_t> last_seq_;
+  std::uint64_t order_ = 1;
+  std::vector<std::pair<std::uint64_t, Msg>> taken_;
+};
+
+enum class Kind : std::uint8_t { DaemonWake, AgentWake, StateArrive, CommandArrive, DaemonCrash, DaemonRestart,
+                                 AgentCrash, AgentRestart, Check };
+
+struct Event {
+  double t;
+  std::uint64_t order;
+  Kind kind;
+  std::uint32_t who;
+  std::uint64_t arg;  ///< a wake's generation, or a message index
+  bool operator>(const Event& o) const { return t != o.t ? t > o.t : order > o.order; }
+};
+
+struct StateInFlight {
+  std::size_t robot;
+  std::uint64_t writer, seq;
+  StateReport report;
+};
+struct CommandInFlight {
+  std::size_t robot, process;
+  std::uint64_t writer, seq;
+  CommandIn command;
+};
+
+class ChaosWorld {
+ public:
+  ChaosWorld(const Scenario& s, const ChaosOptions& o);
+  ChaosResult run();
+
+ private:
+  struct Daemon {
+    std::unique_ptr<Coordinator> core;
+    bool alive = true;
+    std::uint64_t incarnation = 1;
+    std::uint64_t gen = 0;
+    double waiting_until = -1.0;  ///< waiting for states until then (an arrival wakes it)
+    double busy_until = 0.0;
+    std::uint64_t seq = 0;  ///< its command writer's sequence numbers
+    std::size_t replay = 0;
+  };
+  struct Process {
+    std::size_t from = 0, to = 0;  ///< robots [from, to)
+    std::unique_ptr<AgentLoop> loop;
+    bool alive = true;             ///< false: crashed, its robots drive on their own
+    std::uint64_t incarnation = 1;
+    double offset = 0.0, rate = 1.0;  ///< its clock: local = rate t + offset
+    Intervals stalls;
+    Rng cpu;
+    std::uint64_t gen = 0;
+    double waiting_until = -1.0;
+    std::uint64_t seq = 0;
+    std::unique_ptr<Inbox<CommandIn>> inbox;
+    double start = 0.0;
+  };
+
+  void push(double t, Kind k, std::uint32_t who, std::uint64_t arg = 0) {
+    queue_.push({t, order_++, k, who, arg});
+  }
+  double daemon_wake_delay();
+  double agent_wake_delay(Process& p);
+  void schedule_daemon(double t, bool waiting, double until);
+  void schedule_agent(std::size_t p, double t, bool waiting, double until);
+  void daemon_wake(double t, std::uint64_t gen);
+  void agent_wake(std::size_t p, double t, std::uint64_t gen);
+  void start_daemon(double t);
+  void start_process(std::size_t p, double t);
+  void send_states(std::size_t p, double t);
+  void record_truth(const Process& p);
+  bool all_arrived() const;
+  double local(const Process& p, double t) const { return p.rate * t + p.offset; }
+  double virtual_time(const Process& p, double local_t) const { return (local_t - p.offset) / p.rate; }
+  void finish(ChaosResult& r);
+
+  Scenario scenario_;
+  ChaosOptions o_;
+  double dt_, horizon_;
+  WallMap walls_;
+  std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue_;
+  std::uint64_t order_ = 0;
+  Intervals partitions_, daemon_stalls_;
+  Rng daemon_cpu_, crash_rng_;
+  std::vector<Channel> up_, down_;
+  Daemon daemon_;
+  Inbox<StateReport> daemon_inbox_;
+  std::vector<Process> procs_;
+  std::vector<std::size_t> process_of_;      ///< robot -> process
+  std::vector<std::map<std::uint64_t, AgentState>> truth_;  ///< robot -> tick -> its own state
+  std::vector<AgentState> robot_state_;      ///< robot -> newest state (survives process restarts)
+  std::vector<std::uint64_t> robot_tick_;
+  std::vector<StateInFlight> states_;
+  std::vector<CommandInFlight> commands_;
+  std::vector<StateOut> out_;
+  std::vector<StateReport> taken_states_;
+  std::vector<CommandIn> taken_commands_;
+  ChaosResult result_;
+  double arrived_at_ = -1.0;
+  bool done_ = false;
+};
+
+ChaosWorld::ChaosWorld(const Scenario& s, const ChaosOptions& o)
+    : scenario_(s),
+      o_(o),
+      dt_(s.controller.dt),
+      horizon_(o.time_limit > 0.0 ? o.time_limit : s.run.time_limit),
+      walls_(s.world.wall_map()),
+      daemon_cpu_(derive_seed(o.seed, kDaemonCpuStream)),
+      crash_rng_(derive_seed(o.seed, kCrashStream)),
+      daemon_inbox_(s.agents.size(), 1) {
+  o_.coordinator.lockstep = false;
+  const FaultProfile& f = o_.faults;
+  for (const auto& [at, length] : f.partitions) partitions_.spans.push_back({at, at + length});
+  std::sort(partitions_.spans.begin(), partitions_.spans.end());
+  const CpuModel& dc = f.daemon_cpu;
+  daemon_stalls_ = Intervals::poisson(daemon_cpu_, dc.stall_rate, horizon_,
+                                      [&] { return pareto(daemon_cpu_, dc.stall_min, dc.stall_shape, dc.stall_max); });
+  const std::size_t n = s.agents.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    up_.emplace_back(f.uplink, &partitions_, derive_seed(o.seed, kUplinkStream + i), horizon_);
+    down_.emplace_back(f.downlink, &partitions_, derive_seed(o.seed, kDownlinkStream + i), horizon_);
+  }
+  truth_.resize(n);
+  robot_tick_.assign(n, 0);
+  process_of_.resize(n);
+  for (const AgentSpec& a : s.agents) robot_state_.push_back({a.start, Vec2::Zero()});
+  const std::size_t per = std::max<std::size_t>(1, o_.agents_per_process);
+  Rng clocks(derive_seed(o.seed, kClockStream));
+  for (std::size_t from = 0; from < n; from += per) {
+    Process p;
+    p.from = from;
+    p.to = std::min(n, from + per);
+    const std::size_t j = procs_.size();
+    p.cpu.seed(derive_seed(o.seed, kAgentCpuStream + j));
+    const CpuModel& ac = f.agent_cpu;
+    p.stalls = Intervals::poisson(p.cpu, ac.stall_rate, horizon_,
+                                  [&] { return pareto(p.cpu, ac.stall_min, ac.stall_shape, ac.stall_max); });
+    p.rate = 1.0 + 1e-6 * f.clock_drift_ppm * (2.0 * uniform(clocks) - 1.0);
+    p.offset = 1000.0 * uniform(clocks);  // its clock's own epoch
+    p.start = o_.start_spread * uniform(clocks);
+    p.inbox = std::make_unique<Inbox<CommandIn>>(p.to - p.from, 1);
+    for (std::size_t i = p.from; i < p.to; ++i) process_of_[i] = j;
+    procs_.push_back(std::move(p));
+  }
+}
+
+double ChaosWorld::daemon_wake_delay() {
+  const CpuModel& c = o_.faults.daemon_cpu;
+  double d = exponential(daemon_cpu_, c.wake_jitter_mean);
+  if (chance(daemon_cpu_, c.late_prob)) d += exponential(daemon_cpu_, c.late_mean);
+  return d;
+}
+
+double ChaosWorld::agent_wake_delay(Process& p) {
+  const CpuModel& c = o_.faults.agent_cpu;
+  double d = exponential(p.cpu, c.wake_jitter_mean);
+  if (chance(p.cpu, c.late_prob)) d += exponential(p.cpu, c.late_mean);
+  return d;
+}
+
+void ChaosWorld::schedule_daemon(double t, bool waiting, double until) {
+  daemon_.waiting_until = waiting ? until : -1.0;
+  push(daemon_stalls_.resume(t), Kind::DaemonWake, 0, ++daemon_.gen);
+}
+
+void ChaosWorld::schedule_agent(std::size_t j, double t, bool waiting, double until) {
+  Process& p = procs_[j];
+  p.waiting_until = waiting ? until : -1.0;
+  push(p.stalls.resume(t), Kind::AgentWake, static_cast<std::uint32_t>(j), ++p.gen);
+}
+
+void ChaosWorld::start_daemon(double t) {
+  daemon_.core = std::make_unique<Coordinator>(scenario_, o_.coordinator);
+  daemon_.alive = true;
+  daemon_.busy_until = t;
+  daemon_inbox_.forget_writers();
+  schedule_daemon(t, false, 0.0);
+}
+
+void ChaosWorld::start_process(std::size_t j, double t) {
+  Process& p = procs_[j];
+  std::vector<AgentSetup> robots;
+  for (std::size_t i = p.from; i < p.to; ++i) {
+    const AgentSpec& a = scenario_.agents[i];
+    robots.push_back({a.id, robot_state_[i], a.max_accel, a.max_speed});
+  }
+  AgentLoopOptions lo;
+  lo.dt = dt_;
+  lo.adaptive_target = p.to - p.from > 1;
+  p.loop = std::make_unique<AgentLoop>(std::move(robots), lo);
+  for (std::size_t i = p.from; i < p.to; ++i) p.loop->set_tick(i - p.from, robot_tick_[i]);
+  p.alive = true;
+  p.inbox = std::make_unique<Inbox<CommandIn>>(p.to - p.from, 1);
+  out_.clear();
+  p.loop->start(local(p, t), out_);
+  record_truth(p);
+  send_states(j, t);
+  schedule_agent(j, virtual_time(p, p.loop->next_wake()) + agent_wake_delay(p), true,
+                 virtual_time(p, p.loop->next_wake()));
+}
+
+void ChaosWorld::record_truth(const Process& p) {
+  for (const StateOut& s : out_) {
+    const std::size_t i = p.from + s.agent;
+    truth_[i][s.tick] = s.state;
+    robot_state_[i] = s.state;
+    robot_tick_[i] = s.tick;
+  }
+}
+
+void ChaosWorld::send_states(std::size_t j, double t) {
+  Process& p = procs_[j];
+  if (!p.alive) return;
+  for (const StateOut& s : out_) {
+    const std::size_t i = p.from + s.agent;
+    StateInFlight m;
+    m.robot = i;
+    m.writer = (static_cast<std::uint64_t>(j) << 32) | p.incarnation;
+    m.seq = ++p.seq;
+    m.report.agent_id = scenario_.agents[i].id;
+    m.report.position = s.state.position;
+    m.report.velocity = s.state.velocity;
+    m.report.tick = s.tick;
+    m.report.command_lag = s.command_lag;
+    m.report.sender = {};
+    m.report.sender[0] = static_cast<std::uint8_t>(j & 0xff);
+    m.report.sender[1] = static_cast<std::uint8_t>((j >> 8) & 0xff);
+    m.report.sender[2] = static_cast<std::uint8_t>(p.incarnation & 0xff);
+    ++result_.states_sent;
+    double arrivals[2];
+    const int n = up_[i].send(t, arrivals);
+    if (n == 0) ++result_.states_lost;
+    const std::size_t idx = states_.size();
+    states_.push_back(std::move(m));
+    for (int c = 0; c < n; ++c) push(arrivals[c], Kind::StateArrive, 0, idx);
+  }
+}
+
+void ChaosWorld::daemon_wake(double t, std::uint64_t gen) {
+  if (!daemon_.alive || gen != daemon_.gen) return;
+  Coordinator& core = *daemon_.core;
+  daemon_inbox_.take(taken_states_);
+  for (const StateReport& r : taken_states_) core.receive_state(r, t);
+  const LoopStep step = core.poll(t);
+  if (step.finished) {
+    daemon_.alive = false;
+    return;
+  }
+  if (!step.run_tick) {
+    schedule_daemon(t + step.wait_s + daemon_wake_delay(), true, t + step.wait_s);
+    return;
+  }
+  const CoordinatorTick& tick = core.begin_tick(t);
+  // How long the tick computes: the model, or a real run's figures replayed.
+  const ComputeModel& cm = o_.faults.compute;
+  double cpu = cm.base + cm.per_agent * static_cast<double>(core.size());
+  if (!cm.replay.empty()) {
+    cpu = cm.replay[daemon_.replay++ % cm.replay.size()].first;
+  } else if (chance(daemon_cpu_, cm.slow_prob)) {
+    cpu += pareto(daemon_cpu_, cm.slow_min, cm.slow_shape, cm.slow_max);
+  }
+  const double end = daemon_stalls_.finish(t, cpu);
+  for (const AgentCommandOut& c : tick.commands) {
+    CommandInFlight m;
+    m.robot = c.agent;
+    m.process = process_of_[c.agent];
+    m.writer = daemon_.incarnation;
+    m.seq = ++daemon_.seq;
+    m.command = {c.agent_id, c.acceleration, c.tick, c.state_tick, c.valid_through, c.state_wait};
+    ++result_.commands_sent;
+    double arrivals[2];
+    const int n = down_[c.agent].send(end, arrivals);
+    if (n == 0) ++result_.commands_lost;
+    const std::size_t idx = commands_.size();
+    commands_.push_back(std::move(m));
+    for (int k = 0; k < n; ++k) push(arrivals[k], Kind::CommandArrive, 0, idx);
+  }
+  (void)core.statuses();
+  result_.fallbacks += static_cast<std::uint64_t>(tick.stats.fallbacks);
+  core.end_tick(end);
+  daemon_.busy_until = end;
+  schedule_daemon(end + daemon_wake_delay(), false, 0.0);
+}
+
+void ChaosWorld::agent_wake(std::size_t j, double t, std::uint64_t gen) {
+  Process& p = procs_[j];
+  if (gen != p.gen || !p.loop) return;
+  const double now = local(p, t);
+  if (p.alive) {
+    p.inbox->take(taken_commands_);
+    for (const CommandIn& c : taken_commands_) p.loop->receive(c, now);
+  }
+  out_.clear();
+  p.loop->step_due(now, out_);
+  record_truth(p);
+  send_states(j, t);
+  const double next = virtual_time(p, p.loop->next_wake());
+  schedule_agent(j, std::max(next, t) + agent_wake_delay(p), true, next);
+}
+
+bool ChaosWorld::all_arrived() const {
+  for (std::size_t i = 0; i < scenario_.agents.size(); ++i) {
+    const AgentSpec& a = scenario_.agents[i];
+    const AgentState& s = robot_state_[i];
+    if ((s.position - a.goal).norm() > scenario_.controller.goal_tolerance ||
+        s.velocity.norm() > o_.coordinator.controller.arrival_speed)
+      return false;
+  }
+  return true;
+}
+
+ChaosResult ChaosWorld::run() {
+  start_daemon(0.0);
+  for (std::size_t j = 0; j < procs_.size(); ++j) push(procs_[j].start, Kind::AgentRestart, static_cast<std::uint32_t>(j));
+  const CrashModel& cm = o_.faults.crashes;
+  if (cm.daemon_rate > 0.0) push(exponential(crash_rng_, 1.0 / cm.daemon_rate), Kind::DaemonCrash, 0);
+  if (cm.agent_rate > 0.0)
+    for (std::size_t j = 0; j < procs_.size(); ++j)
+      push(exponential(crash_rng_, 1.0 / cm.agent_rate), Kind::AgentCrash, static_cast<std::uint32_t>(j));
+  push(dt_, Kind::Check, 0);
+  while (!queue_.empty() && !done_) {
+    const Event e = queue_.top();
+    queue_.pop();
+    if (e.t > horizon_) break;
+    switch (e.kind) {
+      case Kind::DaemonWake: daemon_wake(e.t, e.arg); break;
+      case Kind::AgentWake: agent_wake(e.who, e.t, e.arg); break;
+      case Kind::StateArrive: {
+        const StateInFlight& m = states_[e.arg];
+        if (!daemon_.alive) break;
+        daemon_inbox_.deliver(m.robot, m.writer, m.seq, m.report);
+        if (daemon_.waiting_until >= 0.0 && e.t < daemon_.waiting_until && e.t >= daemon_.busy_until)
+          schedule_daemon(e.t + daemon_wake_delay(), false, 0.0);
+        break;
+      }
+      case Kind::CommandArrive: {
+        const CommandInFlight& m = commands_[e.arg];
+        Process& p = procs_[m.process];
+        if (!p.alive) break;
+        p.inbox->deliver(m.robot - p.from, m.writer, m.seq, m.command);
+        if (p.waiting_until >= 0.0 && e.t < p.waiting_until)
+          schedule_agent(m.process, e.t + agent_wake_delay(p), false, 0.0);
+        break;
+      }
+      case Kind::DaemonCrash:
+        ++result_.daemon_crashes;
+        daemon_.alive = false;
+        ++daemon_.gen;
+        push(e.t + cm.daemon_restart, Kind::DaemonRestart, 0);
+        break;
+      case Kind::DaemonRestart:
+        ++daemon_.incarnation;
+        start_daemon(e.t);
+        if (cm.daemon_rate > 0.0) push(e.t + exponential(crash_rng_, 1.0 / cm.daemon_rate), Kind::DaemonCrash, 0);
+        break;
+      case Kind::AgentCrash: {
+        // The process dies; its robots drive on their own (what they hold, then braking).
+        ++result_.agent_crashes;
+        procs_[e.who].alive = false;
+        push(e.t + cm.agent_restart, Kind::AgentRestart, e.who);
+        break;
+      }
+      case Kind::AgentRestart: {
+        Process& p = procs_[e.who];
+        if (p.loop) ++p.incarnation;
+        start_process(e.who, e.t);
+        if (cm.agent_rate > 0.0 && p.incarnation > 1)
+          push(e.t + exponential(crash_rng_, 1.0 / cm.agent_rate), Kind::AgentCrash, e.who);
+        break;
+      }
+      case Kind::Check:
+        if (all_arrived()) {
+          if (arrived_at_ < 0.0) arrived_at_ = e.t;
+          done_ = true;
+        }
+        push(e.t + dt_, Kind::Check, 0);
+        break;
+    }
+  }
+  result_.virtual_seconds = arrived_at_ >= 0.0 ? arrived_at_ : horizon_;
+  ChaosResult r = std::move(result_);
+  finish(r);
+  return r;
+}
+
+void ChaosWorld::finish(ChaosResult& r) {
+  const std::size_t n = scenario_.agents.size();
+  std::uint64_t last = 0;
+  for (const auto& t : truth_)
+    if (!t.empty()) last = std::max(last, t.rbegin()->first);
+  RunRecord& rec = r.record;
+  rec.scenario = scenario_.name;
+  rec.controller = to_string(o_.coordinator.controller.controller);
+  rec.seed = o_.seed;
+  rec.dt = dt_;
+  rec.ticks = static_cast<int>(last);
+  rec.timed_out = arrived_at_ < 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const AgentSpec& a = scenario_.agents[i];
+    AgentTrack track;
+    track.id = a.id;
+    track.goal = a.goal;
+    track.radius = a.radius;
+    // Every tick from 0 to the last: a robot's own states; before its first one it was
+    // at its start, after its last it stays; a tick it skipped (its numbering moved) is
+    // interpolated between the states around it.
+    const auto& t = truth_[i];
+    AgentState before{a.start, Vec2::Zero()};
+    std::uint64_t before_tick = 0;
+    bool have_before = false;
+    auto it = t.begin();
+    for (std::uint64_t k = 0; k <= last; ++k) {
+      while (it != t.end() && it->first <= k) {
+        before = it->second;
+        before_tick = it->first;
+        have_before = true;
+        ++it;
+      }
+      AgentState s = before;
+      if (have_before && before_tick < k && it != t.end()) {
+        const double w = static_cast<double>(k - before_tick) / static_cast<double>(it->first - before_tick);
+        s.position = before.position + w * (it->second.position - before.position);
+        s.velocity = before.velocity + w * (it->second.velocity - before.velocity);
+      }
+      track.position.push_back(s.position);
+      track.velocity.push_back(s.velocity);
+    }
+    track.arrival_time = arrival_time(track, dt_, scenario_.controller.goal_tolerance);
+    rec.agents.push_back(std::move(track));
+  }
+  r.metrics = compute_metrics(scenario_, rec, {});
+  // The worst moments, and how long anything overlapped.
+  std::vector<WallContact> contacts;
+  std::uint64_t overlapping = 0;
+  for (std::size_t k = 0; k <= last; ++k) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2& p = rec.agents[i].position[k];
+      bool over = false;
+      for (std::size_t j = i + 1; j < n; ++j) {
+        const double gap = (p - rec.agents[j].position[k]).norm() - rec.agents[i].radius - rec.agents[j].radius;
+        over |= gap < -1e-6;
+        if (gap < r.worst_pair.gap) r.worst_pair = {gap, k, rec.agents[i].id + " and " + rec.agents[j].id};
+      }
+      const double wall = walls_.clearance(p, 10.0) - rec.agents[i].radius;
+      over |= wall < -1e-6;
+      if (wall < r.worst_wall.gap) r.worst_wall = {wall, k, rec.agents[i].id + " and the walls"};
+      overlapping += over;
+    }
+  }
+  r.overlap_seconds = static_cast<double>(overlapping) * dt_;
+  r.all_arrived = arrived_at_ >= 0.0;
+  r.makespan = arrived_at_;
+  r.all_at_rest = true;
+  for (const AgentState& s : robot_state_) r.all_at_rest &= s.velocity.norm() < 1e-9;
+  if (daemon_.core) {
+    r.ticks = daemon_.core->schedule().ticks();
+    r.overruns = daemon_.core->schedule().overruns();
+  }
+  r.daemon_stalls = daemon_stalls_.spans.size();
+  for (const auto& [b, e] : daemon_stalls_.spans) r.longest_daemon_stall = std::max(r.longest_daemon_stall, e - b);
+  for (const Process& p : procs_) {
+    r.agent_stalls += p.stalls.spans.size();
+    for (const auto& [b, e] : p.stalls.spans) r.longest_agent_stall = std::max(r.longest_agent_stall, e - b);
+  }
+}
+
+}  // namespace
+
+ChaosResult run_chaos(const Scenario& scenario, const ChaosOptions& options) {
+  ChaosWorld world(scenario, options);
+  return world.run();
+}
+
+}  // namespace fleet
