@@ -13,6 +13,7 @@ add_executable(core_tests
   core/ipopt_qp_solver_test.cpp
   core/dual_newton_qp_solver_test.cpp
   core/realtime_test.cpp
+  core/committed_future_test.cpp
   core/fleet_controller_test.cpp
   core/report_test.cpp
   core/barrier_constraints_test.cpp

@@ -28,6 +28,9 @@ add_library(fleet_core STATIC
   src/realtime/command_validity.cpp
   src/realtime/simulated_agent.cpp
   src/realtime/agent_loop.cpp
+  src/realtime/committed_future.cpp
+  src/realtime/possible_futures.cpp
+  src/realtime/plan_verifier.cpp
   src/realtime/latency_log.cpp
   src/realtime/possible_travel.cpp
   src/qp/safety_filter.cpp

@@ -49,6 +49,7 @@ struct RunSettings {
   std::uint64_t controller_seed = 1;
   std::size_t per_process = 1;
   double time_factor = 3.0;  ///< virtual time limit: this times the scenario's
+  bool check_pairs = false;  ///< check every pair of futures the daemon holds, every tick
 };
 
 ChaosOptions options_for(const Scenario& s, const std::string& level, std::uint64_t seed, const RunSettings& rs) {
@@ -59,6 +60,7 @@ ChaosOptions options_for(const Scenario& s, const std::string& level, std::uint6
   o.coordinator.controller.seed = rs.controller_seed;
   o.agents_per_process = rs.per_process;
   o.time_limit = rs.time_factor * s.run.time_limit;
+  o.check_pairs = rs.check_pairs;
   return o;
 }
 
@@ -77,6 +79,12 @@ std::string describe(const ChaosResult& r, std::size_t agents, double dt) {
   os << "  daemon           " << r.ticks << " ticks, " << r.overruns << " overruns, " << r.fallbacks
      << " braking fallbacks, " << r.daemon_stalls << " stalls (longest " << r.longest_daemon_stall << " s), "
      << r.daemon_crashes << " crashes\n";
+  os << "  plans            " << r.plans_sent << " sent, " << r.plans_refused << " refused by the certificate, "
+     << r.plans_missed << " missed by the robots (late or for another state), " << r.plans_refused_by_robots
+     << " refused by their own wall checks\n";
+  os << "  invariant        " << r.off_futures << " robot-ticks off every future the daemon held"
+     << (r.off_futures ? " (first: " + r.first_off_future + ")" : std::string()) << "\n";
+  if (r.pair_violations > 0) os << "  certificate      " << r.pair_violations << " touching pairs of held futures (first: " << r.first_pair_violation << ")\n";
   os << "  agents           " << r.agent_stalls << " stalls (longest " << r.longest_agent_stall << " s), "
      << r.agent_crashes << " crashes; at rest at the end: " << (r.all_at_rest ? "yes" : "no") << "\n";
   os << "  network          " << r.states_lost << "/" << r.states_sent << " states and " << r.commands_lost << "/"
@@ -271,6 +279,8 @@ int main(int argc, char** argv) {
         ->check(CLI::PositiveNumber);
     c->add_option("--time-factor", rs.time_factor, "Virtual time limit: this times the scenario's")
         ->check(CLI::PositiveNumber);
+    c->add_flag("--check-pairs", rs.check_pairs,
+                "Check every pair of futures the daemon holds at every tick (slow; for small worlds)");
   };
   std::string spec, level = "none", out_dir;
   std::uint64_t seed = 1;

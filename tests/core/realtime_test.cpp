@@ -8,7 +8,6 @@
 #include "fleet/dynamics/double_integrator.hpp"
 #include "fleet/realtime/command_validity.hpp"
 #include "fleet/realtime/latency_log.hpp"
-#include "fleet/realtime/possible_travel.hpp"
 #include "fleet/realtime/sample_phase_lock.hpp"
 #include "fleet/realtime/simulated_agent.hpp"
 #include "fleet/realtime/tick_schedule.hpp"
@@ -185,112 +184,126 @@ TEST(WithinLimits, NeverExceedsAccelerationOrSpeedAndKeepsAdmissibleCommands) {
   EXPECT_TRUE(is_finite(within_limits(Vec2(0.1, 0.0), Vec2(std::nan(""), 0.0), alpha, v_max, kDt)));
 }
 
-TEST(SimulatedAgent, ACommandDrivesItsValidStepsThenTheAgentBrakes) {
+PlanCommand plan_at(std::uint64_t id, std::uint64_t anchor, const Vec2& u, std::uint64_t last,
+                    const AgentState& expected, std::uint64_t state_tick) {
+  return {{id, anchor, u, last}, expected, state_tick, 0.0};
+}
+
+TEST(SimulatedAgent, APlanDrivesFromItsAnchorThroughItsLastStepThenBrakes) {
   SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
+  a.set_aligned();
   EXPECT_EQ(a.step(), kNoCommandLag);  // nothing held yet: brake (at rest: stay)
   EXPECT_EQ(a.tick(), 1u);
-  ASSERT_EQ(a.receive(Vec2(1.0, 0.0), 1, 2), SimulatedAgent::Receipt::Taken);  // steps 1 and 2
-  EXPECT_EQ(a.step(), 0u);
-  EXPECT_EQ(a.step(), 1u);  // the next state's command never came: ridden through once
+  ASSERT_EQ(a.receive(plan_at(1, 1, Vec2(1.0, 0.0), 2, a.state(), 1)), SimulatedAgent::Receipt::Taken);
+  EXPECT_EQ(a.step(), 0u);  // taken at its anchor
+  EXPECT_EQ(a.step(), 1u);  // its second step
   EXPECT_NEAR(a.state().velocity.x(), 2 * kDt, 1e-15);
-  EXPECT_EQ(a.step(), kNoCommandLag);  // step 3 is past its validity: brake
+  EXPECT_EQ(a.step(), kNoCommandLag);  // step 3 is past it: brake
   EXPECT_NEAR(a.state().velocity.x(), kDt, 1e-15);
   EXPECT_EQ(a.tick(), 4u);
+  EXPECT_EQ(a.plan().id, 1u);
 }
 
-TEST(SimulatedAgent, RealignsOnlyOnAnOffsetThatPersists) {
+TEST(SimulatedAgent, TakesAPlanOnlyAtItsAnchorAndFromTheStateItWasComputedFor) {
+  SimulatedAgent a({Vec2::Zero(), Vec2(0.1, 0.0)}, 1.0, 0.5, kDt);
+  a.set_aligned();
+  a.set_tick(10);
+  const AgentState here = a.state();
+  // Computed for another state: never taken, it brakes on its (empty) plan instead.
+  AgentState elsewhere = here;
+  elsewhere.position.x() += 1e-6;
+  ASSERT_EQ(a.receive(plan_at(5, 10, Vec2(1.0, 0.0), 12, elsewhere, 10)), SimulatedAgent::Receipt::Taken);
+  EXPECT_EQ(a.step(), kNoCommandLag);
+  EXPECT_EQ(a.missed(), 1u);
+  EXPECT_LT(a.state().velocity.x(), 0.1);
+  // Anchored later: held until then, and taken there only from the state it expects.
+  AgentState at12 = a.state();
+  at12 = integrate(at12, braking_acceleration(at12.velocity, 1.0, kDt), kDt);
+  ASSERT_EQ(a.receive(plan_at(6, 12, Vec2(0.0, 1.0), 14, at12, 11)), SimulatedAgent::Receipt::Taken);
+  EXPECT_EQ(a.step(), kNoCommandLag);  // step 11: still braking
+  EXPECT_EQ(a.step(), 0u);             // step 12: the plan
+  EXPECT_EQ(a.plan().id, 6u);
+  EXPECT_GT(a.state().velocity.y(), 0.0);
+  // A plan whose anchor has passed is late.
+  EXPECT_EQ(a.receive(plan_at(7, 12, Vec2(1.0, 0.0), 20, a.state(), 12)), SimulatedAgent::Receipt::Late);
+}
+
+TEST(SimulatedAgent, TheNewestPlanAnchoredHereWins) {
   SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
-  a.answered(0, 10);  // the first answer aligns
-  EXPECT_EQ(a.tick(), 10u);
-  for (int k = 0; k < 5; ++k) a.step();  // ticks 11 .. 15
-  a.answered(14, 15);  // one state missed its tick: nothing moves
-  a.answered(15, 15);
-  a.answered(15, 16);
-  a.answered(15, 16);
-  EXPECT_EQ(a.tick(), 15u);
-  a.answered(15, 16);  // the third in a row
-  EXPECT_EQ(a.tick(), 16u);
-  a.answered(16, 14);  // a restarted coordinator behind us
-  a.answered(16, 14);
-  a.answered(16, 14);
-  EXPECT_EQ(a.tick(), 14u);
+  a.set_aligned();
+  ASSERT_EQ(a.receive(plan_at(3, 0, Vec2(1.0, 0.0), 5, a.state(), 0)), SimulatedAgent::Receipt::Taken);
+  ASSERT_EQ(a.receive(plan_at(4, 0, Vec2(-1.0, 0.0), 5, a.state(), 0)), SimulatedAgent::Receipt::Taken);
+  ASSERT_EQ(a.receive(plan_at(2, 0, Vec2(0.0, 1.0), 5, a.state(), 0)), SimulatedAgent::Receipt::Taken);
+  a.step();
+  EXPECT_EQ(a.plan().id, 4u);
+  EXPECT_LT(a.state().velocity.x(), 0.0);
 }
 
-TEST(SimulatedAgent, TakesTheCoordinatorsTickNumbersWithItsHeldCommand) {
+TEST(SimulatedAgent, AlignsToTheCoordinatorsTicksOnceAndLaterOnlyAtRest) {
   SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
   a.step();
   a.step();  // published states 0, 1, 2 on its own count
-  ASSERT_EQ(a.receive(Vec2(1.0, 0.0), 0, 3), SimulatedAgent::Receipt::Taken);
-  a.align(0, 40);  // the coordinator answered state 0 at its tick 40
+  // The coordinator answered state 0 at its tick 40, after it had waited a period and
+  // 3 ms there: it belonged to tick 39.
+  ASSERT_EQ(a.receive({{40, 41, Vec2(1.0, 0.0), 43}, a.state(), 0, kDt + 0.003}), SimulatedAgent::Receipt::Taken);
+  EXPECT_EQ(a.tick(), 41u);
+  EXPECT_EQ(a.step(), 0u);  // the plan, from its anchor
   EXPECT_EQ(a.tick(), 42u);
-  EXPECT_EQ(a.step(), 2u);  // the command (now for state 40, through 43) drives step 42
-  EXPECT_EQ(a.step(), 3u);
-  EXPECT_EQ(a.step(), kNoCommandLag);  // 44 is past it
-  a.align(44, 44);  // answered at its own tick: nothing moves
-  EXPECT_EQ(a.tick(), 45u);
-  a.align(45, 44);  // a state sent just before a tick after one had been missed
-  EXPECT_EQ(a.tick(), 44u);
-  a.align(50, 3);   // ahead of the state it answered: ignored
-  EXPECT_EQ(a.tick(), 44u);
+  // Moving: an offset that persists does not renumber it (that would move it in time).
+  for (int k = 0; k < 4; ++k) a.answered(a.tick(), a.tick() + 2);
+  EXPECT_EQ(a.tick(), 42u);
+  // At rest with nothing left to drive, it does (a restarted coordinator's numbering).
+  for (int k = 0; k < 40; ++k) a.step();
+  ASSERT_TRUE(a.at_rest());
+  const std::uint64_t t = a.tick();
+  for (int k = 0; k < SimulatedAgent::kRealignAfter; ++k) a.answered(t, t + 5);
+  EXPECT_EQ(a.tick(), t + 5);
+  EXPECT_EQ(SimulatedAgent({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt).tick_of_state(40, 2.5 * kDt), 38u);
 }
 
-TEST(SimulatedAgent, DropsInvalidAndOlderCommands) {
+TEST(SimulatedAgent, DropsInvalidPlans) {
   SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
+  a.set_aligned();
   a.set_tick(10);
-  EXPECT_EQ(a.receive(Vec2(40.0, 0.0), 10, 11), SimulatedAgent::Receipt::Invalid);  // beyond alpha
-  EXPECT_EQ(a.receive(Vec2(std::nan(""), 0.0), 10, 11), SimulatedAgent::Receipt::Invalid);
-  EXPECT_EQ(a.receive(Vec2(0.5, 0.0), 11, 12), SimulatedAgent::Receipt::Invalid);  // answers a future state
-  EXPECT_EQ(a.receive(Vec2(0.5, 0.0), 10, 9), SimulatedAgent::Receipt::Invalid);
-  EXPECT_EQ(a.receive(Vec2(0.5, 0.0), 10, 11), SimulatedAgent::Receipt::Taken);
-  EXPECT_EQ(a.receive(Vec2(-0.5, 0.0), 9, 11), SimulatedAgent::Receipt::Older);
+  EXPECT_EQ(a.receive(plan_at(1, 10, Vec2(40.0, 0.0), 11, a.state(), 10)), SimulatedAgent::Receipt::Invalid);
+  EXPECT_EQ(a.receive(plan_at(1, 10, Vec2(std::nan(""), 0.0), 11, a.state(), 10)), SimulatedAgent::Receipt::Invalid);
+  EXPECT_EQ(a.receive(plan_at(1, 10, Vec2(0.5, 0.0), 9, a.state(), 10)), SimulatedAgent::Receipt::Invalid);
+  AgentState nan_state = a.state();
+  nan_state.velocity.x() = std::nan("");
+  EXPECT_EQ(a.receive(plan_at(1, 10, Vec2(0.5, 0.0), 11, nan_state, 10)), SimulatedAgent::Receipt::Invalid);
+  EXPECT_EQ(a.receive(plan_at(1, 10, Vec2(0.5, 0.0), 11, a.state(), 10)), SimulatedAgent::Receipt::Taken);
   EXPECT_EQ(a.step(), 0u);
   EXPECT_GT(a.state().velocity.x(), 0.0);
 }
 
+TEST(SimulatedAgent, RefusesAPlanThatWouldTakeItIntoAWall) {
+  // A wall 0.1 m from a robot of radius 0.2 at rest: a plan driving at it at full
+  // authority for 8 steps (0.08 m) and braking (0.08 m more) would reach it; the robot
+  // refuses it and keeps its current plan (at rest), whatever the coordinator sent.
+  const WallMap walls({Polygon({{0.3, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {0.3, 1.0}})});
+  SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
+  a.set_aligned();
+  a.set_walls(&walls, 0.2);
+  ASSERT_EQ(a.receive(plan_at(1, 0, Vec2(1.0, 0.0), 7, a.state(), 0)), SimulatedAgent::Receipt::Taken);
+  a.step();
+  EXPECT_EQ(a.refused(), 1u);
+  EXPECT_EQ(a.state().position, Vec2::Zero());
+  // Away from it is fine.
+  ASSERT_EQ(a.receive(plan_at(2, 1, Vec2(-1.0, 0.0), 7, a.state(), 1)), SimulatedAgent::Receipt::Taken);
+  a.step();
+  EXPECT_EQ(a.plan().id, 2u);
+}
+
 TEST(SimulatedAgent, NeverExceedsItsSpeedWhateverItIsCommanded) {
   SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
+  a.set_aligned();
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> any(-1.0, 1.0);
   for (int k = 0; k < 2000; ++k) {
-    a.receive(Vec2(any(rng), any(rng)).normalized(), a.tick(), a.tick() + 3);  // full-strength, random
+    a.receive(plan_at(k + 1, a.tick(), Vec2(any(rng), any(rng)).normalized(), a.tick() + 3, a.state(), a.tick()));
     a.step();
     ASSERT_LE(a.state().velocity.norm(), 0.5 * (1 + 1e-9));
   }
-}
-
-
-TEST(PossibleTravel, BoundsEveryMotionWithinLimitsThenBrakingAndStopsGrowingAtRest) {
-  const TravelLimits l{1.0, 0.5, kDt};
-  const double drive = 3 * kDt;  // the validity of the commands it holds
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  double tightest = 0.0;
-  for (int trial = 0; trial < 200; ++trial) {
-    AgentState s{{0.0, 0.0}, {0.5 * unit(rng), 0.5 * unit(rng)}};
-    s.velocity = s.velocity.norm() > 0.5 ? Vec2(s.velocity.normalized() * 0.5) : s.velocity;
-    const double speed0 = s.velocity.norm();
-    // Half the trials drive flat out along their velocity (the worst case), the rest at random.
-    const Vec2 push = speed0 > 0 ? Vec2(s.velocity.normalized()) : Vec2(1.0, 0.0);
-    const double stop = must_have_stopped_after(speed0, drive, l);
-    for (int k = 1; k * kDt <= stop + 2.0; ++k) {
-      const bool driving = (k - 1) * kDt < drive - 1e-12;
-      const Vec2 wanted = trial % 2 ? Vec2(l.max_accel * Vec2(unit(rng), unit(rng)).normalized()) : Vec2(l.max_accel * push);
-      const Vec2 u = driving ? within_limits(s.velocity, wanted, l.max_accel, l.max_speed, kDt)
-                             : braking_acceleration(s.velocity, l.max_accel, kDt);
-      s = integrate(s, u, kDt);
-      const double bound = possible_travel(speed0, k * kDt, drive, l);
-      ASSERT_LE(s.position.norm(), bound + 1e-9) << "trial " << trial << " step " << k;
-      if (k * kDt >= stop) {
-        EXPECT_NEAR(s.velocity.norm(), 0.0, 1e-9) << "at rest once it must be";
-      }
-      if (trial % 2 == 0) tightest = std::max(tightest, s.position.norm() / std::max(bound, 1e-12));
-    }
-    EXPECT_DOUBLE_EQ(possible_travel(speed0, stop + 5.0, drive, l), possible_travel(speed0, stop, drive, l));
-  }
-  EXPECT_GT(tightest, 0.95) << "the bound is that of the fastest motion, not a loose one";
-  EXPECT_DOUBLE_EQ(possible_travel(0.0, 0.0, drive, l), 0.0);
-  EXPECT_NEAR(possible_travel(0.5, 10.0, 0.0, l), 0.125 + 0.125 * kDt * kDt, 1e-12)
-      << "v^2 / (2 alpha), and the last step's zero-order hold, with nothing to drive";
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <memory>
 #include <queue>
 #include <random>
+#include <sstream>
 
 #include "fleet/random/derive_seed.hpp"
 #include "fleet/realtime/agent_loop.hpp"
@@ -216,6 +217,8 @@ class ChaosWorld {
   void send_states(std::size_t p, double t);
   void record_truth(const Process& p);
   bool all_arrived() const;
+  /// Every robot's true state is on a future the daemon holds for it (its ticks aligned).
+  void check_futures(const Coordinator& core);
   double local(const Process& p, double t) const { return p.rate * t + p.offset; }
   double virtual_time(const Process& p, double local_t) const { return (local_t - p.offset) / p.rate; }
   void finish(ChaosResult& r);
@@ -242,6 +245,7 @@ class ChaosWorld {
   std::vector<StateReport> taken_states_;
   std::vector<CommandIn> taken_commands_;
   ChaosResult result_;
+  std::uint64_t plans_sent_ = 0, plans_refused_ = 0;
   double arrived_at_ = -1.0;
   bool done_ = false;
 };
@@ -329,13 +333,19 @@ void ChaosWorld::start_process(std::size_t j, double t) {
   std::vector<AgentSetup> robots;
   for (std::size_t i = p.from; i < p.to; ++i) {
     const AgentSpec& a = scenario_.agents[i];
-    robots.push_back({a.id, robot_state_[i], a.max_accel, a.max_speed});
+    // A restarted process carries its robot on: the same state, tick numbers and plan
+    // (the robot's own controller kept driving it while the process was down).
+    robots.push_back({a.id, robot_state_[i], a.max_accel, a.max_speed, a.radius, robot_tick_[i], p.loop != nullptr});
   }
   AgentLoopOptions lo;
   lo.dt = dt_;
   lo.adaptive_target = p.to - p.from > 1;
+  lo.walls = &walls_;
+  std::vector<Plan> plans;
+  if (p.loop)
+    for (std::size_t i = p.from; i < p.to; ++i) plans.push_back(p.loop->robot(i - p.from).plan());
   p.loop = std::make_unique<AgentLoop>(std::move(robots), lo);
-  for (std::size_t i = p.from; i < p.to; ++i) p.loop->set_tick(i - p.from, robot_tick_[i]);
+  for (std::size_t i = 0; i < plans.size(); ++i) p.loop->keep_plan(i, plans[i]);
   p.alive = true;
   p.inbox = std::make_unique<Inbox<CommandIn>>(p.to - p.from, 1);
   out_.clear();
@@ -369,6 +379,9 @@ void ChaosWorld::send_states(std::size_t j, double t) {
     m.report.velocity = s.state.velocity;
     m.report.tick = s.tick;
     m.report.command_lag = s.command_lag;
+    m.report.plan = s.plan;
+    m.report.heard_tick = s.heard_tick;
+    m.report.heard_at = s.heard_at;
     m.report.sender = {};
     m.report.sender[0] = static_cast<std::uint8_t>(j & 0xff);
     m.report.sender[1] = static_cast<std::uint8_t>((j >> 8) & 0xff);
@@ -413,7 +426,7 @@ void ChaosWorld::daemon_wake(double t, std::uint64_t gen) {
     m.process = process_of_[c.agent];
     m.writer = daemon_.incarnation;
     m.seq = ++daemon_.seq;
-    m.command = {c.agent_id, c.acceleration, c.tick, c.state_tick, c.valid_through, c.state_wait};
+    m.command = {c.agent_id, c.acceleration, c.tick, c.state_tick, c.valid_through, c.state_wait, c.anchor, c.expected};
     ++result_.commands_sent;
     double arrivals[2];
     const int n = down_[c.agent].send(end, arrivals);
@@ -423,7 +436,10 @@ void ChaosWorld::daemon_wake(double t, std::uint64_t gen) {
     for (int k = 0; k < n; ++k) push(arrivals[k], Kind::CommandArrive, 0, idx);
   }
   (void)core.statuses();
+  check_futures(core);
   result_.fallbacks += static_cast<std::uint64_t>(tick.stats.fallbacks);
+  plans_sent_ += tick.commands.size();
+  plans_refused_ += tick.refused;
   core.end_tick(end);
   daemon_.busy_until = end;
   schedule_daemon(end + daemon_wake_delay(), false, 0.0);
@@ -443,6 +459,48 @@ void ChaosWorld::agent_wake(std::size_t j, double t, std::uint64_t gen) {
   send_states(j, t);
   const double next = virtual_time(p, p.loop->next_wake());
   schedule_agent(j, std::max(next, t) + agent_wake_delay(p), true, next);
+}
+
+void ChaosWorld::check_futures(const Coordinator& core) {
+  if (o_.check_pairs) {
+    // The certificate's own claim, checked from outside: no two futures the daemon holds
+    // (one per robot) come within the robots' radii, from the later start on.
+    const std::size_t n = scenario_.agents.size();
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j)
+        for (const Future& a : core.futures(i).futures())
+          for (const Future& b : core.futures(j).futures())
+            if (a.bounds().overlaps(b.bounds()) && least_gap(a, b, dt_) < 0.0 && result_.pair_violations++ == 0) {
+              std::ostringstream os;
+              os << "tick " << core.latest_tick() << ": " << scenario_.agents[i].id << "'s future from " << a.start()
+                 << " (plan " << a.plan().id << ") and " << scenario_.agents[j].id << "'s from " << b.start()
+                 << " (plan " << b.plan().id << "): " << least_gap(a, b, dt_) << " m";
+              result_.first_pair_violation = os.str();
+            }
+  }
+
+  for (std::size_t i = 0; i < scenario_.agents.size(); ++i) {
+    const PossibleFutures& f = core.futures(i);
+    const std::uint64_t t = robot_tick_[i];
+    if (!f.known() || t < f.report_tick() || truth_[i].empty()) continue;
+    // Before its first plan a robot counts in its own numbering, at rest: any tick will do.
+    const bool aligned = procs_[process_of_[i]].loop &&
+                         procs_[process_of_[i]].loop->robot(i - procs_[process_of_[i]].from).heard_tick() > 0;
+    double nearest = 1e9;
+    for (const Future& g : f.futures()) {
+      const AgentState& s = aligned ? g.at(std::max(t, g.start())) : g.at(g.rest());
+      if (aligned && g.start() > t) continue;
+      nearest = std::min(nearest, (s.position - robot_state_[i].position).norm() +
+                                      (s.velocity - robot_state_[i].velocity).norm());
+    }
+    if (nearest <= 1e-6) continue;
+    if (result_.off_futures++ == 0) {
+      std::ostringstream os;
+      os << scenario_.agents[i].id << " at tick " << t << " is " << nearest << " from every future the daemon holds ("
+         << f.futures().size() << ", report of tick " << f.report_tick() << ", plan " << procs_[process_of_[i]].loop->robot(i - procs_[process_of_[i]].from).plan().id << ")";
+      result_.first_off_future = os.str();
+    }
+  }
 }
 
 bool ChaosWorld::all_arrived() const {
@@ -603,6 +661,14 @@ void ChaosWorld::finish(ChaosResult& r) {
     r.ticks = daemon_.core->schedule().ticks();
     r.overruns = daemon_.core->schedule().overruns();
   }
+  r.plans_sent += plans_sent_;
+  r.plans_refused += plans_refused_;
+  for (const Process& p : procs_)
+    if (p.loop)
+      for (std::size_t i = 0; i < p.loop->size(); ++i) {
+        r.plans_missed += p.loop->robot(i).missed();
+        r.plans_refused_by_robots += p.loop->robot(i).refused();
+      }
   r.daemon_stalls = daemon_stalls_.spans.size();
   for (const auto& [b, e] : daemon_stalls_.spans) r.longest_daemon_stall = std::max(r.longest_daemon_stall, e - b);
   for (const Process& p : procs_) {

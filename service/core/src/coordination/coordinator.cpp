@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <sstream>
 #include <stdexcept>
 
-#include "fleet/realtime/possible_travel.hpp"
+#include "fleet/realtime/possible_futures.hpp"
 
 namespace fleet {
 
@@ -38,10 +39,11 @@ StatusMode status_mode(AgentMode m) {
   }
   return StatusMode::Idle;
 }
-/// Real time: periods of travel always in every barrier radius: a command answers a
-/// state up to a period old (the agents' phase locks keep it a few ms old). The rest
-/// of the measured delay is added where the state leaves room (BarrierAgent::delay).
-constexpr double kBaseDelaySteps = 1.0;
+/// Real time: plans sent that a robot may still take, at most; beyond, it is held (an
+/// obstacle where its futures can take it) until it reports again.
+constexpr std::size_t kMaxPending = 12;
+/// Lateness samples kept per robot (1 s at 20 Hz).
+constexpr std::size_t kLatenessWindow = 20;
 /// Ticks beyond this are refused: 2^40 periods of 50 ms are 1700 years (a tick of
 /// 2^64 - 1 used to pass the jump check and end a lockstep run).
 constexpr std::uint64_t kMaxPlausibleTick = 1ULL << 40;
@@ -69,20 +71,26 @@ struct Coordinator::Slot {
   bool status_sent = false;
   bool rejoining = false;  ///< lockstep: back from stale with a state older than the next tick;
                            ///< commanded at that tick (it jumps to it), not waited for
+  // Real time.
+  PossibleFutures futures;  ///< every way it may move from its newest report on
+  std::deque<std::pair<std::uint64_t, std::uint64_t>> sent;  ///< recent plans sent: (id, anchor)
+  std::uint64_t heard_checked = 0;  ///< the newest plan id whose lateness was counted
+  bool heard_any = false;           ///< it has reported hearing a plan of ours
+  std::deque<std::uint64_t> lateness;  ///< steps late the recent plans arrived (0: in time)
+  std::uint64_t anchor = 0;  ///< this tick's anchor, and where it will be there
+  AgentState expected;
+  bool commandable = false;
+  PossibleFutures held;      ///< a held or unaligned robot, as a static disc over its futures
 };
 
 Coordinator::Coordinator(const Scenario& scenario, CoordinatorOptions options, LogSink log)
     : scenario_(scenario),
       options_(options),
       log_(std::move(log)),
-      controller_(scenario.world, scenario.controller, [&] {
-        // Real time: one period of travel is always in the radius; measured delay
-        // beyond it is added where the state leaves room (BarrierAgent::delay).
-        FleetControllerOptions c = options.controller;
-        if (!options.lockstep) c.barrier_margin_ticks = kBaseDelaySteps;
-        return c;
-      }()),
-      schedule_(scenario.controller.dt, options.lockstep ? 0.0 : options.early_window) {
+      controller_(scenario.world, scenario.controller, options.controller),
+      schedule_(scenario.controller.dt, options.lockstep ? 0.0 : options.early_window),
+      walls_(scenario.world.wall_map()),
+      verifier_(walls_, scenario.controller.dt) {
   for (const AgentSpec& a : scenario_.agents) {
     std::string error;
     const std::size_t i = controller_.add_agent(a, true, &error);
@@ -91,6 +99,9 @@ Coordinator::Coordinator(const Scenario& scenario, CoordinatorOptions options, L
     Slot s;
     s.state = {a.start, Vec2::Zero()};
     s.validity = CommandValidity(options_.validity);
+    // Until it reports, it is where it starts, at rest (a fresh fleet).
+    s.futures = PossibleFutures({a.max_accel, a.max_speed, scenario_.controller.dt}, a.radius);
+    s.futures.confirm(0, s.state, Plan::none());
     slots_.push_back(s);
     controller_.set_obstacle(i, true, /*plan_around=*/false);  // until it shows up
   }
@@ -103,6 +114,7 @@ bool Coordinator::has_state(std::size_t i) const { return slots_.at(i).have_stat
 bool Coordinator::stale(std::size_t i) const { return slots_.at(i).stale || slots_.at(i).unheard; }
 const AgentState& Coordinator::state(std::size_t i) const { return slots_.at(i).state; }
 const std::string& Coordinator::reason(std::size_t i) const { return slots_.at(i).reason; }
+const PossibleFutures& Coordinator::futures(std::size_t i) const { return slots_.at(i).futures; }
 
 Refusal Coordinator::announce(const Announcement& m, double now, bool* announced, AgentStatusReport* status) {
   (void)now;
@@ -163,6 +175,8 @@ std::size_t Coordinator::join(const std::string& id, const Vec2& at, double now)
   s.last_seen = now;
   s.state = {at, Vec2::Zero()};
   s.reason = "joined at " + fmt_point(at);
+  s.futures = PossibleFutures({spec.max_accel, spec.max_speed, scenario_.controller.dt}, spec.radius);
+  s.futures.confirm(0, s.state, Plan::none());
   slots_.push_back(s);
   controller_.set_obstacle(i, true, /*plan_around=*/false);  // until the state is accepted
   pending_joins_.erase(pj);
@@ -285,6 +299,19 @@ Coordinator::Intake Coordinator::receive_state(const StateReport& m, double now,
   s.last_seen = now;
   s.received_at = now;
   if (s.commanded) s.validity.report(m.command_lag);
+  if (!options_.lockstep) {
+    s.futures.confirm(m.tick, s.state, m.plan);
+    // How late the newest plan it heard of came: its tick then, against the plan's anchor.
+    s.heard_any |= m.heard_tick > 0;
+    if (m.heard_tick > s.heard_checked) {
+      s.heard_checked = m.heard_tick;
+      for (const auto& [id, anchor] : s.sent)
+        if (id == m.heard_tick) {
+          s.lateness.push_back(m.heard_at > anchor ? m.heard_at - anchor : 0);
+          if (s.lateness.size() > kLatenessWindow) s.lateness.pop_front();
+        }
+    }
+  }
   s.stale = false;
   s.unheard = false;
   controller_.set_obstacle(i, false);
@@ -408,7 +435,12 @@ LoopStep Coordinator::poll(double now, bool ready_to_start) {
     return step;
   }
   if (!started_) {
-    schedule_.start(now);
+    std::uint64_t first = 0;
+    if (!fleet_ready(now, first)) {
+      step.wait_s = 0.01;
+      return step;
+    }
+    schedule_.start(now, first);
     started_ = true;
   }
   // Due at T_k; the agents' phase locks put their states just before it, and the
@@ -458,97 +490,179 @@ TickTiming Coordinator::end_tick(double end) {
   return timing;
 }
 
-void Coordinator::hold_if_unheard(std::size_t i, double tick_start) {
-  Slot& s = slots_[i];
+bool Coordinator::fleet_ready(double now, std::uint64_t& first_tick) const {
+  // A fresh fleet is at rest where it starts, and its first states say so: nobody needs
+  // waiting for. A robot that reports motion was driven by another coordinator (this one
+  // restarted): every robot must be heard from before any plan is checked against it.
+  bool all = true, moving = false;
+  first_tick = 0;
+  for (const Slot& s : slots_) {
+    all &= s.have_state;
+    if (!s.have_state) continue;
+    first_tick = std::max(first_tick, s.tick + 1);
+    moving |= !s.state.velocity.isZero() || s.futures.reported_plan().drives(s.tick);
+  }
+  return all || !moving || now - t_start_ >= options_.startup_timeout;
+}
+
+void Coordinator::predict(std::uint64_t k, std::vector<AgentState>& states) {
   const double dt = scenario_.controller.dt;
-  // Its age counts from its arrival (an agent's tick numbers are the daemon's only once
-  // it has aligned to its first command); a delay on the way in shows in the command
-  // lags it reports, and so in its validity.
-  const double age = tick_start - s.received_at;
-  const double drive = s.validity.steps() * dt;  // what its held commands may still drive
-  // A command of this tick answers that state; valid through its last step, it would
-  // reach the agent after it (half a period of slack against clock rounding).
-  const bool unheard = s.stale || age > drive - 0.5 * dt;
-  if (!unheard) {
-    s.unheard = false;
-    return;
+  const std::uint64_t max_lead = static_cast<std::uint64_t>(std::max(0, options_.max_lead));
+  futures_view_.assign(slots_.size(), nullptr);
+  // Its ticks are ours once it has heard from us (or, after a restart of ours, from the
+  // coordinator before us, whose numbering this one carries on); before, it has never
+  // been driven: at rest, where any numbering will do.
+  auto aligned = [](const Slot& s) { return s.have_state && (s.heard_any || s.futures.reported_plan().id != 0); };
+  // No plan is anchored before the newest tick a robot has reported: its futures start
+  // there, and the certificate compares futures only where both are defined. (A robot
+  // that reports farther ahead than our plans can be anchored is held, below.)
+  std::uint64_t present = k;
+  for (const Slot& s : slots_)
+    if (aligned(s)) present = std::max(present, std::min(s.futures.report_tick(), k + max_lead));
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    Slot& s = slots_[i];
+    const AgentSpec& spec = controller_.spec(i);
+    const PossibleFutures& f = s.futures;
+    const std::uint64_t report = f.report_tick();
+    const bool ours = aligned(s);
+    // Anchored where its plan can reach it: this tick, plus the steps its plans have been
+    // coming late; never before the present.
+    std::uint64_t lead = 0;
+    for (const std::uint64_t l : s.lateness) lead = std::max(lead, l);
+    s.anchor = std::max({k + std::min(lead, max_lead), present, ours ? report : 0});
+    const bool ahead = ours && report > present;
+    s.commandable = s.have_state && !s.stale && !ahead && f.pending() < kMaxPending &&
+                    (!ours || s.anchor - report <= max_lead + 2);
+    s.expected = f.predict(ours ? s.anchor : report);
+    states[i] = s.expected;
+    futures_view_[i] = &s.futures;
+    if (s.commandable || !s.have_state) {
+      s.unheard = false;
+      continue;
+    }
+    // Held: no plan of ours can reach it in time (or it is stale). An obstacle for the
+    // others' barrier rows where its futures can take it; for the certificate, its
+    // futures as they are, or, when they start after the present (it runs ahead of our
+    // ticks) or are in another numbering than ours, a disc over everywhere it can have
+    // been since the present and can still go.
+    if (!s.unheard && !s.stale)
+      log(LogLevel::Debug, "agent '" + spec.id + "': last heard at tick " + std::to_string(report) +
+                               ", no plan can reach it in time; held where its futures can take it");
+    s.unheard = true;
+    const Vec2 centre = ahead ? f.reported_state().position : s.expected.position;
+    double reach = f.reach(centre, ours ? std::min(s.anchor, report) : report);
+    if (ahead) reach += spec.max_speed * dt * static_cast<double>(report - k);
+    controller_.set_obstacle(i, true, /*plan_around=*/s.stale);
+    controller_.set_obstacle_reach(i, reach);
+    if (ahead || (!ours && !s.expected.velocity.isZero())) {
+      s.held = PossibleFutures({spec.max_accel, spec.max_speed, dt}, spec.radius + reach);
+      s.held.confirm(0, {centre, Vec2::Zero()}, Plan::none());
+      futures_view_[i] = &s.held;
+    }
   }
-  const AgentSpec& spec = controller_.spec(i);
-  const TravelLimits limits{spec.max_accel, spec.max_speed, dt};
-  const double speed = s.state.velocity.norm();
-  if (!s.unheard && !s.stale && log_) {  // transient under loss: the status says STALE, the reason stays
-    std::ostringstream os;
-    os << "agent '" << spec.id << "': no state for " << age
-       << " s, no command can reach it in time; held as an obstacle where it can be (a disc growing with its "
-          "possible travel, at most "
-       << possible_travel(speed, 1e9, drive, limits) << " m wider, at rest "
-       << must_have_stopped_after(speed, drive, limits) << " s after its last state)";
-    log(LogLevel::Debug, os.str());
+}
+
+void Coordinator::certify(std::uint64_t k, double due_at, const FleetTick& t) {
+  const double dt = scenario_.controller.dt;
+  verifier_.begin(futures_view_);
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    Slot& s = slots_[i];
+    if (!s.commandable) continue;
+    const AgentSpec& spec = controller_.spec(i);
+    const RobotLimits limits{spec.max_accel, spec.max_speed, dt};
+    // The longest drive the certificate admits, down to one step: the longer, the more
+    // lost plans it rides through.
+    const Future& current = s.futures.futures().front();
+    bool sent = false;
+    for (int steps = s.validity.steps(); steps >= 1 && !sent; --steps) {
+      const Plan plan{k, s.anchor, t.agents[i].u, s.anchor + static_cast<std::uint64_t>(steps - 1)};
+      const Future f(s.anchor, s.expected, plan, limits, spec.radius);
+      if (!verifier_.admissible(i, f, current)) continue;
+      verifier_.accept(i, f);
+      s.sent.push_back({k, s.anchor});
+      if (s.sent.size() > 64) s.sent.pop_front();
+      AgentCommandOut c;
+      c.agent = i;
+      c.agent_id = spec.id;
+      c.acceleration = plan.u;
+      c.tick = k;
+      c.mode = t.agents[i].mode;
+      c.state_tick = s.futures.report_tick();
+      c.valid_through = plan.last;
+      c.state_wait = due_at - s.received_at;  // against T_k, not the start: the phase locks aim at the grid
+      c.anchor = s.anchor;
+      c.expected = s.expected;
+      out_.commands.push_back(std::move(c));
+      s.commanded = true;
+      sent = true;
+    }
+    if (!sent) ++out_.refused;
   }
-  s.unheard = true;
-  controller_.set_obstacle(i, true, /*plan_around=*/s.stale);
-  // Where it can be by the end of this period, when the next tick sees it again.
-  controller_.set_obstacle_reach(i, possible_travel(speed, age + dt, drive, limits));
+  // Added once every check is done: the verifier holds pointers to the futures.
+  for (const AgentCommandOut& c : out_.commands)
+    slots_[c.agent].futures.add({c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected);
 }
 
 void Coordinator::compute(std::uint64_t k, double tick_start, double due_at) {
   const double dt = scenario_.controller.dt;
   std::vector<AgentState> states;
   states.reserve(slots_.size());
-  double max_margin = 0.0, oldest = 0.0;
+  double oldest = 0.0;
   std::uint32_t stale = 0;
   for (std::size_t i = 0; i < slots_.size(); ++i) {
-    Slot& s = slots_[i];
+    const Slot& s = slots_[i];
     states.push_back(s.state);
     stale += s.have_state && s.stale;
-    if (!options_.lockstep && s.have_state) hold_if_unheard(i, tick_start);
-    if (options_.lockstep || !s.have_state || s.stale || s.unheard) continue;
-    // Real time: a command may act on a state up to (L - 1) dt newer than it saw;
-    // the first period is in every radius already.
-    const double delay = s.validity.delay(dt);
-    controller_.set_command_delay(i, std::max(0.0, delay - kBaseDelaySteps * dt));
-    max_margin = std::max(max_margin, std::max(delay, kBaseDelaySteps * dt) * controller_.spec(i).max_speed);
-    oldest = std::max(oldest, tick_start - s.received_at);
+    if (s.have_state && !s.stale) oldest = std::max(oldest, tick_start - s.received_at);
   }
+  if (!options_.lockstep) predict(k, states);
   latest_tick_ = k;
   const FleetTick& t = controller_.tick(static_cast<double>(k) * dt, states);
   out_.tick = k;
   out_.commands.clear();
+  out_.held = out_.refused = 0;
   out_.new_pseudo_goals = t.new_pseudo_goals;
   for (const auto& [i, e] : t.new_pseudo_goals)
     log(LogLevel::Info, "agent '" + controller_.spec(i).id + "' deadlocked at " + fmt_point(e.from) +
                             ": pseudo-goal " + fmt_point(e.pseudo_goal));
   modes_.resize(slots_.size());
   for (std::size_t i = 0; i < slots_.size(); ++i) {
-    Slot& s = slots_[i];
     modes_[i] = t.agents[i].mode;
-    if (!s.have_state || s.stale || s.unheard) continue;
-    AgentCommandOut c;
-    c.agent = i;
-    c.agent_id = controller_.spec(i).id;
-    c.acceleration = t.agents[i].u;
-    c.tick = k;
-    c.mode = t.agents[i].mode;
-    c.state_tick = s.tick;
-    // Lockstep: the agent waits for exactly this command. Real time: it may also
-    // drive the next L - 1 steps if their commands are late.
-    c.valid_through = options_.lockstep ? s.tick : s.tick + static_cast<std::uint64_t>(s.validity.steps() - 1);
-    // Against T_k, not the start: the agents' phase locks aim at the grid.
-    c.state_wait = options_.lockstep ? 0.0 : due_at - s.received_at;
-    out_.commands.push_back(std::move(c));
-    s.commanded = true;
-    s.rejoining = false;
+    out_.held += slots_[i].have_state && slots_[i].unheard;
+  }
+  if (options_.lockstep) {
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      Slot& s = slots_[i];
+      if (!s.have_state || s.stale) continue;
+      AgentCommandOut c;
+      c.agent = i;
+      c.agent_id = controller_.spec(i).id;
+      c.acceleration = t.agents[i].u;
+      c.tick = k;
+      c.mode = t.agents[i].mode;
+      c.state_tick = s.tick;
+      c.valid_through = s.tick;  // the agent waits for exactly this command
+      c.anchor = s.tick;
+      c.expected = s.state;
+      out_.commands.push_back(std::move(c));
+      s.commanded = true;
+      s.rejoining = false;
+    }
+  } else {
+    certify(k, due_at, t);
   }
   out_.served = static_cast<std::uint32_t>(out_.commands.size());
   out_.stale = stale;
   out_.stats = t.stats;
   out_.oldest_state_s = oldest;
-  out_.max_margin_m = max_margin;
+  out_.max_margin_m = 0.0;
   totals_.qp_components += static_cast<std::uint64_t>(t.stats.qp_solves);
   totals_.qp_fast += static_cast<std::uint64_t>(t.stats.fast_solves);
   totals_.qp_ipopt += static_cast<std::uint64_t>(t.stats.ipopt_components);
   totals_.ipopt_calls += static_cast<std::uint64_t>(t.stats.ipopt_calls);
   totals_.fallbacks += static_cast<std::uint64_t>(t.stats.fallbacks);
+  totals_.plans_sent += options_.lockstep ? 0 : out_.served;
+  totals_.plans_refused += out_.refused;
 }
 
 void Coordinator::command_not_sent(std::size_t i) {

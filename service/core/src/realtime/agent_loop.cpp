@@ -9,13 +9,23 @@ AgentLoop::AgentLoop(std::vector<AgentSetup> robots, AgentLoopOptions options, L
     : o_(options), log_(std::move(log)), clock_(options.dt, options.target_wait), target_(options.target_wait) {
   for (AgentSetup& r : robots) {
     index_[r.id] = robots_.size();
-    robots_.push_back({r.id, SimulatedAgent(r.start, r.max_accel, r.max_speed, o_.dt), 0.0, false, 0, {}});
+    SimulatedAgent agent(r.start, r.max_accel, r.max_speed, o_.dt);
+    agent.set_tick(r.tick);
+    if (r.aligned) agent.set_aligned();
+    agent.set_walls(o_.walls, r.radius);
+    robots_.push_back({r.id, agent, 0.0, false, 0, {}});
   }
+}
+
+std::uint64_t AgentLoop::refused_plans() const {
+  std::uint64_t n = 0;
+  for (const Robot& r : robots_) n += r.agent.refused();
+  return n;
 }
 
 void AgentLoop::publish(std::size_t i, std::uint32_t lag, double now, std::vector<StateOut>& out) {
   Robot& r = robots_[i];
-  out.push_back({i, r.agent.tick(), r.agent.state(), lag});
+  out.push_back({i, r.agent.tick(), r.agent.state(), lag, r.agent.plan(), r.agent.heard_tick(), r.agent.heard_at()});
   if (!o_.record_latency) return;
   r.sent.emplace_back(r.agent.tick(), now);
   if (r.sent.size() > 8) r.sent.pop_front();
@@ -33,7 +43,9 @@ void AgentLoop::receive(const CommandIn& c, double now) {
   auto it = index_.find(c.agent_id);
   if (it == index_.end()) return;
   Robot& r = robots_[it->second];
-  if (r.agent.receive(c.acceleration, c.state_tick, c.valid_through) == SimulatedAgent::Receipt::Invalid) {
+  const std::uint64_t newest = r.agent.tick();  // the state it published last
+  const PlanCommand plan{{c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected, c.state_tick, c.state_wait};
+  if (r.agent.receive(plan) == SimulatedAgent::Receipt::Invalid) {
     ++invalid_;
     if (log_ && now - last_invalid_note_ > 1.0) {
       std::ostringstream os;
@@ -47,7 +59,7 @@ void AgentLoop::receive(const CommandIn& c, double now) {
   if (r.gone && log_ && robots_.size() == 1) log_(false, "agent '" + r.id + "': commands are back");
   r.gone = false;
   r.last_command = now;
-  if (c.state_tick == r.agent.tick() && c.state_wait < shortest_wait_) {
+  if (c.state_tick == newest && c.state_wait < shortest_wait_) {
     // The wait of the newest state tells where the coordinator's tick is: move the next
     // sample now, before it is due, by the least waited state (the robot closest to
     // missing its tick).
@@ -55,7 +67,6 @@ void AgentLoop::receive(const CommandIn& c, double now) {
     clock_.correct(c.state_wait, c.tick == c.state_tick);
   }
   missed_ |= c.tick > c.state_tick;  // answered a tick late
-  r.agent.answered(c.state_tick, c.tick);
   if (!o_.record_latency) return;
   for (const auto& [tick, at] : r.sent)
     if (tick == c.state_tick && tick >= r.answered) {
@@ -79,17 +90,13 @@ void AgentLoop::step_due(double now, std::vector<StateOut>& out) {
         if (log_ && robots_.size() == 1) {
           std::ostringstream os;
           os.precision(3);
-          os << "agent '" << r.id << "': no command for " << now - r.last_command << " s, braking to rest";
+          os << "agent '" << r.id << "': no command for " << now - r.last_command
+             << " s; its plan brakes it to rest";
           log_(true, os.str());
         }
       }
       braking += r.gone;
-      std::uint32_t lag = kNoCommandLag;
-      if (r.gone)
-        r.agent.step_braking();
-      else
-        lag = r.agent.step();
-      publish(i, lag, now, out);
+      publish(i, r.agent.step(), now, out);
     }
   }
   if (o_.adaptive_target) {
@@ -100,7 +107,7 @@ void AgentLoop::step_due(double now, std::vector<StateOut>& out) {
   if (braking != braking_ && log_ && robots_.size() > 1) {
     std::ostringstream os;
     os << braking << " of " << robots_.size() << " agents without a command for " << o_.watchdog
-       << " s, braking to rest";
+       << " s; their plans brake them to rest";
     log_(braking > braking_, os.str());
   }
   braking_ = braking;

@@ -1,21 +1,75 @@
 #include "fleet/realtime/simulated_agent.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace fleet {
 
-SimulatedAgent::SimulatedAgent(const AgentState& start, double max_accel, double max_speed, double dt)
-    : state_(start), max_accel_(max_accel), max_speed_(max_speed), dt_(dt) {}
+namespace {
+/// Plans held for later anchors at most (a coordinator anchors a few steps ahead).
+constexpr std::size_t kMaxBuffered = 16;
+}  // namespace
 
-SimulatedAgent::Receipt SimulatedAgent::receive(const Vec2& u, std::uint64_t state_tick, std::uint64_t valid_through) {
-  if (!is_finite(u) || u.norm() > max_accel_ * (1.0 + 1e-6) || state_tick > tick_ || valid_through < state_tick)
+SimulatedAgent::SimulatedAgent(const AgentState& start, double max_accel, double max_speed, double dt)
+    : state_(start), limits_{max_accel, max_speed, dt}, plan_(Plan::none()) {}
+
+SimulatedAgent::Receipt SimulatedAgent::receive(const PlanCommand& c) {
+  const Plan& p = c.plan;
+  if (!is_finite(p.u) || p.u.norm() > limits_.max_accel * (1.0 + 1e-6) || p.last < p.anchor ||
+      !is_finite(c.expected.position) || !is_finite(c.expected.velocity))
     return Receipt::Invalid;
-  if (held_ && state_tick < state_tick_) return Receipt::Older;
-  held_ = true;
-  u_ = u;
-  state_tick_ = state_tick;
-  valid_through_ = valid_through;
+  answered(c.state_tick, tick_of_state(p.id, c.state_wait));  // the plan's ticks are the coordinator's: align first
+  heard_tick_ = std::max(heard_tick_, p.id);
+  heard_at_ = tick_;
+  if (p.anchor < tick_) {  // its step has been taken already
+    ++missed_;
+    return Receipt::Late;
+  }
+  buffered_.push_back(c);
+  if (buffered_.size() > kMaxBuffered) {
+    const auto oldest = std::min_element(buffered_.begin(), buffered_.end(), [](const PlanCommand& a, const PlanCommand& b) {
+      return a.plan.id < b.plan.id;
+    });
+    buffered_.erase(oldest);
+  }
   return Receipt::Taken;
+}
+
+bool SimulatedAgent::clear_of_walls(const Plan& p) const {
+  if (!walls_) return true;
+  const double dt = limits_.dt;
+  const double now = least_wall_gap(Future(tick_, state_, plan_, limits_, radius_), *walls_, dt);
+  const double next = least_wall_gap(Future(tick_, state_, p, limits_, radius_), *walls_, dt);
+  // Off the walls, or (already touching one) no nearer than the current plan goes, up
+  // to what the bound between ticks adds to a moving future (as the coordinator checks).
+  return next >= 0.0 || (now < 0.0 && next >= now - 0.25 * dt * dt);
+}
+
+std::uint32_t SimulatedAgent::step() {
+  const std::uint64_t t = tick_;
+  const PlanCommand* best = nullptr;
+  for (const PlanCommand& c : buffered_)
+    if (c.plan.anchor == t && same_state(state_, c.expected) && (!best || c.plan.id > best->plan.id)) best = &c;
+  if (best) {
+    if (clear_of_walls(best->plan))
+      plan_ = best->plan;
+    else
+      ++refused_;
+  }
+  for (const PlanCommand& c : buffered_)
+    if (c.plan.anchor == t && &c != best) ++missed_;
+  buffered_.erase(std::remove_if(buffered_.begin(), buffered_.end(), [&](const PlanCommand& c) { return c.plan.anchor <= t; }),
+                  buffered_.end());
+  const std::uint32_t lag = plan_.drives(t) ? static_cast<std::uint32_t>(t - plan_.anchor) : kNoCommandLag;
+  state_ = integrate(state_, plan_acceleration(plan_, t, state_.velocity, limits_), limits_.dt);
+  ++tick_;
+  return lag;
+}
+
+std::uint64_t SimulatedAgent::tick_of_state(std::uint64_t k, double state_wait) const {
+  if (!(state_wait > 0.0) || !(limits_.dt > 0.0)) return k;
+  const double periods = std::floor(state_wait / limits_.dt);
+  return periods >= static_cast<double>(k) ? 0 : k - static_cast<std::uint64_t>(periods);
 }
 
 void SimulatedAgent::answered(std::uint64_t state_tick, std::uint64_t k) {
@@ -31,7 +85,7 @@ void SimulatedAgent::answered(std::uint64_t state_tick, std::uint64_t k) {
   }
   same_offset_ = offset == offset_ ? same_offset_ + 1 : 1;
   offset_ = offset;
-  if (same_offset_ >= kRealignAfter) {
+  if (same_offset_ >= kRealignAfter && at_rest() && !plan_.drives(tick_)) {
     align(state_tick, k);
     same_offset_ = 0;
   }
@@ -41,27 +95,23 @@ void SimulatedAgent::align(std::uint64_t state_tick, std::uint64_t k) {
   if (k == state_tick || state_tick > tick_) return;
   // Unsigned arithmetic wraps consistently: every tick moves by the same k - state_tick.
   const std::uint64_t shift = k - state_tick;
-  if (k < state_tick && state_tick - k > std::min(tick_, held_ ? state_tick_ : tick_)) return;  // would go below 0
+  if (k < state_tick && state_tick - k > tick_) return;  // would go below 0
   tick_ += shift;
-  state_tick_ += shift;
-  valid_through_ += shift;
-}
-
-std::uint32_t SimulatedAgent::step() {
-  if (held_ && state_tick_ <= tick_ && tick_ <= valid_through_) {
-    const auto lag = static_cast<std::uint32_t>(tick_ - state_tick_);
-    step_with(u_);
-    return lag;
-  }
-  step_braking();
-  return kNoCommandLag;
+  heard_at_ += shift;
+  // The plan it drives keeps its meaning (its steps move with the numbering); plans
+  // buffered were anchored in the coordinator's numbering already.
+  plan_.anchor += shift;
+  plan_.last += shift;
+  buffered_.erase(std::remove_if(buffered_.begin(), buffered_.end(), [&](const PlanCommand& c) { return c.plan.anchor < tick_; }),
+                  buffered_.end());
 }
 
 void SimulatedAgent::step_with(const Vec2& u) {
-  state_ = integrate(state_, within_limits(state_.velocity, u, max_accel_, max_speed_, dt_), dt_);
+  state_ = integrate(state_, within_limits(state_.velocity, u, limits_.max_accel, limits_.max_speed, limits_.dt),
+                     limits_.dt);
   ++tick_;
 }
 
-void SimulatedAgent::step_braking() { step_with(braking_acceleration(state_.velocity, max_accel_, dt_)); }
+void SimulatedAgent::step_braking() { step_with(braking_acceleration(state_.velocity, limits_.max_accel, limits_.dt)); }
 
 }  // namespace fleet

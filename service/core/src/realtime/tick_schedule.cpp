@@ -4,9 +4,10 @@ namespace fleet {
 
 TickSchedule::TickSchedule(double dt, double early_window) : dt_(dt), early_(early_window) {}
 
-void TickSchedule::start(double now) {
+void TickSchedule::start(double now, std::uint64_t first_tick) {
   next_ = now;
-  tick_ = ticks_ = overruns_ = periods_ = 0;
+  tick_ = first_tick;
+  ticks_ = overruns_ = periods_ = 0;
 }
 
 TickTiming TickSchedule::finish(double start, double end) {

@@ -26,6 +26,9 @@ struct ChaosOptions {
   std::size_t agents_per_process = 1; ///< > 1: swarm processes, robots in scenario order
   double time_limit = 0.0;            ///< virtual s (0: the scenario's)
   double start_spread = 0.5;          ///< agent processes start uniformly within this, s
+  /// Check the certificate from outside at every tick: every pair of futures the daemon
+  /// holds (O(futures^2): for small worlds).
+  bool check_pairs = false;
 };
 
 /// The worst moment of a run: the smallest gap between two robots (or a robot and a
@@ -47,6 +50,15 @@ struct ChaosResult {
   // What happened on the way.
   std::uint64_t states_sent = 0, states_lost = 0, commands_sent = 0, commands_lost = 0;
   std::uint64_t ticks = 0, overruns = 0, fallbacks = 0;
+  std::uint64_t plans_sent = 0, plans_refused = 0;  ///< by the certificate
+  std::uint64_t plans_missed = 0;   ///< received but not taken (late, or computed for another state)
+  std::uint64_t plans_refused_by_robots = 0;  ///< by the robots' own wall checks
+  /// The protocol's own invariant, checked at every daemon tick: each robot's true state
+  /// is on one of the futures the daemon holds for it. Any miss is a defect.
+  std::uint64_t off_futures = 0;
+  std::string first_off_future;  ///< which robot, when, and how far
+  std::uint64_t pair_violations = 0;  ///< with check_pairs: pairs of held futures that touch
+  std::string first_pair_violation;
   std::uint64_t daemon_stalls = 0, agent_stalls = 0, daemon_crashes = 0, agent_crashes = 0;
   double longest_daemon_stall = 0.0, longest_agent_stall = 0.0;
   double virtual_seconds = 0.0;

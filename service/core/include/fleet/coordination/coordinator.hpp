@@ -17,6 +17,8 @@
 
 #include "fleet/control/fleet_controller.hpp"
 #include "fleet/realtime/command_validity.hpp"
+#include "fleet/realtime/committed_future.hpp"
+#include "fleet/realtime/plan_verifier.hpp"
 #include "fleet/realtime/tick_schedule.hpp"
 #include "fleet/scenario/scenario.hpp"
 
@@ -39,7 +41,11 @@ struct CoordinatorOptions {
   double startup_timeout = 30.0;  ///< s lockstep waits for the scenario's agents at start
   double jump_margin = 0.5;       ///< m tolerated beyond what the dynamics allow
   double max_time = 0.0;          ///< simulated s after which the run ends (0: never)
-  CommandValidityParams validity; ///< real time: command validity and barrier margin per agent
+  /// Real time: how many steps a plan's acceleration may drive before its braking
+  /// (the longest the certificate admits, at most what the robot's recent runs without
+  /// a new plan call for).
+  CommandValidityParams validity{2, 8, 1, 40};
+  int max_lead = 6;  ///< real time: steps a plan may be anchored ahead of the tick, at most
   FleetControllerOptions controller;
 };
 
@@ -71,6 +77,9 @@ struct StateReport {
   std::uint64_t tick = 0;
   std::uint32_t command_lag = kNoCommandLag;
   SenderId sender{};
+  Plan plan = Plan::none();     ///< real time: the plan that drove the step that ended here
+  std::uint64_t heard_tick = 0;  ///< the newest plan it had received (its id), and
+  std::uint64_t heard_at = 0;    ///< its tick when that plan arrived
 };
 
 /// A command for one agent (AgentCommand).
@@ -83,6 +92,9 @@ struct AgentCommandOut {
   std::uint64_t state_tick = 0;     ///< the state it answers
   std::uint64_t valid_through = 0;  ///< the last agent step it may drive
   double state_wait = 0.0;          ///< s from the state's arrival to T_k
+  /// Real time: the step it is taken at, and the state it was computed for there.
+  std::uint64_t anchor = 0;
+  AgentState expected;
 };
 
 /// What one tick decided; its storage is reused by the next tick.
@@ -92,6 +104,9 @@ struct CoordinatorTick {
   std::vector<std::pair<std::size_t, PseudoGoalEvent>> new_pseudo_goals;
   // Diagnostics of this tick (TickDiagnostics without its timing).
   std::uint32_t served = 0, stale = 0;
+  /// Real time: robots held (no plan can reach them in time, or they are stale), and
+  /// robots whose new plan the certificate refused (they keep the plan they follow).
+  std::uint32_t held = 0, refused = 0;
   TickStats stats;
   double oldest_state_s = 0.0, max_margin_m = 0.0;
 };
@@ -185,6 +200,8 @@ class Coordinator {
   /// The newest accepted state (the start before any).
   const AgentState& state(std::size_t i) const;
   const std::string& reason(std::size_t i) const;
+  /// Real time: every way robot i may move, as this coordinator knows it.
+  const PossibleFutures& futures(std::size_t i) const;
   std::uint64_t latest_tick() const { return latest_tick_; }
   const FleetController& controller() const { return controller_; }
   const TickSchedule& schedule() const { return schedule_; }
@@ -192,6 +209,7 @@ class Coordinator {
   // Totals over the run.
   struct Totals {
     std::uint64_t qp_components = 0, qp_fast = 0, qp_ipopt = 0, ipopt_calls = 0, fallbacks = 0;
+    std::uint64_t plans_sent = 0, plans_refused = 0;  ///< real time
   };
   const Totals& totals() const { return totals_; }
 
@@ -207,8 +225,15 @@ class Coordinator {
   bool any_live() const;
   void update_staleness(double now);
   void mark_lockstep_stale(std::uint64_t k);
-  void hold_if_unheard(std::size_t i, double tick_start);
   void compute(std::uint64_t k, double tick_start, double due_at);
+  /// Real time: which robots take part, where each will be at the step its plan is
+  /// anchored at, and which are held (an obstacle where their futures can take them).
+  void predict(std::uint64_t k, std::vector<AgentState>& states);
+  /// Real time: the certified plans of tick k from the controller's accelerations.
+  void certify(std::uint64_t k, double due_at, const FleetTick& t);
+  /// Real time: when the first tick may run (every agent heard from, or all at rest),
+  /// and its number (a restarted coordinator carries on the agents' numbering).
+  bool fleet_ready(double now, std::uint64_t& first_tick) const;
   void status_of(std::size_t i, std::uint64_t k, AgentMode mode);
   std::vector<AgentStatusReport> statuses_;
   std::vector<AgentMode> modes_;  ///< this tick's decided mode per agent
@@ -221,6 +246,9 @@ class Coordinator {
   std::map<std::string, std::size_t> index_;
   std::map<std::string, Announcement> pending_joins_;  ///< announced, no state yet
   TickSchedule schedule_;
+  WallMap walls_;
+  PlanVerifier verifier_;
+  std::vector<const PossibleFutures*> futures_view_;
   CoordinatorTick out_;
   Totals totals_;
   std::uint64_t latest_tick_ = 0;  ///< the last tick computed

@@ -1,11 +1,13 @@
 #pragma once
 // The real-time side of an agent process without DDS: one robot (fleet_agent) or many
 // on one sampling clock (fleet_agent_swarm), and the same in fleet_chaos's virtual
-// time. Each robot is a SimulatedAgent (exact steps within its own limits; a command
-// drives only the steps it is valid for, else the robot brakes); the process samples
-// on the coordinator's tick grid (SampleClock, locked by the waits commands report),
-// takes every step that fell due when it wakes late, and brakes a robot that has had
-// no command for the watchdog period. Times are seconds of the caller's clock.
+// time. Each robot is a SimulatedAgent (exact steps within its own limits, following
+// one committed plan at a time: committed_future.hpp); the process samples on the
+// coordinator's tick grid (SampleClock, locked by the waits commands report) and takes
+// every step that fell due when it wakes late: the robot did not stop meanwhile, and
+// its plan is what it did. A robot without commands for the watchdog period is logged;
+// its plan brakes it to rest (braking earlier than its plan would leave the future the
+// coordinator checked the others against). Times are seconds of the caller's clock.
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -24,6 +26,9 @@ struct AgentSetup {
   AgentState start;
   double max_accel = 1.0;  ///< m/s^2
   double max_speed = 0.5;  ///< m/s
+  double radius = 0.2;     ///< m (its own wall check)
+  std::uint64_t tick = 0;  ///< its tick numbers so far
+  bool aligned = false;    ///< they are the coordinator's already (a process carrying a running robot on)
 };
 
 struct AgentLoopOptions {
@@ -34,22 +39,28 @@ struct AgentLoopOptions {
   /// aimed at grows while some of them are answered a tick late, and shrinks back slowly.
   bool adaptive_target = false;
   bool record_latency = false;  ///< keep state-to-command latencies (latencies())
+  const WallMap* walls = nullptr;  ///< the robots refuse plans that bring them nearer a wall (none: no check)
 };
 
-/// A command as received (AgentCommand).
+/// A command as received (AgentCommand): the plan of tick `tick`, anchored at `anchor`
+/// for the robot being in `expected` there, driving `acceleration` through `valid_through`.
 struct CommandIn {
   std::string agent_id;
   Vec2 acceleration{0.0, 0.0};
   std::uint64_t tick = 0, state_tick = 0, valid_through = 0;
   double state_wait = 0.0;
+  std::uint64_t anchor = 0;
+  AgentState expected;
 };
 
-/// A state to publish (AgentState).
+/// A state to publish (AgentState), with the plan that drove the step that ended in it.
 struct StateOut {
   std::size_t agent = 0;  ///< index into the loop's robots
   std::uint64_t tick = 0;
   AgentState state;
   std::uint32_t command_lag = kNoCommandLag;
+  Plan plan;
+  std::uint64_t heard_tick = 0, heard_at = 0;  ///< the newest plan received, and the robot's tick then
 };
 
 class AgentLoop {
@@ -67,12 +78,14 @@ class AgentLoop {
   double next_wake() const { return clock_.next(); }
 
   std::size_t size() const { return robots_.size(); }
-  /// A robot carried on by a new process keeps its tick numbers.
-  void set_tick(std::size_t i, std::uint64_t tick) { robots_[i].agent.set_tick(tick); }
+  /// A robot carried on by a new process keeps the plan it was driving.
+  void keep_plan(std::size_t i, const Plan& p) { robots_[i].agent.keep_plan(p); }
   const SimulatedAgent& robot(std::size_t i) const { return robots_[i].agent; }
   const std::string& id(std::size_t i) const { return robots_[i].id; }
-  /// Robots braking because their commands stopped for the watchdog period.
+  /// Robots without a command for the watchdog period (their plans brake them).
   std::size_t braking() const { return braking_; }
+  /// Plans the robots' own wall checks refused.
+  std::uint64_t refused_plans() const;
   const std::vector<LatencySample>& latencies() const { return latencies_; }
   /// Commands dropped as invalid (non-finite, beyond alpha, for a state not yet sent).
   std::uint64_t invalid_commands() const { return invalid_; }
@@ -82,7 +95,7 @@ class AgentLoop {
     std::string id;
     SimulatedAgent agent;
     double last_command = 0.0;
-    bool gone = false;           ///< braking: no command for the watchdog period
+    bool gone = false;           ///< no command for the watchdog period
     std::uint64_t answered = 0;  ///< newest state tick whose latency was counted
     std::deque<std::pair<std::uint64_t, double>> sent;  ///< recent (state tick, when published)
   };

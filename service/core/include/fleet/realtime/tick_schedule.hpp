@@ -29,7 +29,9 @@ class TickSchedule {
   /// every state of its period is in, s (0: never early).
   explicit TickSchedule(double dt, double early_window = 0.0);
 
-  void start(double now);
+  /// The first tick, `first_tick` (a restarted coordinator carries on the agents'
+  /// numbering), is due at `now`.
+  void start(double now, std::uint64_t first_tick = 0);
   /// Tick k is due from T_k on, and from T_k - early_window on when `all_states_in`.
   bool due(double now, bool all_states_in = false) const {
     return now >= next_ || (all_states_in && now >= next_ - early_);
