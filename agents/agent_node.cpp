@@ -53,6 +53,12 @@ void AgentNode::publish(const StateOut& st) {
   m.stamp(dds::now_msg());
   m.tick(st.tick);
   m.command_lag(st.command_lag);
+  m.plan_tick(st.plan.id);
+  m.plan_anchor_tick(st.plan.anchor);
+  m.plan_acceleration(dds::to_msg(st.plan.u));
+  m.plan_last_tick(st.plan.last);
+  m.heard_tick(st.heard_tick);
+  m.heard_at_tick(st.heard_at);
   const double t0 = wall_clock();
   state_writer_.write(m);
   // A write is a copy into a transport; one that takes half a watchdog period held
@@ -107,19 +113,33 @@ int AgentNode::run(const std::atomic<bool>& stop) {
 }
 
 int AgentNode::run_realtime(const std::atomic<bool>& stop) {
+  wait_for_coordinator(stop);
+  // The walls, from the daemon's map: the robot's own safety layer keeps off them.
+  msg::World world;
+  const double t0 = wall_clock();
+  while (!stop.load() && !world_reader_.take(world) && wall_clock() - t0 < 5.0) world_reader_.wait(0.1);
+  if (!world.walls().empty() || !world.name().empty()) {
+    try {
+      walls_ = std::make_unique<WallMap>(dds::world_from_msg(world).wall_map());
+    } catch (const std::exception& e) {
+      spdlog::warn("agent '{}': the daemon's map is unusable ({}); no wall check of its own", o_.id, e.what());
+    }
+  } else {
+    spdlog::warn("agent '{}': no map from the daemon within 5 s; no wall check of its own", o_.id);
+  }
   AgentLoopOptions lo;
   lo.dt = o_.dt;
   lo.watchdog = o_.watchdog;
   lo.target_wait = o_.target_wait;
   lo.record_latency = !o_.latency_out.empty();
-  AgentLoop loop({{o_.id, {o_.start, Vec2::Zero()}, o_.max_accel, o_.max_speed}}, lo,
+  lo.walls = walls_.get();
+  AgentLoop loop({{o_.id, {o_.start, Vec2::Zero()}, o_.max_accel, o_.max_speed, o_.radius}}, lo,
                  [](bool warning, const std::string& line) {
                    if (warning)
                      spdlog::warn("{}", line);
                    else
                      spdlog::info("{}", line);
                  });
-  wait_for_coordinator(stop);
   std::vector<StateOut> out;
   loop.start(wall_clock(), out);
   msg::AgentCommand cmd;
@@ -138,9 +158,7 @@ int AgentNode::run_realtime(const std::atomic<bool>& stop) {
         }
         continue;
       }
-      loop.receive({cmd.agent_id(), dds::from_msg(cmd.acceleration()), cmd.tick(), cmd.state_tick(),
-                    cmd.valid_through_tick(), cmd.state_wait()},
-                   now);
+      loop.receive(dds::command_in(cmd), now);
     }
     loop.step_due(now, out);
   }

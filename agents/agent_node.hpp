@@ -8,6 +8,7 @@
 // World writer).
 #include <atomic>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -62,7 +63,8 @@ class AgentNode {
   dds::Writer<msg::AgentState> state_writer_;
   dds::Reader<msg::AgentCommand> command_reader_;
   dds::Reader<msg::World> world_reader_;  ///< only for the daemon's liveliness
-  SimulatedAgent sim_;
+  SimulatedAgent sim_;           ///< lockstep
+  std::unique_ptr<WallMap> walls_;  ///< real time: the daemon's walls, for the robot's own check
   SampleClock clock_;  ///< real time: when to step (and braking, in lockstep too)
   bool braking_ = false;
   double last_command_ = 0.0, last_publish_ = 0.0, last_invalid_note_ = -1e9;

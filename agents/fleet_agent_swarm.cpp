@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
   std::vector<fleet::AgentSetup> robots;
   for (std::size_t i = from; i < to; ++i) {
     const fleet::AgentSpec& a = s.agents[i];
-    robots.push_back({a.id, {a.start, fleet::Vec2::Zero()}, a.max_accel, a.max_speed});
+    robots.push_back({a.id, {a.start, fleet::Vec2::Zero()}, a.max_accel, a.max_speed, a.radius});
     fleet::msg::AgentInfo m;
     m.agent_id(a.id);
     m.radius(a.radius);
@@ -115,7 +115,9 @@ int main(int argc, char** argv) {
   const double t0 = wall_clock();
   while (!g_stop.load() && commands.matched() == 0 && wall_clock() - t0 < 30.0)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const fleet::WallMap walls = s.world.wall_map();  // the robots' own safety layer keeps off them
   fleet::AgentLoopOptions lo;
+  lo.walls = &walls;
   lo.dt = dt;
   lo.watchdog = watchdog;
   lo.adaptive_target = true;  // 50 states go out one write after the other
@@ -133,6 +135,12 @@ int main(int argc, char** argv) {
       m.stamp(fleet::dds::now_msg());
       m.tick(st.tick);
       m.command_lag(st.command_lag);
+      m.plan_tick(st.plan.id);
+      m.plan_anchor_tick(st.plan.anchor);
+      m.plan_acceleration(fleet::dds::to_msg(st.plan.u));
+      m.plan_last_tick(st.plan.last);
+      m.heard_tick(st.heard_tick);
+      m.heard_at_tick(st.heard_at);
       state.write(m);
     }
     out.clear();
@@ -143,10 +151,7 @@ int main(int argc, char** argv) {
   fleet::msg::AgentCommand c;
   while (!g_stop.load()) {
     const double now = wall_clock();
-    while (commands.take(c))
-      loop.receive({c.agent_id(), fleet::dds::from_msg(c.acceleration()), c.tick(), c.state_tick(),
-                    c.valid_through_tick(), c.state_wait()},
-                   now);
+    while (commands.take(c)) loop.receive(fleet::dds::command_in(c), now);
     loop.step_due(now, out);
     if (out.empty()) {
       commands.wait(std::clamp(loop.next_wake() - now, 0.0, 0.005));

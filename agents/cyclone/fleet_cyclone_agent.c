@@ -8,8 +8,11 @@
  *     fleet/agent_command (reads), fleet/world (reads, only for the daemon's liveliness);
  *   - the QoS of service/dds/src/topics.cpp (listed in docs/interop.md);
  *   - lockstep (--lockstep) and real time, the latter with the coordinator's tick
- *     numbers, the sample phase lock, command validity and braking of
- *     service/core/src/realtime/ (simulated_agent.cpp, sample_phase_lock.cpp);
+ *     numbers, the sample phase lock and the committed plans of
+ *     service/core/src/realtime/ (simulated_agent.cpp, sample_phase_lock.cpp,
+ *     committed_future.cpp): a plan taken only at its anchor from the state it was
+ *     computed for, its acceleration through its last step, then braking to rest;
+ *     without fleet_agent's own wall check (that needs the polygons' geometry);
  *   - the double integrator of service/core/src/dynamics/double_integrator.cpp and
  *     geometry/disc_projection.cpp, operation for operation, so that a lockstep run is
  *     bit-identical to the in-process simulator (built with -ffp-contract=off);
@@ -44,7 +47,7 @@
 #define STATE_LATE_JOINER_HISTORY 4000 /* kept for late-matched readers: 3 s of lockstep, 200 s of real time */
 #define DAEMON_LIVELINESS_LEASE_S 2   /* kDaemonLivelinessLease */
 #define TARGET_STATE_WAIT 0.003       /* kTargetStateWait, s */
-#define MAX_CATCH_UP_STEPS 20         /* kMaxCatchUpSteps */
+#define MAX_CATCH_UP_STEPS 200        /* kMaxCatchUpSteps */
 #define REALIGN_AFTER 3               /* SimulatedAgent::kRealignAfter */
 #define REPUBLISH_S 0.2               /* AgentNodeOptions::republish */
 #define MATCH_TIMEOUT_S 30.0
@@ -182,42 +185,63 @@ static vec2 braking_acceleration(vec2 v, double alpha, double dt) {
   return v2(-alpha * v.x / speed, -alpha * v.y / speed);
 }
 
-/* ---- realtime/simulated_agent.cpp ---- */
+/* ---- realtime/committed_future.hpp, simulated_agent.cpp ---- */
+#define MAX_BUFFERED 16         /* plans held for later anchors */
+#define PLAN_STATE_TOLERANCE 1e-9 /* kPlanStateTolerance */
+
+/* A plan: u on steps anchor .. last, then braking to rest. id 0, anchor 1, last 0: none. */
+typedef struct {
+  uint64_t id, anchor, last;
+  vec2 u;
+} plan;
+
+typedef struct {
+  plan p;
+  agent_state expected;
+} plan_command;
+
 typedef struct {
   agent_state state;
   double max_accel, max_speed, dt;
   uint64_t tick;
-  bool held;
-  vec2 u;
-  uint64_t state_tick, valid_through;
+  plan current;
+  plan_command buffered[MAX_BUFFERED];
+  int n_buffered;
+  uint64_t heard_tick, heard_at;
   bool aligned;
   int64_t offset;
   int same_offset;
 } sim_agent;
 
-typedef enum { RECEIPT_TAKEN, RECEIPT_INVALID, RECEIPT_OLDER } receipt;
+typedef enum { RECEIPT_TAKEN, RECEIPT_INVALID, RECEIPT_LATE } receipt;
 
-static receipt sim_receive(sim_agent* a, vec2 u, uint64_t state_tick, uint64_t valid_through) {
-  if (!finite2(u) || norm(u) > a->max_accel * (1.0 + 1e-6) || state_tick > a->tick || valid_through < state_tick)
-    return RECEIPT_INVALID;
-  if (a->held && state_tick < a->state_tick) return RECEIPT_OLDER;
-  a->held = true;
-  a->u = u;
-  a->state_tick = state_tick;
-  a->valid_through = valid_through;
-  return RECEIPT_TAKEN;
+static bool plan_drives(const plan* p, uint64_t t) { return p->last >= p->anchor && t >= p->anchor && t <= p->last; }
+
+static bool same_state(agent_state a, agent_state b) {
+  return fabs(a.position.x - b.position.x) <= PLAN_STATE_TOLERANCE &&
+         fabs(a.position.y - b.position.y) <= PLAN_STATE_TOLERANCE &&
+         fabs(a.velocity.x - b.velocity.x) <= PLAN_STATE_TOLERANCE &&
+         fabs(a.velocity.y - b.velocity.y) <= PLAN_STATE_TOLERANCE;
 }
+
+static bool sim_at_rest(const sim_agent* a) { return norm(a->state.velocity) <= 1e-9; }
 
 static void sim_align(sim_agent* a, uint64_t state_tick, uint64_t k) {
   if (k == state_tick || state_tick > a->tick) return;
   const uint64_t shift = k - state_tick; /* wraps: every tick moves by the same amount */
-  const uint64_t floor_tick = a->held ? (a->state_tick < a->tick ? a->state_tick : a->tick) : a->tick;
-  if (k < state_tick && state_tick - k > floor_tick) return; /* would go below 0 */
+  if (k < state_tick && state_tick - k > a->tick) return; /* would go below 0 */
   a->tick += shift;
-  a->state_tick += shift;
-  a->valid_through += shift;
+  a->heard_at += shift;
+  a->current.anchor += shift;
+  a->current.last += shift;
+  int kept = 0;
+  for (int i = 0; i < a->n_buffered; ++i)
+    if (a->buffered[i].p.anchor >= a->tick) a->buffered[kept++] = a->buffered[i];
+  a->n_buffered = kept;
 }
 
+/* The first answer aligns; later a persistent offset does, but only at rest with no plan
+   left to drive (moving, a renumbering would move the robot in time). */
 static void sim_answered(sim_agent* a, uint64_t state_tick, uint64_t k) {
   const int64_t offset = (int64_t)(k - state_tick);
   if (!a->aligned) {
@@ -231,10 +255,42 @@ static void sim_answered(sim_agent* a, uint64_t state_tick, uint64_t k) {
   }
   a->same_offset = offset == a->offset ? a->same_offset + 1 : 1;
   a->offset = offset;
-  if (a->same_offset >= REALIGN_AFTER) {
+  if (a->same_offset >= REALIGN_AFTER && sim_at_rest(a) && !plan_drives(&a->current, a->tick)) {
     sim_align(a, state_tick, k);
     a->same_offset = 0;
   }
+}
+
+/* The coordinator tick a state answered by tick k belonged to (tick_of_state). */
+static uint64_t tick_of_state(const sim_agent* a, uint64_t k, double state_wait) {
+  if (!(state_wait > 0.0) || !(a->dt > 0.0)) return k;
+  const double periods = floor(state_wait / a->dt);
+  return periods >= (double)k ? 0 : k - (uint64_t)periods;
+}
+
+static receipt sim_receive(sim_agent* a, const plan_command* c, uint64_t state_tick, double state_wait) {
+  const plan* p = &c->p;
+  if (!finite2(p->u) || norm(p->u) > a->max_accel * (1.0 + 1e-6) || p->last < p->anchor ||
+      !finite2(c->expected.position) || !finite2(c->expected.velocity))
+    return RECEIPT_INVALID;
+  sim_answered(a, state_tick, tick_of_state(a, p->id, state_wait));
+  if (p->id > a->heard_tick) a->heard_tick = p->id;
+  a->heard_at = a->tick;
+  if (p->anchor < a->tick) return RECEIPT_LATE;
+  if (a->n_buffered == MAX_BUFFERED) { /* drop the oldest */
+    int oldest = 0;
+    for (int i = 1; i < a->n_buffered; ++i)
+      if (a->buffered[i].p.id < a->buffered[oldest].p.id) oldest = i;
+    a->buffered[oldest] = a->buffered[--a->n_buffered];
+  }
+  a->buffered[a->n_buffered++] = *c;
+  return RECEIPT_TAKEN;
+}
+
+/* plan_acceleration(): the plan's u on its steps, braking after, within the limits. */
+static vec2 plan_acceleration(const plan* p, uint64_t t, vec2 v, double alpha, double v_max, double dt) {
+  const vec2 wanted = plan_drives(p, t) ? p->u : braking_acceleration(v, alpha, dt);
+  return within_limits(v, wanted, alpha, v_max, dt);
 }
 
 static void sim_step_with(sim_agent* a, vec2 u) {
@@ -246,15 +302,26 @@ static void sim_step_braking(sim_agent* a) {
   sim_step_with(a, braking_acceleration(a->state.velocity, a->max_accel, a->dt));
 }
 
-/* Real time: one step with the held command if it may drive it, else braking. */
+/* Real time: take the newest plan anchored here and computed for this very state, then
+   one step under the current plan. Returns its lag, or NO_COMMAND_LAG when it brakes. */
 static uint32_t sim_step(sim_agent* a) {
-  if (a->held && a->state_tick <= a->tick && a->tick <= a->valid_through) {
-    const uint32_t lag = (uint32_t)(a->tick - a->state_tick);
-    sim_step_with(a, a->u);
-    return lag;
-  }
-  sim_step_braking(a);
-  return NO_COMMAND_LAG;
+  const uint64_t t = a->tick;
+  int best = -1;
+  for (int i = 0; i < a->n_buffered; ++i)
+    if (a->buffered[i].p.anchor == t && same_state(a->state, a->buffered[i].expected) &&
+        (best < 0 || a->buffered[i].p.id > a->buffered[best].p.id))
+      best = i;
+  if (best >= 0) a->current = a->buffered[best].p;
+  int kept = 0;
+  for (int i = 0; i < a->n_buffered; ++i)
+    if (a->buffered[i].p.anchor > t) a->buffered[kept++] = a->buffered[i];
+  a->n_buffered = kept;
+  const uint32_t lag = plan_drives(&a->current, t) ? (uint32_t)(t - a->current.anchor) : NO_COMMAND_LAG;
+  a->state = integrate(a->state,
+                       plan_acceleration(&a->current, t, a->state.velocity, a->max_accel, a->max_speed, a->dt),
+                       a->dt);
+  ++a->tick;
+  return lag;
 }
 
 /* ---- realtime/sample_phase_lock.cpp ---- */
@@ -461,6 +528,13 @@ static void publish_state(agent* a, uint32_t command_lag) {
   m.stamp = now_msg();
   m.tick = a->sim.tick;
   m.command_lag = command_lag;
+  m.plan_tick = a->sim.current.id;
+  m.plan_anchor_tick = a->sim.current.anchor;
+  m.plan_acceleration.x = a->sim.current.u.x;
+  m.plan_acceleration.y = a->sim.current.u.y;
+  m.plan_last_tick = a->sim.current.last;
+  m.heard_tick = a->sim.heard_tick;
+  m.heard_at_tick = a->sim.heard_at;
   const dds_return_t rc = dds_write(a->state_writer, &m);
   if (rc != DDS_RETCODE_OK) log_at(3, "fleet/agent_state: write failed (%s)", dds_strretcode(rc));
   if (a->o.latency_out) {
@@ -502,20 +576,27 @@ static void handle_command(agent* a, const fleet_msg_AgentCommand* cmd, double n
     publish_state(a, 0);
     a->last_publish = now;
   } else {
-    if (sim_receive(&a->sim, u, cmd->state_tick, cmd->valid_through_tick) == RECEIPT_INVALID) {
+    plan_command c;
+    c.p.id = cmd->tick;
+    c.p.anchor = cmd->anchor_tick;
+    c.p.last = cmd->valid_through_tick;
+    c.p.u = u;
+    c.expected.position = v2(cmd->expected_position.x, cmd->expected_position.y);
+    c.expected.velocity = v2(cmd->expected_velocity.x, cmd->expected_velocity.y);
+    const uint64_t newest = a->sim.tick; /* the state published last */
+    if (sim_receive(&a->sim, &c, cmd->state_tick, cmd->state_wait) == RECEIPT_INVALID) {
       if (now - a->last_invalid_note > 1.0) {
         log_at(3,
-               "agent '%s': command for state %" PRIu64 " (valid through %" PRIu64
-               ") ignored: non-finite, beyond alpha or for a state not yet sent",
-               a->o.id, cmd->state_tick, cmd->valid_through_tick);
+               "agent '%s': command of tick %" PRIu64 " (anchor %" PRIu64 ", through %" PRIu64
+               ") ignored: non-finite, beyond alpha or its last step before its anchor",
+               a->o.id, cmd->tick, cmd->anchor_tick, cmd->valid_through_tick);
         a->last_invalid_note = now;
       }
       return;
     }
     /* The wait of the state just sent tells where the coordinator's tick is: move the
        next sample now, before it is due. */
-    if (cmd->state_tick == a->sim.tick) clock_correct(&a->clock, cmd->state_wait, cmd->tick == cmd->state_tick);
-    sim_answered(&a->sim, cmd->state_tick, cmd->tick);
+    if (cmd->state_tick == newest) clock_correct(&a->clock, cmd->state_wait, cmd->tick == cmd->state_tick);
   }
   if (a->braking) log_at(2, "agent '%s': commands are back", a->o.id);
   a->braking = false;
@@ -685,11 +766,15 @@ static int run(agent* a) {
     const double now = wall_clock();
     take_commands(a, now);
     if (!a->braking && now - a->last_command > a->o.watchdog) {
-      /* Real time: no command means brake. Lockstep: brake only when the daemon is gone
-         (its World writer's liveliness), not when it is merely slow. */
-      if (!a->o.lockstep || writers_not_known_dead(a->world_reader) == 0) {
-        log_at(3, "agent '%s': no command for %.2f s%s, braking to rest", a->o.id, now - a->last_command,
-               a->o.lockstep ? " and the daemon is gone" : "");
+      /* Real time: the plan it follows brakes it (braking earlier would leave the future
+         the daemon checked the others against). Lockstep: brake only when the daemon is
+         gone (its World writer's liveliness), not when it is merely slow. */
+      if (!a->o.lockstep) {
+        log_at(3, "agent '%s': no command for %.2f s; its plan brakes it to rest", a->o.id, now - a->last_command);
+        a->braking = true;
+      } else if (writers_not_known_dead(a->world_reader) == 0) {
+        log_at(3, "agent '%s': no command for %.2f s and the daemon is gone, braking to rest", a->o.id,
+               now - a->last_command);
         a->braking = true;
       } else if (now - last_slow_note > 5.0) {
         log_at(2, "agent '%s': no command for %.2f s; the daemon is alive, waiting", a->o.id, now - a->last_command);
@@ -710,7 +795,7 @@ static int run(agent* a) {
     if (due == 0) continue;
     for (int k = 0; k < due; ++k) {
       uint32_t lag = NO_COMMAND_LAG;
-      if (a->braking) sim_step_braking(&a->sim);
+      if (a->braking && a->o.lockstep) sim_step_braking(&a->sim);
       else lag = sim_step(&a->sim);
       publish_state(a, lag);
     }
@@ -753,6 +838,7 @@ int main(int argc, char** argv) {
   a.sim.max_accel = o.max_accel;
   a.sim.max_speed = o.max_speed;
   a.sim.dt = o.dt;
+  a.sim.current.anchor = 1; /* no plan yet */
   a.clock.dt = o.dt;
   a.clock.target = TARGET_STATE_WAIT;
   a.clock.gain = 0.5;

@@ -216,6 +216,9 @@ void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fas
   r.tick = m.tick();
   r.command_lag = m.command_lag();
   r.sender = sender_of(info);
+  r.plan = {m.plan_tick(), m.plan_anchor_tick(), dds::from_msg(m.plan_acceleration()), m.plan_last_tick()};
+  r.heard_tick = m.heard_tick();
+  r.heard_at = m.heard_at_tick();
   std::string why;
   switch (core_.receive_state(r, wall_now, &why)) {
     case Coordinator::Intake::Accepted: mirror(m); break;
@@ -328,6 +331,9 @@ void CoordinatorNode::run_tick() {
     m.state_tick(c.state_tick);
     m.valid_through_tick(c.valid_through);
     m.state_wait(c.state_wait);
+    m.anchor_tick(c.anchor);
+    m.expected_position(dds::to_msg(c.expected.position));
+    m.expected_velocity(dds::to_msg(c.expected.velocity));
     if (commands_[c.agent].write(m))
       mirror(m);
     else  // logged by the writer; the agent must hear why

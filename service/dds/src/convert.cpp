@@ -5,6 +5,19 @@
 
 namespace fleet::dds {
 
+CommandIn command_in(const msg::AgentCommand& c) {
+  CommandIn in;
+  in.agent_id = c.agent_id();
+  in.acceleration = from_msg(c.acceleration());
+  in.tick = c.tick();
+  in.state_tick = c.state_tick();
+  in.valid_through = c.valid_through_tick();
+  in.state_wait = c.state_wait();
+  in.anchor = c.anchor_tick();
+  in.expected = {from_msg(c.expected_position()), from_msg(c.expected_velocity())};
+  return in;
+}
+
 msg::AgentMode to_msg(AgentMode m) {
   switch (m) {
     case AgentMode::Idle: return msg::MODE_IDLE;

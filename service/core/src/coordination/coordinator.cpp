@@ -524,7 +524,10 @@ void Coordinator::predict(std::uint64_t k, std::vector<AgentState>& states) {
     const AgentSpec& spec = controller_.spec(i);
     const PossibleFutures& f = s.futures;
     const std::uint64_t report = f.report_tick();
-    const bool ours = aligned(s);
+    // At rest with its plan done but far behind our numbering (its process was suspended
+    // longer than it catches up): any numbering will do again, and it realigns.
+    const bool resting = s.state.velocity.isZero() && !f.reported_plan().drives(report);
+    const bool ours = aligned(s) && !(resting && report + max_lead + 2 < k);
     // Anchored where its plan can reach it: this tick, plus the steps its plans have been
     // coming late; never before the present.
     std::uint64_t lead = 0;

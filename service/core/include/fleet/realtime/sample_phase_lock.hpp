@@ -18,9 +18,11 @@ namespace fleet {
 /// last state of its period is in (TickSchedule's early window).
 inline constexpr double kTargetStateWait = 0.003;
 
-/// Steps a late real-time agent takes at once to catch up with the clock (the world
-/// does not wait for a slow process); later than that (suspended), it resynchronises.
-inline constexpr int kMaxCatchUpSteps = 20;
+/// Steps a late real-time agent takes at once to catch up with the clock (10 s): the
+/// world does not wait for a slow process, its robot kept moving, and its plan says
+/// how. Later than that (suspended) it resynchronises, and once at rest it takes the
+/// coordinator's numbering again.
+inline constexpr int kMaxCatchUpSteps = 200;
 
 class SamplePhaseLock {
  public:

@@ -4,6 +4,7 @@
 
 #include "FleetMsgs.h"
 #include "fleet/scenario/scenario.hpp"
+#include "fleet/realtime/agent_loop.hpp"
 #include "fleet/sim/agent_mode.hpp"
 
 namespace fleet::dds {
@@ -17,6 +18,8 @@ inline msg::Vector2 to_msg(const Vec2& v) {
 inline Vec2 from_msg(const msg::Vector2& m) { return {m.x(), m.y()}; }
 
 msg::AgentMode to_msg(AgentMode m);
+/// A received command as the agents' real-time loop takes it.
+CommandIn command_in(const msg::AgentCommand& c);
 msg::Time now_msg();
 double to_seconds(const msg::Time& t);
 
