@@ -38,7 +38,11 @@ AgentNode::AgentNode(AgentNodeOptions options)
 }
 
 void AgentNode::publish_state(std::uint32_t command_lag) {
-  publish({0, sim_.tick(), sim_.state(), command_lag});
+  StateOut st;  // lockstep and the last word: no plan to report
+  st.tick = sim_.tick();
+  st.state = sim_.state();
+  st.command_lag = command_lag;
+  publish(st);
   if (!o_.latency_out.empty()) {
     sent_at_[sim_.tick()] = wall_clock();
     while (sent_at_.size() > 256) sent_at_.erase(sent_at_.begin());
@@ -59,6 +63,7 @@ void AgentNode::publish(const StateOut& st) {
   m.plan_last_tick(st.plan.last);
   m.heard_tick(st.heard_tick);
   m.heard_at_tick(st.heard_at);
+  m.numbering(st.numbering);
   const double t0 = wall_clock();
   state_writer_.write(m);
   // A write is a copy into a transport; one that takes half a watchdog period held

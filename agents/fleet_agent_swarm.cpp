@@ -141,6 +141,7 @@ int main(int argc, char** argv) {
       m.plan_last_tick(st.plan.last);
       m.heard_tick(st.heard_tick);
       m.heard_at_tick(st.heard_at);
+      m.numbering(st.numbering);
       state.write(m);
     }
     out.clear();

@@ -24,6 +24,8 @@ add_executable(core_tests
   core/mini_games_test.cpp
   core/study_test.cpp
   core/line_plot_test.cpp
+  core/measured_safety_test.cpp
+  core/safety_watch_test.cpp
 )
 target_link_libraries(core_tests PRIVATE fleet_core GTest::gtest_main)
 target_compile_definitions(core_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}")
@@ -33,6 +35,12 @@ gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 add_executable(core_allocation_tests alloc/filter_allocation_test.cpp)
 target_link_libraries(core_allocation_tests PRIVATE fleet_core GTest::gtest_main)
 gtest_discover_tests(core_allocation_tests DISCOVERY_TIMEOUT 60)
+
+# The fault simulator's seeded runs (label chaos, about 5 minutes on 2 cores).
+add_executable(chaos_tests chaos/chaos_test.cpp)
+target_link_libraries(chaos_tests PRIVATE fleet_core GTest::gtest_main)
+target_compile_definitions(chaos_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}")
+gtest_discover_tests(chaos_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS chaos TIMEOUT 900)
 
 add_subdirectory(tools)
 add_subdirectory(idl)

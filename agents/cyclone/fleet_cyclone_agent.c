@@ -49,6 +49,7 @@
 #define TARGET_STATE_WAIT 0.003       /* kTargetStateWait, s */
 #define MAX_CATCH_UP_STEPS 200        /* kMaxCatchUpSteps */
 #define REALIGN_AFTER 3               /* SimulatedAgent::kRealignAfter */
+#define REALIGN_BEYOND 8              /* SimulatedAgent::kRealignBeyond */
 #define REPUBLISH_S 0.2               /* AgentNodeOptions::republish */
 #define MATCH_TIMEOUT_S 30.0
 
@@ -209,6 +210,7 @@ typedef struct {
   int n_buffered;
   uint64_t heard_tick, heard_at;
   bool aligned;
+  uint32_t numbering; /* renumberings so far */
   int64_t offset;
   int same_offset;
 } sim_agent;
@@ -230,6 +232,7 @@ static void sim_align(sim_agent* a, uint64_t state_tick, uint64_t k) {
   if (k == state_tick || state_tick > a->tick) return;
   const uint64_t shift = k - state_tick; /* wraps: every tick moves by the same amount */
   if (k < state_tick && state_tick - k > a->tick) return; /* would go below 0 */
+  ++a->numbering;
   a->tick += shift;
   a->heard_at += shift;
   a->current.anchor += shift;
@@ -240,8 +243,9 @@ static void sim_align(sim_agent* a, uint64_t state_tick, uint64_t k) {
   a->n_buffered = kept;
 }
 
-/* The first answer aligns; later a persistent offset does, but only at rest with no plan
-   left to drive (moving, a renumbering would move the robot in time). */
+/* The first answer aligns; later a persistent offset beyond REALIGN_BEYOND ticks does, but
+   only at rest with no plan left to drive (moving, a renumbering would move the robot in
+   time; a smaller offset is how late its states come). */
 static void sim_answered(sim_agent* a, uint64_t state_tick, uint64_t k) {
   const int64_t offset = (int64_t)(k - state_tick);
   if (!a->aligned) {
@@ -249,7 +253,7 @@ static void sim_answered(sim_agent* a, uint64_t state_tick, uint64_t k) {
     sim_align(a, state_tick, k);
     return;
   }
-  if (offset == 0) {
+  if (offset <= REALIGN_BEYOND && offset >= -REALIGN_BEYOND) {
     a->same_offset = 0;
     return;
   }
@@ -535,6 +539,7 @@ static void publish_state(agent* a, uint32_t command_lag) {
   m.plan_last_tick = a->sim.current.last;
   m.heard_tick = a->sim.heard_tick;
   m.heard_at_tick = a->sim.heard_at;
+  m.numbering = a->sim.numbering;
   const dds_return_t rc = dds_write(a->state_writer, &m);
   if (rc != DDS_RETCODE_OK) log_at(3, "fleet/agent_state: write failed (%s)", dds_strretcode(rc));
   if (a->o.latency_out) {

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 
 #include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/metrics/run_metrics.hpp"
@@ -26,6 +27,7 @@
 #include "fleet/scenario/scenario_limits.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 #include "fleet/sim/experiment.hpp"
+#include "fleet/dds/teardown_guard.hpp"
 #include "fleet_run.hpp"
 #include "metrics_json.hpp"
 #include "tool_exit.hpp"
@@ -145,53 +147,48 @@ int main(int argc, char** argv) try {
   for (const auto& e : std::filesystem::directory_iterator(out_dir))  // a previous run's
     if (e.path().filename().string().rfind("latency_", 0) == 0) std::filesystem::remove(e.path());
   const auto t0 = std::chrono::steady_clock::now();
-  fleet::RunRecord rec;
-  fleet::RunTiming timing;
-  bool arrived = false;
-  {
-    fleet::FleetRun run(s, o);
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
-    run.start_all();
-    if (o.swarm > 0)
-      std::printf("fleet_launch: daemon and %zu agents in %d swarm processes on domain %d (real-time), capacity %d\n",
-                  s.agents.size(), o.swarm, o.domain, o.capacity);
-    else
-      std::printf("fleet_launch: daemon and %zu agent processes on domain %d (%s), capacity %d\n", s.agents.size(),
-                  o.domain, o.lockstep ? "lockstep" : "real-time", o.capacity);
-    if (!web_url.empty()) std::printf("fleet_launch: live web view at %s\n", web_url.c_str());
-    std::fflush(stdout);
-    // Wall time by the clock: lockstep may run slower than real time, real time
-    // gets 10 s beyond the scenario's limit for start-up.
-    const double wall_limit = o.lockstep ? 600.0 : s.run.time_limit + 10.0;
-    arrived = run.poll_until([&] {
-      if (g_stop.load() || run.all_arrived()) return true;
-      for (std::size_t i = 0; i < s.agents.size(); ++i)
-        if (run.latest_tick(i) * s.controller.dt >= s.run.time_limit) return true;
-      return false;
-    }, wall_limit) && run.all_arrived();
-    if (hold && !g_stop.load()) {
-      std::printf("fleet_launch: %s; the fleet keeps running for new goals until Ctrl-C (--hold)\n",
-                  arrived ? "every agent arrived" : "the scenario's time is up");
-      std::fflush(stdout);
-      while (!g_stop.load()) run.poll_until([] { return g_stop.load(); }, 3600.0);
-    }
-    // Every agent's last tick too: the recorder hears the agents one by one.
-    const std::uint64_t last = run.settle();
-    rec = run.record(last);
-    if (const std::size_t lost = run.missing_ticks())
-      std::fprintf(stderr, "fleet_launch: %zu agent ticks have no recorded state (lost, or skipped while the daemon held an agent as stale); metrics cover the first %d ticks\n",
-                   lost, rec.ticks);
-    if (const std::size_t filled = run.interpolated_ticks())
-      std::fprintf(stderr, "fleet_launch: %zu agent ticks interpolated across gaps of at most 5 ticks (a real-time state that missed its tick takes the next one)\n",
-                   filled);
+  auto run = std::make_unique<fleet::FleetRun>(s, o);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  run->start_all();
+  if (o.swarm > 0)
+    std::printf("fleet_launch: daemon and %zu agents in %d swarm processes on domain %d (real-time), capacity %d\n",
+                s.agents.size(), o.swarm, o.domain, o.capacity);
+  else
+    std::printf("fleet_launch: daemon and %zu agent processes on domain %d (%s), capacity %d\n", s.agents.size(),
+                o.domain, o.lockstep ? "lockstep" : "real-time", o.capacity);
+  if (!web_url.empty()) std::printf("fleet_launch: live web view at %s\n", web_url.c_str());
+  std::fflush(stdout);
+  // Wall time by the clock: lockstep may run slower than real time, real time
+  // gets 10 s beyond the scenario's limit for start-up.
+  const double wall_limit = o.lockstep ? 600.0 : s.run.time_limit + 10.0;
+  const bool arrived = run->poll_until([&] {
+    if (g_stop.load() || run->all_arrived()) return true;
     for (std::size_t i = 0; i < s.agents.size(); ++i)
-      if (run.samples(i) == 0)
-        std::fprintf(stderr, "fleet_launch: agent '%s' never published a state\n", s.agents[i].id.c_str());
-    run.shutdown();
-    timing = run.timing();  // the agents write their latencies as they exit
+      if (run->latest_tick(i) * s.controller.dt >= s.run.time_limit) return true;
+    return false;
+  }, wall_limit) && run->all_arrived();
+  if (hold && !g_stop.load()) {
+    std::printf("fleet_launch: %s; the fleet keeps running for new goals until Ctrl-C (--hold)\n",
+                arrived ? "every agent arrived" : "the scenario's time is up");
+    std::fflush(stdout);
+    while (!g_stop.load()) run->poll_until([] { return g_stop.load(); }, 3600.0);
   }
+  // Every agent's last tick too: the recorder hears the agents one by one.
+  const std::uint64_t last = run->settle();
+  fleet::RunRecord rec = run->record(last);
+  const fleet::MeasuredSafety measured = run->measured();
+  if (const std::size_t filled = run->interpolated_ticks())
+    std::fprintf(stderr, "fleet_launch: %zu agent ticks interpolated across gaps of at most 5 ticks for the record's "
+                 "metrics (the verdict uses measured states only)\n", filled);
+  for (std::size_t i = 0; i < s.agents.size(); ++i)
+    if (run->samples(i) == 0)
+      std::fprintf(stderr, "fleet_launch: agent '%s' never published a state\n", s.agents[i].id.c_str());
+  run->shutdown();
+  const fleet::RunTiming timing = run->timing();  // the agents write their latencies as they exit
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // Results first: everything is printed and written before DDS is torn down.
   rec.timed_out = !arrived;
   for (fleet::AgentTrack& t : rec.agents) t.arrival_time = fleet::arrival_time(t, rec.dt, s.controller.goal_tolerance);
   fleet::SimulatorOptions so;
@@ -199,23 +196,38 @@ int main(int argc, char** argv) try {
   so.qp_solver = fleet::parse_qp_solver(o.qp_solver);
   so.seed = o.seed;
   const auto solo = fleet::solo_trajectories(s, so);
-  const fleet::RunMetrics m = fleet::compute_metrics(s, rec, solo);
+  fleet::RunMetrics m = fleet::compute_metrics(s, rec, solo);
+  // The verdict and the safety figures from every measured state, past any gap of the
+  // recording; the record's own figures (velocity change, path deviation) cover its
+  // aligned part.
+  m.success = measured.success();
+  m.arrived = measured.arrived;
+  m.collisions = measured.collisions;
+  m.min_separation = measured.min_separation;
+  m.min_wall_clearance = measured.min_wall_clearance;
+  m.makespan = measured.makespan;
+  m.fallbacks = static_cast<int>(timing.fallbacks);
   std::printf("%s over DDS (%s, %s, seed %llu): %.1f s wall\n", s.name.c_str(), o.controller.c_str(),
               o.lockstep ? "lockstep" : "real-time", static_cast<unsigned long long>(o.seed), wall);
-  std::printf("  success             %s (%d/%d arrived, %d collisions)\n", m.success ? "yes" : "no", m.arrived,
-              m.agents, m.collisions);
+  std::printf("  success             %s (%d/%d arrived, %d collisions; from %llu measured states)\n",
+              m.success ? "yes" : "no", m.arrived, m.agents, m.collisions,
+              static_cast<unsigned long long>(measured.states));
   std::printf("  avg velocity change %.4f m/s per tick\n", m.avg_delta_velocity);
   std::printf("  path deviation      %.3f m\n", m.path_deviation);
-  std::printf("  makespan            %.2f s (ratio %.2f)\n", m.makespan, m.makespan_ratio);
-  std::printf("  min separation      %.4f m\n", m.min_separation);
-  std::printf("  recording           %d ticks, %d samples per agent aligned, %d agent samples missing%s\n",
-              rec.ticks, m.aligned_samples, m.missing_samples,
-              m.missing_samples ? " (metrics over the aligned part; not a success)" : "");
+  std::printf("  makespan            %.2f s\n", m.makespan);
+  std::printf("  min separation      %.4f m%s%s\n", m.min_separation, measured.closest_pair.empty() ? "" : ", ",
+              measured.closest_pair.c_str());
+  std::printf("  min wall clearance  %.4f m%s%s\n", m.min_wall_clearance, measured.closest_wall.empty() ? "" : ", ",
+              measured.closest_wall.c_str());
+  std::printf("  recording           %llu ticks, %d aligned; %llu agent ticks without a measured state "
+              "(lost or late; the verdict covers every state measured)\n",
+              static_cast<unsigned long long>(measured.last_tick), m.aligned_samples,
+              static_cast<unsigned long long>(measured.missing));
   std::printf("  daemon ticks        %llu, %llu overran, on-time ratio %.4f (compute median %.2f ms, up to %.1f ms, "
-              "late up to %.1f ms, barrier margin up to %.3f m)\n",
+              "late up to %.1f ms); %llu braking fallbacks in %zu diagnostics received\n",
               static_cast<unsigned long long>(timing.ticks), static_cast<unsigned long long>(timing.overruns),
               timing.on_time_ratio, timing.median_compute_ms, timing.max_compute_ms, timing.max_late_ms,
-              timing.max_margin_m);
+              static_cast<unsigned long long>(timing.fallbacks), timing.diagnostics);
   std::printf("  state-to-command    median %.2f ms, p99 %.2f ms, max %.2f ms over %zu commands (states in before "
               "their tick was due: median %.2f ms, p99 %.2f ms)\n",
               timing.latency_median_ms, timing.latency_p99_ms, timing.latency_max_ms, timing.latency_samples,
@@ -228,13 +240,19 @@ int main(int argc, char** argv) try {
     j["swarm"] = o.swarm;
     j["wall_s"] = wall;
     j["metrics"] = fleet::metrics_to_json(m);
+    j["measured"] = {{"states", measured.states},
+                     {"missing", measured.missing},
+                     {"last_tick", measured.last_tick},
+                     {"closest_pair", measured.closest_pair},
+                     {"closest_wall", measured.closest_wall}};
     j["ticks"] = timing.ticks;
     j["overruns"] = timing.overruns;
     j["on_time_ratio"] = timing.on_time_ratio;
+    j["fallbacks"] = timing.fallbacks;
+    j["diagnostics"] = timing.diagnostics;
     j["max_compute_ms"] = timing.max_compute_ms;
     j["median_compute_ms"] = timing.median_compute_ms;
     j["max_late_ms"] = timing.max_late_ms;
-    j["max_margin_m"] = timing.max_margin_m;
     j["latency_samples"] = timing.latency_samples;
     j["latency_median_ms"] = timing.latency_median_ms;
     j["latency_p99_ms"] = timing.latency_p99_ms;
@@ -252,7 +270,13 @@ int main(int argc, char** argv) try {
   fleet::write_world_json_file(s, base + "_world.json", &err);
   std::printf("  wrote %s.{csv,svg} and %s_world.json (to replay it: --http); process logs in %s/\n", base.c_str(),
               base.c_str(), out_dir.c_str());
-  return m.success ? fleet::tools::kExitOk : fleet::tools::kExitRunFailed;
+  std::fflush(stdout);
+  const int rc = m.success ? fleet::tools::kExitOk : fleet::tools::kExitRunFailed;
+  {
+    const fleet::dds::TeardownGuard guard("fleet_launch", 30.0, rc);
+    run.reset();
+  }
+  return rc;
 } catch (...) {
   // Unwinding stops the fleet's processes (FleetRun's destructor) before the exit.
   return fleet::tools::exit_code_of_current_exception("fleet_launch");

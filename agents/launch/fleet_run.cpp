@@ -67,6 +67,7 @@ FleetRun::FleetRun(const Scenario& scenario, FleetRunOptions options)
   diagnostics_ = observer_->diagnostics_reader();
   for (std::size_t i = 0; i < scenario_.agents.size(); ++i) index_[scenario_.agents[i].id] = i;
   tracks_.resize(scenario_.agents.size());
+  filled_.resize(scenario_.agents.size());
   agents_.assign(scenario_.agents.size(), -1);
 }
 
@@ -178,6 +179,7 @@ void FleetRun::fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_
                                  : AgentState{(1 - w) * before.position + w * next.position,
                                               (1 - w) * before.velocity + w * next.velocity};
     track.emplace_hint(track.end(), k, s);
+    filled_[static_cast<std::size_t>(&track - tracks_.data())].insert(k);
     interpolated_ += !at_rest;
   }
 }
@@ -185,10 +187,12 @@ void FleetRun::fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_
 void FleetRun::poll(double seconds) {
   states_.wait(seconds);
   auto record = [&](const msg::AgentState& s) {
-    auto& track = tracks_[index_.at(s.agent_id())];
+    const std::size_t i = index_.at(s.agent_id());
+    auto& track = tracks_[i];
     const AgentState now{dds::from_msg(s.position()), dds::from_msg(s.velocity())};
     if (!track.empty() && s.tick() > track.rbegin()->first + 1) fill_gap(track, s.tick(), now);
     track[s.tick()] = now;
+    filled_[i].erase(s.tick());  // a late state replaces what was filled in
   };
   // Secured: a sample whose writer is not yet discovered waits (up to 5 s) until it is.
   const auto clock_now = std::chrono::steady_clock::now();
@@ -215,6 +219,7 @@ void FleetRun::poll(double seconds) {
     compute_ms_.push_back(d.compute_ms());
     budget_.max_late_ms = std::max(budget_.max_late_ms, d.late_ms());
     budget_.max_margin_m = std::max(budget_.max_margin_m, d.max_margin_m());
+    budget_.fallbacks += d.fallbacks();
   }
 }
 
@@ -341,6 +346,10 @@ RunRecord FleetRun::record(std::uint64_t last_tick) const {
   }
   r.ticks = ticks == 0 ? 0 : static_cast<int>(ticks) - 1;
   return r;
+}
+
+MeasuredSafety FleetRun::measured() const {
+  return measured_safety(scenario_, tracks_, FleetControllerOptions{}.arrival_speed, &filled_);
 }
 
 void FleetRun::shutdown() { procs_.terminate_all(); }

@@ -11,6 +11,7 @@
 
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dynamics/double_integrator.hpp"
+#include "fleet/metrics/measured_safety.hpp"
 #include "fleet/scenario/scenario.hpp"
 #include "fleet/sim/run_record.hpp"
 #include "process_group.hpp"
@@ -59,6 +60,7 @@ struct RunTiming {
   double median_compute_ms = 0.0;  ///< the same ticks' median
   double max_late_ms = 0.0;
   double max_margin_m = 0.0;
+  std::uint64_t fallbacks = 0;  ///< braking fallbacks, summed over the diagnostics received
   std::size_t diagnostics = 0; ///< samples received
   std::size_t latency_samples = 0;
   double latency_median_ms = 0.0, latency_p99_ms = 0.0, latency_max_ms = 0.0;
@@ -144,6 +146,9 @@ class FleetRun {
   std::size_t missing_ticks() const;
   /// Agent ticks filled by interpolation across a short gap while the agent moved.
   std::size_t interpolated_ticks() const { return interpolated_; }
+  /// The run's verdict from the measured states alone (no filled tick): every state
+  /// recorded, past any gap, against the walls and the others' states of its tick.
+  MeasuredSafety measured() const;
   /// Stops every process (SIGTERM, then SIGKILL after a grace period).
   void shutdown();
   /// The tick budget from the diagnostics, and (after shutdown, with
@@ -169,6 +174,7 @@ class FleetRun {
   std::map<std::string, std::size_t> index_;
   std::vector<std::map<std::uint64_t, AgentState>> tracks_;
   std::size_t interpolated_ = 0;
+  FilledTicks filled_;  ///< ticks of tracks_ fill_gap wrote
   void fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next);
   std::map<std::string, msg::AgentStatus> status_;
   struct Unverified {

@@ -21,6 +21,7 @@ add_library(fleet_core STATIC
   src/qp/coupling_components.cpp
   src/runtime/allocator_setup.cpp
   src/coordination/coordinator.cpp
+  src/coordination/safety_watch.cpp
   src/chaos/fault_profile.cpp
   src/chaos/chaos_run.cpp
   src/realtime/tick_schedule.cpp
@@ -43,6 +44,7 @@ add_library(fleet_core STATIC
   src/sim/simulator.cpp
   src/sim/experiment.cpp
   src/sim/avoidance_factory.cpp
+  src/metrics/measured_safety.cpp
   src/metrics/run_metrics.cpp
   src/report/trajectory_csv.cpp
   src/report/svg_picture.cpp

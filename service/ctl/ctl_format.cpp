@@ -118,16 +118,20 @@ std::string diagnostics_json(const msg::TickDiagnostics& d) {
   o["on_time_ratio"] = d.on_time_ratio();
   o["oldest_state_ms"] = d.oldest_state_ms();
   o["max_margin_m"] = d.max_margin_m();
+  o["violations"] = d.violations();
+  o["violations_active"] = d.violations_active();
   return dump(o);
 }
 
 std::string daemon_json(bool present) { return dump({{"type", "daemon"}, {"present", present}}); }
 
 std::string diagnostics_text(const msg::TickDiagnostics& d) {
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "tick %llu  compute %.2f ms  on time %.4f  stale %u  served %u  fallbacks %u",
+  char buf[240];
+  std::snprintf(buf, sizeof buf,
+                "tick %llu  compute %.2f ms  on time %.4f  stale %u  served %u  fallbacks %u  violations %llu (%u now)",
                 static_cast<unsigned long long>(d.tick()), d.compute_ms(), d.on_time_ratio(), d.stale_agents(),
-                d.agents_served(), d.fallbacks());
+                d.agents_served(), d.fallbacks(), static_cast<unsigned long long>(d.violations()),
+                d.violations_active());
   return buf;
 }
 

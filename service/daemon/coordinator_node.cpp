@@ -219,6 +219,7 @@ void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fas
   r.plan = {m.plan_tick(), m.plan_anchor_tick(), dds::from_msg(m.plan_acceleration()), m.plan_last_tick()};
   r.heard_tick = m.heard_tick();
   r.heard_at = m.heard_at_tick();
+  r.numbering = m.numbering();
   std::string why;
   switch (core_.receive_state(r, wall_now, &why)) {
     case Coordinator::Intake::Accepted: mirror(m); break;
@@ -356,6 +357,8 @@ void CoordinatorNode::run_tick() {
   d.fallbacks(static_cast<std::uint32_t>(t.stats.fallbacks));
   d.oldest_state_ms(1e3 * t.oldest_state_s);
   d.max_margin_m(t.max_margin_m);
+  d.violations(t.violations);
+  d.violations_active(t.violations_active);
   account(core_.end_tick(wall_clock()), d);
 }
 

@@ -55,6 +55,8 @@ http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool locks
   v.overruns = d.overruns();
   v.on_time_ratio = d.on_time_ratio();
   v.oldest_state_ms = d.oldest_state_ms();
+  v.violations = d.violations();
+  v.violations_active = d.violations_active();
   v.lockstep = lockstep;
   return v;
 }

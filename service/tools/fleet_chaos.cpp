@@ -83,7 +83,11 @@ std::string describe(const ChaosResult& r, std::size_t agents, double dt) {
      << r.plans_missed << " missed by the robots (late or for another state), " << r.plans_refused_by_robots
      << " refused by their own wall checks\n";
   os << "  invariant        " << r.off_futures << " robot-ticks off every future the daemon held"
-     << (r.off_futures ? " (first: " + r.first_off_future + ")" : std::string()) << "\n";
+     << (r.off_futures ? " (first: " + r.first_off_future + ")" : std::string())
+     << (r.assumed_unheard ? "; " + std::to_string(r.assumed_unheard) +
+                                 " robot-ticks unheard by a restarted daemon, assumed at their starts (A2)"
+                           : std::string())
+     << "\n";
   if (r.pair_violations > 0) os << "  certificate      " << r.pair_violations << " touching pairs of held futures (first: " << r.first_pair_violation << ")\n";
   os << "  agents           " << r.agent_stalls << " stalls (longest " << r.longest_agent_stall << " s), "
      << r.agent_crashes << " crashes; at rest at the end: " << (r.all_at_rest ? "yes" : "no") << "\n";

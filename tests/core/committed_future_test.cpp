@@ -61,9 +61,41 @@ TEST(Future, LeastGapNeverExceedsTheGapAtAnyInstant) {
         sampled = std::min(sampled, (between(a, t, tau) - between(b, t, tau)).norm() - 0.4);
       }
     ASSERT_LE(least, sampled + 1e-12) << "trial " << trial;
-    // And tight: less only by what the arcs can leave their chords (and the sampling).
-    EXPECT_GE(least, sampled - 2.0 * kDt * kDt / 8.0 - 1e-4) << "trial " << trial;
+    // And tight where it matters (their bounds overlap): less only by what the arcs can
+    // leave their chords (and the sampling).
+    if (a.bounds().overlaps(b.bounds())) {
+      EXPECT_GE(least, sampled - 2.0 * kDt * kDt / 8.0 - 1e-4) << "trial " << trial;
+    }
   }
+}
+
+TEST(Future, BoundsHoldItsDiscAtEveryInstantBetweenTicksToo) {
+  // The verifier and the certificate skip pairs whose bounds are disjoint: the bounds
+  // must hold the arcs, not only the tick positions (a pair of chaos seeds, l_corner:6
+  // under envelope 47 and bursts 18, overlapped by 0.5 mm when they held only those).
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> any(-1.0, 1.0);
+  for (int trial = 0; trial < 300; ++trial) {
+    const Future f(0, {Vec2(any(rng), any(rng)), Vec2(0.5 * any(rng), 0.5 * any(rng))},
+                   {1, 0, Vec2(any(rng), any(rng)).normalized(), 3 + static_cast<std::uint64_t>(trial % 9)}, kLimits,
+                   0.2);
+    for (std::uint64_t t = 0; t <= f.rest(); ++t)
+      for (int k = 0; k <= 50; ++k) {
+        const Vec2 p = between(f, t, kDt * k / 50.0);
+        for (const Vec2& d : {Vec2(0.2, 0.0), Vec2(-0.2, 0.0), Vec2(0.0, 0.2), Vec2(0.0, -0.2)})
+          ASSERT_TRUE(f.bounds().contains(p + d)) << "trial " << trial << " tick " << t << " k " << k;
+      }
+  }
+}
+
+TEST(Future, DisjointBoundsAreAPositiveGap) {
+  // Side by side, driving apart at full acceleration: the chord bound alone is below
+  // the true gap by the arcs' sagitta; disjoint bounds say they never meet.
+  const Future a(0, {Vec2(0.0, 0.0), Vec2::Zero()}, {1, 0, Vec2(-1.0, 0.0), 4}, kLimits, 0.2);
+  const Future b(0, {Vec2(0.41, 0.0), Vec2::Zero()}, {2, 0, Vec2(1.0, 0.0), 4}, kLimits, 0.2);
+  ASSERT_FALSE(a.bounds().overlaps(b.bounds()));
+  EXPECT_GT(least_gap(a, b, kDt), 0.0);
+  EXPECT_NEAR(least_gap(a, b, kDt), a.bounds().distance(b.bounds()), 1e-15);
 }
 
 TEST(Future, LeastWallGapNeverExceedsTheClearanceAtAnyInstant) {

@@ -138,8 +138,9 @@ TEST(SampleClock, CatchesUpLateStepsThenStartsAgainAfterASuspension) {
   EXPECT_NEAR(c.next(), 10.0 + 5 * kDt, 1e-12);
   c.correct(0.012);  // the newest state waited 10 ms too long: the next sample moves later
   EXPECT_NEAR(c.next(), 10.0 + 5 * kDt + 0.005, 1e-12);
-  EXPECT_EQ(c.take_due(20.0), kMaxCatchUpSteps);  // suspended: at most the cap, then from now
-  EXPECT_NEAR(c.next(), 20.0 + kDt, 1e-12);
+  const double woke = 10.0 + 5 * kDt + (kMaxCatchUpSteps + 100) * kDt;
+  EXPECT_EQ(c.take_due(woke), kMaxCatchUpSteps);  // suspended: at most the cap, then from now
+  EXPECT_NEAR(c.next(), woke + kDt, 1e-12);
 }
 
 TEST(CommandValidity, FollowsTheWorstRecentLagWithinItsBounds) {
@@ -252,12 +253,17 @@ TEST(SimulatedAgent, AlignsToTheCoordinatorsTicksOnceAndLaterOnlyAtRest) {
   // Moving: an offset that persists does not renumber it (that would move it in time).
   for (int k = 0; k < 4; ++k) a.answered(a.tick(), a.tick() + 2);
   EXPECT_EQ(a.tick(), 42u);
-  // At rest with nothing left to drive, it does (a restarted coordinator's numbering).
+  // At rest with nothing left to drive, a small offset is how late its states come: it
+  // stays; a large one is another numbering (a restarted coordinator): it takes it.
   for (int k = 0; k < 40; ++k) a.step();
   ASSERT_TRUE(a.at_rest());
   const std::uint64_t t = a.tick();
-  for (int k = 0; k < SimulatedAgent::kRealignAfter; ++k) a.answered(t, t + 5);
-  EXPECT_EQ(a.tick(), t + 5);
+  for (int k = 0; k < 2 * SimulatedAgent::kRealignAfter; ++k) a.answered(t, t + 5);
+  EXPECT_EQ(a.tick(), t);
+  EXPECT_EQ(a.numbering(), 1u);
+  for (int k = 0; k < SimulatedAgent::kRealignAfter; ++k) a.answered(t, t + 30);
+  EXPECT_EQ(a.tick(), t + 30);
+  EXPECT_EQ(a.numbering(), 2u) << "its states say they are in another numbering";
   EXPECT_EQ(SimulatedAgent({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt).tick_of_state(40, 2.5 * kDt), 38u);
 }
 

@@ -40,6 +40,8 @@ std::string diagnostics_json(const DiagnosticsView& d) {
                         {"overruns", d.overruns},
                         {"on_time_ratio", d.on_time_ratio},
                         {"oldest_state_ms", d.oldest_state_ms},
+                        {"violations", d.violations},
+                        {"violations_active", d.violations_active},
                         {"lockstep", d.lockstep}}
       .dump();
 }

@@ -84,7 +84,9 @@ struct Intervals {
   }
 };
 
-/// One direction of one agent's link: loss (independent, bursts, partitions), delay.
+/// One direction of one agent process's link: loss (independent, bursts, partitions),
+/// delay. One path: packets keep their order (a later one never arrives first), as they
+/// do on one socket; processes on different paths reorder against each other.
 class Channel {
  public:
   Channel(const ChannelModel& m, const Intervals* partitions, std::uint64_t seed, double horizon)
@@ -102,7 +104,9 @@ class Channel {
       double d = m_.delay.base + exponential(rng_, m_.delay.jitter_mean);
       if (chance(rng_, m_.delay.tail)) d += exponential(rng_, m_.delay.tail_mean);
       d = std::min(d, m_.delay.max);
-      if (!lost) arrivals[n++] = t + d;
+      if (lost) continue;
+      last_arrival_ = std::max(last_arrival_, t + d);
+      arrivals[n++] = last_arrival_;
     }
     return n;
   }
@@ -112,6 +116,7 @@ class Channel {
   const Intervals* partitions_;
   Rng rng_;
   Intervals bursts_;
+  double last_arrival_ = 0.0;
 };
 
 /// A newest-wins (best-effort, KEEP_LAST) reader: per writer it drops what is not
@@ -231,7 +236,7 @@ class ChaosWorld {
   std::uint64_t order_ = 0;
   Intervals partitions_, daemon_stalls_;
   Rng daemon_cpu_, crash_rng_;
-  std::vector<Channel> up_, down_;
+  std::vector<Channel> up_, down_;  ///< per agent process
   Daemon daemon_;
   Inbox<StateReport> daemon_inbox_;
   std::vector<Process> procs_;
@@ -267,9 +272,11 @@ ChaosWorld::ChaosWorld(const Scenario& s, const ChaosOptions& o)
   daemon_stalls_ = Intervals::poisson(daemon_cpu_, dc.stall_rate, horizon_,
                                       [&] { return pareto(daemon_cpu_, dc.stall_min, dc.stall_shape, dc.stall_max); });
   const std::size_t n = s.agents.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    up_.emplace_back(f.uplink, &partitions_, derive_seed(o.seed, kUplinkStream + i), horizon_);
-    down_.emplace_back(f.downlink, &partitions_, derive_seed(o.seed, kDownlinkStream + i), horizon_);
+  const std::size_t processes = (n + std::max<std::size_t>(1, o_.agents_per_process) - 1) /
+                                std::max<std::size_t>(1, o_.agents_per_process);
+  for (std::size_t j = 0; j < processes; ++j) {
+    up_.emplace_back(f.uplink, &partitions_, derive_seed(o.seed, kUplinkStream + j), horizon_);
+    down_.emplace_back(f.downlink, &partitions_, derive_seed(o.seed, kDownlinkStream + j), horizon_);
   }
   truth_.resize(n);
   robot_tick_.assign(n, 0);
@@ -382,13 +389,14 @@ void ChaosWorld::send_states(std::size_t j, double t) {
     m.report.plan = s.plan;
     m.report.heard_tick = s.heard_tick;
     m.report.heard_at = s.heard_at;
+    m.report.numbering = s.numbering;
     m.report.sender = {};
     m.report.sender[0] = static_cast<std::uint8_t>(j & 0xff);
     m.report.sender[1] = static_cast<std::uint8_t>((j >> 8) & 0xff);
     m.report.sender[2] = static_cast<std::uint8_t>(p.incarnation & 0xff);
     ++result_.states_sent;
     double arrivals[2];
-    const int n = up_[i].send(t, arrivals);
+    const int n = up_[j].send(t, arrivals);
     if (n == 0) ++result_.states_lost;
     const std::size_t idx = states_.size();
     states_.push_back(std::move(m));
@@ -429,7 +437,7 @@ void ChaosWorld::daemon_wake(double t, std::uint64_t gen) {
     m.command = {c.agent_id, c.acceleration, c.tick, c.state_tick, c.valid_through, c.state_wait, c.anchor, c.expected};
     ++result_.commands_sent;
     double arrivals[2];
-    const int n = down_[c.agent].send(end, arrivals);
+    const int n = down_[m.process].send(end, arrivals);
     if (n == 0) ++result_.commands_lost;
     const std::size_t idx = commands_.size();
     commands_.push_back(std::move(m));
@@ -462,12 +470,16 @@ void ChaosWorld::agent_wake(std::size_t j, double t, std::uint64_t gen) {
 }
 
 void ChaosWorld::check_futures(const Coordinator& core) {
+  // Before its first tick a coordinator has certified nothing.
+  if (!core.started()) return;
   if (o_.check_pairs) {
     // The certificate's own claim, checked from outside: no two futures the daemon holds
-    // (one per robot) come within the robots' radii, from the later start on.
+    // (one per robot) come within the robots' radii, from the later start on. A robot a
+    // restarted daemon has not heard yet is an assumption (A2), counted below.
     const std::size_t n = scenario_.agents.size();
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t j = i + 1; j < n; ++j)
+        if (core.has_state(i) && core.has_state(j))
         for (const Future& a : core.futures(i).futures())
           for (const Future& b : core.futures(j).futures())
             if (a.bounds().overlaps(b.bounds()) && least_gap(a, b, dt_) < 0.0 && result_.pair_violations++ == 0) {
@@ -483,6 +495,12 @@ void ChaosWorld::check_futures(const Coordinator& core) {
     const PossibleFutures& f = core.futures(i);
     const std::uint64_t t = robot_tick_[i];
     if (!f.known() || t < f.report_tick() || truth_[i].empty()) continue;
+    // Never heard by this coordinator (a restarted one, past its startup timeout): where
+    // the scenario starts it is an assumption (docs/math.md, A2), not a future it holds.
+    if (!core.has_state(i)) {
+      ++result_.assumed_unheard;
+      continue;
+    }
     // Before its first plan a robot counts in its own numbering, at rest: any tick will do.
     const bool aligned = procs_[process_of_[i]].loop &&
                          procs_[process_of_[i]].loop->robot(i - procs_[process_of_[i]].from).heard_tick() > 0;
@@ -496,8 +514,13 @@ void ChaosWorld::check_futures(const Coordinator& core) {
     if (nearest <= 1e-6) continue;
     if (result_.off_futures++ == 0) {
       std::ostringstream os;
+      const Plan& on = procs_[process_of_[i]].loop->robot(i - procs_[process_of_[i]].from).plan();
       os << scenario_.agents[i].id << " at tick " << t << " is " << nearest << " from every future the daemon holds ("
-         << f.futures().size() << ", report of tick " << f.report_tick() << ", plan " << procs_[process_of_[i]].loop->robot(i - procs_[process_of_[i]].from).plan().id << ")";
+         << f.futures().size() << ", report of tick " << f.report_tick() << "; it follows plan " << on.id << " "
+         << on.anchor << ".." << on.last << "; held:";
+      for (const Future& g : f.futures())
+        os << " [from " << g.start() << " plan " << g.plan().id << " " << g.plan().anchor << ".." << g.plan().last << "]";
+      os << ")";
       result_.first_off_future = os.str();
     }
   }
@@ -551,7 +574,7 @@ ChaosResult ChaosWorld::run() {
         ++result_.daemon_crashes;
         daemon_.alive = false;
         ++daemon_.gen;
-        push(e.t + cm.daemon_restart, Kind::DaemonRestart, 0);
+        if (cm.daemon_restart >= 0.0) push(e.t + cm.daemon_restart, Kind::DaemonRestart, 0);
         break;
       case Kind::DaemonRestart:
         ++daemon_.incarnation;

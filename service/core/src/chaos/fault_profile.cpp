@@ -103,10 +103,20 @@ FaultProfile beyond() {
   return f;
 }
 
+/// The daemon dies once, early, and nobody restarts it: every robot must end at rest.
+FaultProfile daemon_dies() {
+  FaultProfile f = with_loss("daemon_dies", 0.1);
+  f.crashes.daemon_rate = 0.2;
+  f.crashes.daemon_restart = -1.0;
+  f.within_envelope = false;
+  return f;
+}
+
 }  // namespace
 
 std::vector<std::string> fault_level_names() {
-  return {"none", "loss10", "loss30", "loss50", "bursts", "delay", "daemon_load", "agent_load", "envelope", "beyond"};
+  return {"none",       "loss10",     "loss30",   "loss50", "bursts",     "delay",
+          "daemon_load", "agent_load", "envelope", "beyond", "daemon_dies"};
 }
 
 FaultProfile fault_level(const std::string& name) {
@@ -120,6 +130,7 @@ FaultProfile fault_level(const std::string& name) {
   if (name == "agent_load") return agent_load();
   if (name == "envelope") return envelope();
   if (name == "beyond") return beyond();
+  if (name == "daemon_dies") return daemon_dies();
   std::string known;
   for (const std::string& n : fault_level_names()) known += (known.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown fault level '" + name + "' (known: " + known + ")");

@@ -170,8 +170,13 @@ void FleetController::replan_around_obstacles(const std::vector<AgentState>& sta
     shapes.push_back(Polygon(std::move(v)));
   }
   planning_walls_ = std::make_unique<WallMap>(std::move(shapes));
-  planner_ = std::make_unique<NominalPlanner>(*planning_walls_, world_.bounds,
-                                              PlannerOptions{params_.planner_margin, params_.planner_time_limit});
+  // A tenth of the first plan's budget: a stale robot in a doorway blocks every path,
+  // and each agent's search would run to the end of its budget at every change of the
+  // obstacles (an agent whose detour is not found keeps its path; the robot that
+  // blocked it is usually heard again soon).
+  PlannerOptions around{params_.planner_margin, params_.planner_time_limit};
+  if (!now.empty()) around.max_iterations = PlannerOptions{}.max_iterations / 10;
+  planner_ = std::make_unique<NominalPlanner>(*planning_walls_, world_.bounds, around);
   for (Agent& a : agents_)
     if (!a.obstacle && a.mode == AgentMode::Navigating && usable(states[a.index]))
       plan_to_goal(a, states[a.index].position);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -49,6 +50,8 @@ constexpr std::size_t kLatenessWindow = 20;
 constexpr std::uint64_t kMaxPlausibleTick = 1ULL << 40;
 /// An unchanged status is sent again after this many ticks.
 constexpr std::uint64_t kStatusRefreshTicks = 20;
+/// A robot braking on the fallback for this long in a row is an alarm, s.
+constexpr double kFallbackAlarmSeconds = 1.0;
 }  // namespace
 
 struct Coordinator::Slot {
@@ -76,11 +79,14 @@ struct Coordinator::Slot {
   std::deque<std::pair<std::uint64_t, std::uint64_t>> sent;  ///< recent plans sent: (id, anchor)
   std::uint64_t heard_checked = 0;  ///< the newest plan id whose lateness was counted
   bool heard_any = false;           ///< it has reported hearing a plan of ours
+  std::uint32_t numbering = 0;      ///< of its newest accepted state
   std::deque<std::uint64_t> lateness;  ///< steps late the recent plans arrived (0: in time)
   std::uint64_t anchor = 0;  ///< this tick's anchor, and where it will be there
   AgentState expected;
   bool commandable = false;
   PossibleFutures held;      ///< a held or unaligned robot, as a static disc over its futures
+  std::string alarm;         ///< a safety violation going on (it leads its status reason)
+  std::uint32_t fallback_run = 0;  ///< ticks in a row it got the braking fallback
 };
 
 Coordinator::Coordinator(const Scenario& scenario, CoordinatorOptions options, LogSink log)
@@ -103,6 +109,7 @@ Coordinator::Coordinator(const Scenario& scenario, CoordinatorOptions options, L
     s.futures = PossibleFutures({a.max_accel, a.max_speed, scenario_.controller.dt}, a.radius);
     s.futures.confirm(0, s.state, Plan::none());
     slots_.push_back(s);
+    watch_.add(a.radius);
     controller_.set_obstacle(i, true, /*plan_around=*/false);  // until it shows up
   }
 }
@@ -178,13 +185,15 @@ std::size_t Coordinator::join(const std::string& id, const Vec2& at, double now)
   s.futures = PossibleFutures({spec.max_accel, spec.max_speed, scenario_.controller.dt}, spec.radius);
   s.futures.confirm(0, s.state, Plan::none());
   slots_.push_back(s);
+  watch_.add(spec.radius);
   controller_.set_obstacle(i, true, /*plan_around=*/false);  // until the state is accepted
   pending_joins_.erase(pj);
   log(LogLevel::Info, "agent '" + id + "' joined at " + fmt_point(at));
   return i;
 }
 
-std::string Coordinator::implausible(const Slot& s, const AgentSpec& spec, const StateReport& m, double now) const {
+std::string Coordinator::implausible(const Slot& s, const AgentSpec& spec, const StateReport& m, double now,
+                                     bool renumbered) const {
   std::ostringstream os;
   const Vec2& p = m.position;
   const Vec2& v = m.velocity;
@@ -218,7 +227,7 @@ std::string Coordinator::implausible(const Slot& s, const AgentSpec& spec, const
     return {};
   }
   const double silence = now - s.last_seen;
-  if (!s.stale) {  // a stale agent's id may be carried by a new process, counting afresh
+  if (!s.stale && !renumbered) {  // a stale agent's id may be carried by a new process, counting afresh
     // Ticks go forward (a repeated or older sample is not news), by at most what the
     // time since the last state allows, or up to the coordinator's own tick numbers
     // (a real-time agent takes them with its first command).
@@ -275,6 +284,11 @@ Coordinator::Intake Coordinator::receive_state(const StateReport& m, double now,
   const std::size_t i = it->second;
   Slot& s = slots_[i];
   if (s.has_owner && s.owner != m.sender && !s.stale) return Intake::Ignored;  // a duplicate while the owner lives
+  // A state from before the robot renumbered its ticks (still on its way) is old news;
+  // a new process carrying the id counts afresh.
+  if (s.has_owner && s.owner != m.sender) s.numbering = 0;
+  if (s.have_state && m.numbering < s.numbering) return Intake::Ignored;
+  const bool renumbered = s.have_state && m.numbering > s.numbering;
   s.owner = m.sender;
   s.has_owner = true;
   s.connected = true;
@@ -286,7 +300,7 @@ Coordinator::Intake Coordinator::receive_state(const StateReport& m, double now,
     return Intake::Refused;
   }
   const AgentSpec& spec = controller_.spec(i);
-  if (const std::string why = implausible(s, spec, m, now); !why.empty()) {
+  if (const std::string why = implausible(s, spec, m, now, renumbered); !why.empty()) {
     refuse_state(s, m.agent_id, "state of tick " + std::to_string(m.tick) + " rejected: " + why, now);
     return Intake::Refused;
   }
@@ -295,6 +309,7 @@ Coordinator::Intake Coordinator::receive_state(const StateReport& m, double now,
   if (s.reason.rfind("state of tick ", 0) == 0) s.reason.clear();  // its states are good again
   s.state = {p, v};
   s.tick = m.tick;
+  s.numbering = m.numbering;
   s.have_state = true;
   s.last_seen = now;
   s.received_at = now;
@@ -324,7 +339,60 @@ Coordinator::Intake Coordinator::receive_state(const StateReport& m, double now,
     std::string error;
     if (!controller_.set_goal(i, p, controller_.spec(i).goal, &error)) s.reason = "replan failed: " + error;
   }
+  watch_.set_stale(i, false);
+  seen_.clear();
+  watch_.observe(i, m.tick, p, seen_);
+  if (!seen_.empty()) raise(seen_);
   return Intake::Accepted;
+}
+
+void Coordinator::raise(const std::vector<SafetyViolation>& seen) {
+  auto mm = [](double gap) {
+    std::ostringstream os;
+    os << std::fixed << std::setprecision(4) << -gap << " m";
+    return os.str();
+  };
+  for (const SafetyViolation& v : seen) {
+    const std::string& a = id(v.a);
+    const std::string& b = id(v.b);
+    const std::string what = v.kind == SafetyViolation::Kind::Pair ? "'" + a + "' and '" + b + "' overlap"
+                                                                   : "'" + a + "' is inside a wall";
+    if (v.begins) {
+      log(LogLevel::Warn, "safety violation: " + what + " by " + mm(v.gap) + " in their states of tick " +
+                              std::to_string(v.tick));
+      if (v.kind == SafetyViolation::Kind::Pair) {
+        slots_[v.a].alarm = "overlapping '" + b + "' since tick " + std::to_string(v.tick);
+        slots_[v.b].alarm = "overlapping '" + a + "' since tick " + std::to_string(v.tick);
+      } else {
+        slots_[v.a].alarm = "inside a wall since tick " + std::to_string(v.tick);
+      }
+    } else {
+      const std::string subject = v.kind == SafetyViolation::Kind::Pair ? "'" + a + "' and '" + b + "' overlapped"
+                                                                        : "'" + a + "' was inside a wall";
+      log(LogLevel::Warn, "safety violation ended: " + subject + " from tick " + std::to_string(v.since) + " to " + std::to_string(v.tick) +
+                              ", by up to " + mm(v.gap));
+      slots_[v.a].alarm.clear();
+      slots_[v.b].alarm.clear();
+    }
+  }
+}
+
+void Coordinator::watch_fallbacks(const FleetTick& t) {
+  const double dt = scenario_.controller.dt;
+  const auto alarm_after = static_cast<std::uint32_t>(std::ceil(kFallbackAlarmSeconds / dt - 1e-9));
+  for (std::size_t i = 0; i < slots_.size() && i < t.agents.size(); ++i) {
+    Slot& s = slots_[i];
+    if (t.agents[i].fallback) {
+      if (++s.fallback_run == alarm_after)
+        log(LogLevel::Warn, "agent '" + id(i) + "': braking fallback for " + std::to_string(alarm_after) +
+                                " ticks in a row: the safety filter certifies no command for it");
+      continue;
+    }
+    if (s.fallback_run >= alarm_after)
+      log(LogLevel::Info, "agent '" + id(i) + "': braking fallback ended after " + std::to_string(s.fallback_run) +
+                              " ticks");
+    s.fallback_run = 0;
+  }
 }
 
 GoalDecision Coordinator::decide_goal(const std::string& id, const std::string& request, const Vec2& goal) {
@@ -354,6 +422,7 @@ void Coordinator::update_staleness(double now) {
     Slot& s = slots_[i];
     if (!s.have_state || s.stale || now - s.last_seen <= options_.stale_after) continue;
     s.stale = true;
+    watch_.set_stale(i, true);
     controller_.set_obstacle(i, true);
     std::ostringstream os;
     os << "no state for " << now - s.last_seen << " s: kept as a static obstacle at " << fmt_point(s.state.position);
@@ -379,6 +448,7 @@ void Coordinator::mark_lockstep_stale(std::uint64_t k) {
     Slot& s = slots_[i];
     if (s.stale || !s.have_state || s.rejoining || s.tick >= k) continue;
     s.stale = true;
+    watch_.set_stale(i, true);
     controller_.set_obstacle(i, true);
     s.reason = "no state for tick " + std::to_string(k) + " within " + std::to_string(options_.lockstep_timeout) +
                " s: kept as a static obstacle";
@@ -436,7 +506,16 @@ LoopStep Coordinator::poll(double now, bool ready_to_start) {
   }
   if (!started_) {
     std::uint64_t first = 0;
-    if (!fleet_ready(now, first)) {
+    bool restarted = false;
+    if (!fleet_ready(now, first, &restarted)) {
+      if (restarted && now - waiting_logged_ >= 5.0) {
+        waiting_logged_ = now;
+        std::string missing;
+        for (std::size_t i = 0; i < slots_.size(); ++i)
+          if (!slots_[i].have_state) missing += (missing.empty() ? "'" : ", '") + id(i) + "'";
+        log(LogLevel::Warn, "the fleet was driven before this coordinator started: the first tick waits until every "
+                            "robot is heard from (not yet: " + missing + ")");
+      }
       step.wait_s = 0.01;
       return step;
     }
@@ -490,19 +569,24 @@ TickTiming Coordinator::end_tick(double end) {
   return timing;
 }
 
-bool Coordinator::fleet_ready(double now, std::uint64_t& first_tick) const {
+bool Coordinator::fleet_ready(double now, std::uint64_t& first_tick, bool* restarted) const {
   // A fresh fleet is at rest where it starts, and its first states say so: nobody needs
-  // waiting for. A robot that reports motion was driven by another coordinator (this one
-  // restarted): every robot must be heard from before any plan is checked against it.
-  bool all = true, moving = false;
+  // waiting for (one not heard yet is where it starts). A robot that moves, reports a
+  // plan or hearing one was driven by a coordinator before this one (this one
+  // restarted): the others may be anywhere, so every robot must be heard from before
+  // any plan is checked against it, up to `startup_timeout` (docs/math.md, A2; poll's
+  // log names the robots it waits for).
+  bool all = true, moving = false, driven = false;
   first_tick = 0;
   for (const Slot& s : slots_) {
     all &= s.have_state;
     if (!s.have_state) continue;
     first_tick = std::max(first_tick, s.tick + 1);
     moving |= !s.state.velocity.isZero() || s.futures.reported_plan().drives(s.tick);
+    driven |= s.heard_any || s.futures.reported_plan().id != 0;
   }
-  return all || !moving || now - t_start_ >= options_.startup_timeout;
+  if (restarted) *restarted = driven;
+  return all || (!driven && !moving) || now - t_start_ >= options_.startup_timeout;
 }
 
 void Coordinator::predict(std::uint64_t k, std::vector<AgentState>& states) {
@@ -664,6 +748,9 @@ void Coordinator::compute(std::uint64_t k, double tick_start, double due_at) {
   totals_.qp_ipopt += static_cast<std::uint64_t>(t.stats.ipopt_components);
   totals_.ipopt_calls += static_cast<std::uint64_t>(t.stats.ipopt_calls);
   totals_.fallbacks += static_cast<std::uint64_t>(t.stats.fallbacks);
+  watch_fallbacks(t);
+  out_.violations = watch_.count();
+  out_.violations_active = static_cast<std::uint32_t>(watch_.active());
   totals_.plans_sent += options_.lockstep ? 0 : out_.served;
   totals_.plans_refused += out_.refused;
 }
@@ -690,7 +777,7 @@ void Coordinator::status_of(std::size_t i, std::uint64_t k, AgentMode mode) {
   st.goal = controller_.spec(i).goal;
   st.has_pseudo_goal = controller_.perturbing(i);
   st.pseudo_goal = controller_.pseudo_goal(i);
-  st.reason = s.reason;
+  st.reason = s.alarm.empty() ? s.reason : s.alarm + (s.reason.empty() ? "" : "; " + s.reason);
   // On a change, and once a second otherwise: a status per agent and tick was half
   // of the daemon's DDS writes, and nobody needs it at 20 Hz.
   const AgentStatusReport& last = s.last_status;

@@ -40,6 +40,12 @@ double WallMap::clearance(const Vec2& p, double range) const {
   return best;
 }
 
+void WallMap::near(const Aabb& box, std::vector<std::uint32_t>& out) const {
+  index_.query(box, out);
+  out.erase(std::remove_if(out.begin(), out.end(), [&](std::uint32_t id) { return !walls_[id].bounds().overlaps(box); }),
+            out.end());
+}
+
 double WallMap::segment_clearance(const Vec2& a, const Vec2& b, double range) const {
   thread_local std::vector<std::uint32_t> candidates;
   const Aabb box = Aabb::of_segment(a, b).expanded(range);

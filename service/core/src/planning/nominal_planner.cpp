@@ -188,6 +188,8 @@ PlanResult NominalPlanner::plan(const Vec2& start, const Vec2& goal, double radi
   result.used_sampling = true;
   const double inflation = result.inflation;
   std::vector<Vec2> raw;
+  std::uint64_t iterations = 0;
+  bool timed_out = false;
   {
     std::lock_guard<std::mutex> lock(ompl_mutex());
     const auto level = ompl::msg::getLogLevel();
@@ -213,7 +215,13 @@ PlanResult NominalPlanner::plan(const Vec2& start, const Vec2& goal, double radi
     g[0] = goal.x();
     g[1] = goal.y();
     ss.setStartAndGoalStates(s, g);
-    ss.solve(options_.time_limit);
+    // Deterministic first: RRT-Connect asks once per iteration.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.time_limit);
+    ss.solve(ob::PlannerTerminationCondition([&] {
+      if (++iterations > options_.max_iterations) return true;
+      timed_out = std::chrono::steady_clock::now() > deadline;
+      return timed_out;
+    }));
     const bool found = ss.haveExactSolutionPath();
     if (found)
       for (const ob::State* st : ss.getSolutionPath().getStates()) raw.push_back(to_vec(st));
@@ -222,7 +230,11 @@ PlanResult NominalPlanner::plan(const Vec2& start, const Vec2& goal, double radi
   if (raw.size() < 2) {
     std::ostringstream os;
     os << "goal " << where(goal) << " is unreachable from " << where(start)
-       << " for radius " << radius << " m (no path within " << options_.time_limit << " s)";
+       << " for radius " << radius << " m (no path within "
+       << (timed_out ? std::to_string(iterations) + " iterations, the " +
+                           std::to_string(options_.time_limit) + " s time limit"
+                     : std::to_string(options_.max_iterations) + " iterations")
+       << ")";
     return finish(PlanStatus::Unreachable, os.str());
   }
   result.waypoints = shorten(raw, inflation);

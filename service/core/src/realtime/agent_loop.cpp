@@ -25,7 +25,8 @@ std::uint64_t AgentLoop::refused_plans() const {
 
 void AgentLoop::publish(std::size_t i, std::uint32_t lag, double now, std::vector<StateOut>& out) {
   Robot& r = robots_[i];
-  out.push_back({i, r.agent.tick(), r.agent.state(), lag, r.agent.plan(), r.agent.heard_tick(), r.agent.heard_at()});
+  out.push_back({i, r.agent.tick(), r.agent.state(), lag, r.agent.plan(), r.agent.heard_tick(), r.agent.heard_at(),
+                 r.agent.numbering()});
   if (!o_.record_latency) return;
   r.sent.emplace_back(r.agent.tick(), now);
   if (r.sent.size() > 8) r.sent.pop_front();

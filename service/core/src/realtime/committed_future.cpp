@@ -31,6 +31,7 @@ Future::Future(std::uint64_t start, const AgentState& s, const Plan& p, const Ro
   AgentState x = s;
   states_.push_back(x);
   Aabb box{x.position, x.position};
+  double w_max = 0.0;
   for (std::uint64_t t = start; states_.size() < kMaxFutureSteps; ++t) {
     // At rest with nothing left to drive: it stays.
     const bool drives_later = p.last >= p.anchor && p.last >= t && !p.u.isZero();
@@ -40,8 +41,11 @@ Future::Future(std::uint64_t start, const AgentState& s, const Plan& p, const Ro
     accel_.push_back(w);
     states_.push_back(x);
     box = box.merged({x.position, x.position});
+    w_max = std::max(w_max, w.norm());
   }
-  bounds_ = box.expanded(radius);
+  // Between ticks the robot leaves the chord by at most |w| dt^2 / 8: the box holds the
+  // whole swept disc, so that disjoint boxes prove a positive gap at every instant.
+  bounds_ = box.expanded(radius + w_max * l.dt * l.dt / 8.0);
 }
 
 const AgentState& Future::at(std::uint64_t t) const {
@@ -57,6 +61,8 @@ Vec2 Future::acceleration(std::uint64_t t) const {
 }
 
 double least_gap(const Future& a, const Future& b, double dt) {
+  // Disjoint boxes: apart at every instant, by at least the boxes' distance.
+  if (!a.bounds().overlaps(b.bounds())) return a.bounds().distance(b.bounds());
   const std::uint64_t from = std::max(a.start(), b.start());
   const std::uint64_t to = std::max(a.rest(), b.rest());
   const double radii = a.radius() + b.radius();
@@ -72,12 +78,19 @@ double least_gap(const Future& a, const Future& b, double dt) {
 }
 
 double least_wall_gap(const Future& f, const WallMap& walls, double dt, double range) {
+  // The walls near its whole path once, then each step against those only.
+  thread_local std::vector<std::uint32_t> near;
+  walls.near(f.bounds().expanded(range), near);
+  if (near.empty()) return range;
   const double sagitta = dt * dt / 8.0;
-  double least = walls.clearance(f.at(f.start()).position, range) - f.radius();
-  for (std::uint64_t t = f.start(); t < f.rest(); ++t) {
-    const double w = f.acceleration(t).norm();
-    const double c = walls.segment_clearance(f.at(t).position, f.at(t + 1).position, range);
-    least = std::min(least, c - w * sagitta - f.radius());
+  double least = range;
+  for (const std::uint32_t id : near) {
+    const Polygon& wall = walls.walls()[id];
+    least = std::min(least, wall.distance(f.at(f.start()).position).signed_distance - f.radius());
+    for (std::uint64_t t = f.start(); t < f.rest(); ++t) {
+      const double c = wall.segment_distance(f.at(t).position, f.at(t + 1).position);
+      least = std::min(least, c - f.acceleration(t).norm() * sagitta - f.radius());
+    }
   }
   return least;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace fleet {
 
@@ -38,11 +39,12 @@ SimulatedAgent::Receipt SimulatedAgent::receive(const PlanCommand& c) {
 bool SimulatedAgent::clear_of_walls(const Plan& p) const {
   if (!walls_) return true;
   const double dt = limits_.dt;
-  const double now = least_wall_gap(Future(tick_, state_, plan_, limits_, radius_), *walls_, dt);
   const double next = least_wall_gap(Future(tick_, state_, p, limits_, radius_), *walls_, dt);
-  // Off the walls, or (already touching one) no nearer than the current plan goes, up
-  // to what the bound between ticks adds to a moving future (as the coordinator checks).
-  return next >= 0.0 || (now < 0.0 && next >= now - 0.25 * dt * dt);
+  if (next >= 0.0) return true;
+  // Already touching one: no nearer than the current plan goes, up to what the bound
+  // between ticks adds to a moving future (as the coordinator checks).
+  const double now = least_wall_gap(Future(tick_, state_, plan_, limits_, radius_), *walls_, dt);
+  return now < 0.0 && next >= now - 0.25 * dt * dt;
 }
 
 std::uint32_t SimulatedAgent::step() {
@@ -79,7 +81,7 @@ void SimulatedAgent::answered(std::uint64_t state_tick, std::uint64_t k) {
     align(state_tick, k);
     return;
   }
-  if (offset == 0) {
+  if (std::abs(offset) <= kRealignBeyond) {
     same_offset_ = 0;
     return;
   }
@@ -96,6 +98,7 @@ void SimulatedAgent::align(std::uint64_t state_tick, std::uint64_t k) {
   // Unsigned arithmetic wraps consistently: every tick moves by the same k - state_tick.
   const std::uint64_t shift = k - state_tick;
   if (k < state_tick && state_tick - k > tick_) return;  // would go below 0
+  ++numbering_;
   tick_ += shift;
   heard_at_ += shift;
   // The plan it drives keeps its meaning (its steps move with the numbering); plans

@@ -57,6 +57,9 @@ struct ChaosResult {
   /// is on one of the futures the daemon holds for it. Any miss is a defect.
   std::uint64_t off_futures = 0;
   std::string first_off_future;  ///< which robot, when, and how far
+  /// Robot-ticks a restarted daemon had not heard a robot yet and assumed it where the
+  /// scenario starts it (its startup timeout passed; docs/math.md, A2): not checked.
+  std::uint64_t assumed_unheard = 0;
   std::uint64_t pair_violations = 0;  ///< with check_pairs: pairs of held futures that touch
   std::string first_pair_violation;
   std::uint64_t daemon_stalls = 0, agent_stalls = 0, daemon_crashes = 0, agent_crashes = 0;

@@ -67,7 +67,7 @@ struct ComputeModel {
 
 struct CrashModel {
   double daemon_rate = 0.0;        ///< daemon crashes per second
-  double daemon_restart = 2.0;     ///< s until a new daemon starts
+  double daemon_restart = 2.0;     ///< s until a new daemon starts (< 0: none ever does)
   double agent_rate = 0.0;         ///< crashes per agent process per second
   double agent_restart = 1.0;      ///< s until its process starts again
 };

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "fleet/control/fleet_controller.hpp"
+#include "fleet/coordination/safety_watch.hpp"
 #include "fleet/realtime/command_validity.hpp"
 #include "fleet/realtime/committed_future.hpp"
 #include "fleet/realtime/plan_verifier.hpp"
@@ -80,6 +81,7 @@ struct StateReport {
   Plan plan = Plan::none();     ///< real time: the plan that drove the step that ended here
   std::uint64_t heard_tick = 0;  ///< the newest plan it had received (its id), and
   std::uint64_t heard_at = 0;    ///< its tick when that plan arrived
+  std::uint32_t numbering = 0;   ///< which numbering its ticks are in: an older one is old news
 };
 
 /// A command for one agent (AgentCommand).
@@ -109,6 +111,9 @@ struct CoordinatorTick {
   std::uint32_t held = 0, refused = 0;
   TickStats stats;
   double oldest_state_s = 0.0, max_margin_m = 0.0;
+  /// Overlaps seen in the states received, so far, and of them going on now (SafetyWatch).
+  std::uint64_t violations = 0;
+  std::uint32_t violations_active = 0;
 };
 
 /// Why an announcement or a goal was refused for an id the coordinator cannot serve.
@@ -219,7 +224,9 @@ class Coordinator {
     if (log_) log_(level, line);
   }
   std::size_t join(const std::string& id, const Vec2& at, double now);
-  std::string implausible(const Slot& s, const AgentSpec& spec, const StateReport& m, double now) const;
+  /// `renumbered`: the robot's ticks are in a newer numbering than its last state's.
+  std::string implausible(const Slot& s, const AgentSpec& spec, const StateReport& m, double now,
+                          bool renumbered = false) const;
   void refuse_state(Slot& s, const std::string& id, const std::string& why, double now);
   bool tick_ready(std::uint64_t k) const;
   bool any_live() const;
@@ -233,8 +240,12 @@ class Coordinator {
   void certify(std::uint64_t k, double due_at, const FleetTick& t);
   /// Real time: when the first tick may run (every agent heard from, or all at rest),
   /// and its number (a restarted coordinator carries on the agents' numbering).
-  bool fleet_ready(double now, std::uint64_t& first_tick) const;
+  bool fleet_ready(double now, std::uint64_t& first_tick, bool* restarted = nullptr) const;
+  double waiting_logged_ = -1e9;  ///< s of the last "waits for every robot" line
   void status_of(std::size_t i, std::uint64_t k, AgentMode mode);
+  /// Alarms: what the safety watch saw in a state, and runs of braking fallbacks.
+  void raise(const std::vector<SafetyViolation>& seen);
+  void watch_fallbacks(const FleetTick& t);
   std::vector<AgentStatusReport> statuses_;
   std::vector<AgentMode> modes_;  ///< this tick's decided mode per agent
 
@@ -248,6 +259,8 @@ class Coordinator {
   TickSchedule schedule_;
   WallMap walls_;
   PlanVerifier verifier_;
+  SafetyWatch watch_{walls_};
+  std::vector<SafetyViolation> seen_;
   std::vector<const PossibleFutures*> futures_view_;
   CoordinatorTick out_;
   Totals totals_;

@@ -23,6 +23,12 @@ struct Aabb {
   Aabb expanded(double r) const { return {min - Vec2(r, r), max + Vec2(r, r)}; }
   Aabb merged(const Aabb& o) const { return {min.cwiseMin(o.min), max.cwiseMax(o.max)}; }
   Vec2 size() const { return max - min; }
+  /// The least distance between a point of this box and a point of `o` (0 when they
+  /// overlap), m.
+  double distance(const Aabb& o) const {
+    const Vec2 gap = (o.min - max).cwiseMax(min - o.max).cwiseMax(Vec2::Zero());
+    return gap.norm();
+  }
   /// Distance from p to the box boundary when p is inside (0 when outside).
   double inner_clearance(const Vec2& p) const {
     if (!contains(p)) return 0.0;

@@ -34,6 +34,10 @@ class WallMap {
   /// (0 when the segment touches or crosses a wall).
   double segment_clearance(const Vec2& a, const Vec2& b, double range) const;
 
+  /// Every wall whose bounding box overlaps `box`, ascending by index (for many queries
+  /// within one region: one index lookup, then the walls themselves).
+  void near(const Aabb& box, std::vector<std::uint32_t>& out) const;
+
  private:
   std::vector<Polygon> walls_;
   SpatialGrid index_;

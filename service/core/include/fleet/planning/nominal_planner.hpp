@@ -12,7 +12,12 @@ namespace fleet {
 
 struct PlannerOptions {
   double margin = 0.05;      ///< clearance kept beyond the agent radius, metres
-  double time_limit = 1.0;   ///< OMPL budget per query, seconds
+  double time_limit = 1.0;   ///< OMPL budget per query, seconds (a safety net: see max_iterations)
+  /// RRT-Connect iterations per query at most: the budget that decides, so that a query
+  /// gives the same answer however loaded the machine (the time limit alone made an
+  /// unreachable goal's answer depend on the CPU; a real-time run replans around stale
+  /// agents, and the fault simulator must replay bit for bit).
+  std::uint64_t max_iterations = 200000;
 };
 
 enum class PlanStatus { Ok, StartInvalid, GoalInvalid, Unreachable };

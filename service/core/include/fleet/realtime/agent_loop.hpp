@@ -61,6 +61,7 @@ struct StateOut {
   std::uint32_t command_lag = kNoCommandLag;
   Plan plan;
   std::uint64_t heard_tick = 0, heard_at = 0;  ///< the newest plan received, and the robot's tick then
+  std::uint32_t numbering = 0;  ///< which numbering its ticks are in (SimulatedAgent::numbering)
 };
 
 class AgentLoop {

@@ -55,7 +55,8 @@ class Future {
   /// The acceleration it applies over [t, t + 1) (zero at rest).
   Vec2 acceleration(std::uint64_t t) const;
   double radius() const { return radius_; }
-  /// Every position it takes, grown by its radius, m.
+  /// Every point its disc covers, between ticks too (its positions grown by its radius
+  /// and by the most an arc leaves its chord, |w| dt^2 / 8), m.
   const Aabb& bounds() const { return bounds_; }
   const Plan& plan() const { return plan_; }
 
@@ -70,10 +71,11 @@ class Future {
 
 /// The least gap ||p_a - p_b|| - r_a - r_b over every instant both futures cover (from
 /// the later start on, between ticks too: each step's chord, less the most the arc can
-/// leave it, |w| dt^2 / 8 for the relative acceleration w), m.
+/// leave it, |w| dt^2 / 8 for the relative acceleration w), m. A lower bound: where
+/// the bounds are disjoint, their distance (> 0), which is all a certificate needs.
 double least_gap(const Future& a, const Future& b, double dt);
 /// The least clearance of a future from the walls (wall distance - r, the same way), m,
-/// or `range` when no wall is nearer.
-double least_wall_gap(const Future& f, const WallMap& walls, double dt, double range = 10.0);
+/// or at most `range` (no wall within `range` of its path: `range`).
+double least_wall_gap(const Future& f, const WallMap& walls, double dt, double range = 1.0);
 
 }  // namespace fleet

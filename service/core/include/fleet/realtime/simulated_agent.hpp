@@ -64,11 +64,14 @@ class SimulatedAgent {
   void set_tick(std::uint64_t tick) { tick_ = tick; }
   /// Real time: the coordinator answered this robot's state `state_tick` at its own tick
   /// `k`. The robot's steps carry the coordinator's tick numbers (plans are anchored in
-  /// them, and recordings of all robots line up by tick): the first answer aligns them,
-  /// and later an offset k - state_tick that stays the same over kRealignAfter answers
-  /// in a row (a restarted coordinator) does, but only at rest with no plan left to
-  /// drive: moving, a renumbering would move it in time.
+  /// them, and recordings of all robots line up by tick): the first answer aligns them.
+  /// Later only an offset k - state_tick of more than kRealignBeyond ticks that stays
+  /// the same over kRealignAfter answers in a row does (a process suspended for longer
+  /// than it catches up, a coordinator with another numbering), and only at rest with no
+  /// plan left to drive: moving, a renumbering would move the robot in time; a smaller
+  /// offset is how late its states come, not another numbering.
   void answered(std::uint64_t state_tick, std::uint64_t k);
+  static constexpr std::int64_t kRealignBeyond = 8;
   /// The coordinator tick a state answered by tick k belonged to: k, less the whole
   /// periods it waited there before T_k.
   std::uint64_t tick_of_state(std::uint64_t k, double state_wait) const;
@@ -83,6 +86,8 @@ class SimulatedAgent {
   /// The newest plan it has received, and its tick when that one arrived.
   std::uint64_t heard_tick() const { return heard_tick_; }
   std::uint64_t heard_at() const { return heard_at_; }
+  /// How many times its tick numbers changed (its states say which numbering they are in).
+  std::uint32_t numbering() const { return numbering_; }
   /// Plans refused by its own wall check.
   std::uint64_t refused() const { return refused_; }
   /// Plans received but not taken: late, or computed for another state.
@@ -101,6 +106,7 @@ class SimulatedAgent {
   const WallMap* walls_ = nullptr;
   double radius_ = 0.0;
   bool aligned_ = false;
+  std::uint32_t numbering_ = 0;
   std::int64_t offset_ = 0;  ///< k - state_tick of the last answers
   int same_offset_ = 0;      ///< how many in a row
 };

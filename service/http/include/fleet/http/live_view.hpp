@@ -40,6 +40,8 @@ struct DiagnosticsView {
   std::uint64_t overruns = 0;
   double on_time_ratio = 1.0;
   double oldest_state_ms = 0.0;
+  std::uint64_t violations = 0;          ///< overlaps seen in received states, so far
+  std::uint32_t violations_active = 0;   ///< of them, going on now
   bool lockstep = false;
 };
 

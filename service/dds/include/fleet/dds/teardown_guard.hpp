@@ -1,0 +1,32 @@
+#pragma once
+// Fast DDS 2.9.1 can deadlock while a participant is deleted as remote participants
+// leave (upstream eProsima/Fast-DDS issue 6502: ResourceEvent::unregister_timer waits
+// for the event thread, which waits in PDP::check_remote_participant_liveliness for
+// the PDP mutex a receive thread holds while it too unregisters a timer). A program
+// that has written everything it owes arms this guard before it tears DDS down: if
+// the teardown has not finished within the bound, the guard says so on stderr and
+// ends the process with the exit code it was given. It uses _exit: destructors and
+// atexit handlers would wait on the same locks.
+#include <condition_variable>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace fleet::dds {
+
+class TeardownGuard {
+ public:
+  /// Armed from now: `seconds` of wall time for everything until this guard is destroyed.
+  TeardownGuard(std::string program, double seconds, int exit_code);
+  ~TeardownGuard();  ///< disarms it
+  TeardownGuard(const TeardownGuard&) = delete;
+  TeardownGuard& operator=(const TeardownGuard&) = delete;
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable done_;
+  bool finished_ = false;
+  std::thread watch_;
+};
+
+}  // namespace fleet::dds
