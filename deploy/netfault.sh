@@ -234,7 +234,7 @@ run_case() {
   local line verdict=FAIL
   [[ $rc -eq 0 ]] && verdict=PASS  # fleet_launch: 0 = all arrived, no collision, nothing missing
   line="$verdict  $name  $(grep -m1 '^  success' "$log" | sed 's/^ *success *//')"
-  line+="; min separation $(grep -m1 '^  min separation' "$log" | awk '{print $3, $4}')"
+  line+="; min separation $(grep -m1 '^  min separation' "$log" | awk '{print $3, "m"}')"
   line+="; latency $(grep -m1 '^  state-to-command' "$log" | sed 's/^ *state-to-command *//; s/ over.*//')"
   echo "netfault: $line"
   summary+=("$line")

@@ -36,11 +36,14 @@ add_executable(core_allocation_tests alloc/filter_allocation_test.cpp)
 target_link_libraries(core_allocation_tests PRIVATE fleet_core GTest::gtest_main)
 gtest_discover_tests(core_allocation_tests DISCOVERY_TIMEOUT 60)
 
-# The fault simulator's seeded runs (label chaos, about 5 minutes on 2 cores).
+# The fault simulator's seeded runs (label chaos, about 4 minutes with -j2, 7 alone).
+# Each keeps a core busy for minutes: alone (RUN_SERIAL), so that the DDS tests, which
+# wait on wall-clock discovery and handshakes, do not share the machine with them (beside
+# them, the secured AnAgentsCertificateCannotSpeak... failed 2 runs in 31).
 add_executable(chaos_tests chaos/chaos_test.cpp)
 target_link_libraries(chaos_tests PRIVATE fleet_core GTest::gtest_main)
 target_compile_definitions(chaos_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}")
-gtest_discover_tests(chaos_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS chaos TIMEOUT 900)
+gtest_discover_tests(chaos_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS chaos TIMEOUT 900 RUN_SERIAL TRUE)
 
 add_subdirectory(tools)
 add_subdirectory(idl)

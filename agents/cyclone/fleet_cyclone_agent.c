@@ -199,6 +199,7 @@ typedef struct {
 typedef struct {
   plan p;
   agent_state expected;
+  uint32_t numbering; /* of our ticks it was computed in */
 } plan_command;
 
 typedef struct {
@@ -277,10 +278,12 @@ static receipt sim_receive(sim_agent* a, const plan_command* c, uint64_t state_t
   if (!finite2(p->u) || norm(p->u) > a->max_accel * (1.0 + 1e-6) || p->last < p->anchor ||
       !finite2(c->expected.position) || !finite2(c->expected.velocity))
     return RECEIPT_INVALID;
-  sim_answered(a, state_tick, tick_of_state(a, p->id, state_wait));
+  /* Align only by answers to states of the numbering we are in (SimulatedAgent::receive). */
+  if (c->numbering == a->numbering) sim_answered(a, state_tick, tick_of_state(a, p->id, state_wait));
   if (p->id > a->heard_tick) a->heard_tick = p->id;
   a->heard_at = a->tick;
-  if (p->anchor < a->tick) return RECEIPT_LATE;
+  /* Late, or computed in another numbering of our ticks: its anchor is another step now. */
+  if (p->anchor < a->tick || c->numbering != a->numbering) return RECEIPT_LATE;
   if (a->n_buffered == MAX_BUFFERED) { /* drop the oldest */
     int oldest = 0;
     for (int i = 1; i < a->n_buffered; ++i)
@@ -588,6 +591,7 @@ static void handle_command(agent* a, const fleet_msg_AgentCommand* cmd, double n
     c.p.u = u;
     c.expected.position = v2(cmd->expected_position.x, cmd->expected_position.y);
     c.expected.velocity = v2(cmd->expected_velocity.x, cmd->expected_velocity.y);
+    c.numbering = cmd->numbering;
     const uint64_t newest = a->sim.tick; /* the state published last */
     if (sim_receive(&a->sim, &c, cmd->state_tick, cmd->state_wait) == RECEIPT_INVALID) {
       if (now - a->last_invalid_note > 1.0) {

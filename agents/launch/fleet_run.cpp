@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <csignal>
 #include <sstream>
 #include <stdexcept>
@@ -206,6 +207,9 @@ void FleetRun::poll(double seconds) {
     const dds::Origin origin = observer_->origin_of(u.info, u.state.agent_id());
     if (origin == dds::Origin::Granted) record(u.state);
     else if (origin == dds::Origin::Unknown && clock_now - u.since < std::chrono::seconds(5)) unverified_.push_back(u);
+    else if (origin == dds::Origin::Unknown && unverified_dropped_++ % 100 == 0)
+      std::fprintf(stderr, "fleet_run: a state of '%s' dropped: its writer was not discovered within 5 s (%zu so far)\n",
+                   u.state.agent_id().c_str(), unverified_dropped_);
   }
   msg::AgentStatus st;
   while (statuses_.take(st)) status_[st.agent_id()] = st;

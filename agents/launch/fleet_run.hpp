@@ -183,6 +183,7 @@ class FleetRun {
     std::chrono::steady_clock::time_point since;
   };
   std::vector<Unverified> unverified_;  ///< secured: states whose writer is not yet discovered
+  std::size_t unverified_dropped_ = 0;  ///< of them, dropped after waiting
 };
 
 }  // namespace fleet

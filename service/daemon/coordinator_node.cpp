@@ -335,6 +335,7 @@ void CoordinatorNode::run_tick() {
     m.anchor_tick(c.anchor);
     m.expected_position(dds::to_msg(c.expected.position));
     m.expected_velocity(dds::to_msg(c.expected.velocity));
+    m.numbering(c.numbering);
     if (commands_[c.agent].write(m))
       mirror(m);
     else  // logged by the writer; the agent must hear why

@@ -26,6 +26,16 @@ Scenario tjunction(int agents) {
   return s;
 }
 
+/// The 50-agent warehouse of the swarm tests (fleet_scenario generate --kind warehouse
+/// --agents 50 --seed 3).
+Scenario warehouse_50() {
+  GeneratorParams g;
+  g.kind = GeneratedKind::Warehouse;
+  g.agents = 50;
+  g.seed = 3;
+  return generate_scenario(g);
+}
+
 struct Tally {
   int runs = 0, overlapping = 0, all_arrived = 0;
   double agent_seconds = 0.0;
@@ -35,9 +45,8 @@ struct Tally {
 /// Runs `seeds` seeded runs of `s` under `level`; every 8th also checks every pair of
 /// futures the daemon holds (the certificate from outside).
 void run_cell(const Scenario& s, const std::string& spec, const std::string& level, int seeds, Tally& t,
-              std::size_t per_process = 1, double time_limit = 0.0, int skip_seed = 0) {
+              std::size_t per_process = 1, double time_limit = 0.0) {
   for (int k = 0; k < seeds; ++k) {
-    if (k + 1 == skip_seed) continue;
     ChaosOptions o;
     o.faults = fault_level(level);
     o.seed = static_cast<std::uint64_t>(k + 1);
@@ -115,17 +124,12 @@ TEST(Chaos, TJunctionsAcrossTheEnvelopeNeverOverlapAndArrive) {
 
 TEST(Chaos, FiftyAgentWarehousesInSwarmsNeverOverlap) {
   // 200 runs of 50 agents in two swarm processes, 40 s each, across the envelope.
-  GeneratorParams g;
-  g.kind = GeneratedKind::Warehouse;
-  g.agents = 50;
-  g.seed = 3;
-  const Scenario s = generate_scenario(g);
+  const Scenario s = warehouse_50();
   Tally t;
   for (const char* level : {"none", "loss30", "loss50", "bursts", "delay", "daemon_load", "agent_load", "envelope"})
-    run_cell(s, "warehouse_50.yaml", level, 25, t, 25, 40.0,
-             std::string(level) == "envelope" ? 18 : 0);  // DISABLED_ARenumberedRobot... below
+    run_cell(s, "warehouse_50.yaml", level, 25, t, 25, 40.0);
   expect_safe(t);
-  EXPECT_EQ(t.runs, 199);
+  EXPECT_EQ(t.runs, 200);
 }
 
 TEST(Chaos, BeyondTheEnvelopeNoRobotOverlapsAndADeadDaemonLeavesEveryRobotAtRest) {
@@ -151,18 +155,13 @@ TEST(Chaos, BeyondTheEnvelopeNoRobotOverlapsAndADeadDaemonLeavesEveryRobotAtRest
   EXPECT_EQ(resting, runs) << "every robot at rest (or arrived) once its plan ran out";
 }
 
-// An open defect, kept as a test to fix (docs/math.md, A3): a robot that renumbers its
-// ticks backwards takes a late copy of a plan that the coordinator had settled as not
-// taken in the old numbering (its anchor tick comes again), and runs on a future the
-// coordinator no longer holds (3 robot-ticks, r38 at tick 126, 0.105 m off; no overlap).
-// Replay: fleet_scenario generate --kind warehouse --agents 50 --seed 3 -o w50.yaml;
-// fleet_chaos run w50.yaml --faults envelope --seed 18 --per-process 25 --time-factor 0.125
-TEST(ChaosRegression, DISABLED_ARenumberedRobotTakesOnlyPlansOfItsNumbering) {
-  GeneratorParams g;
-  g.kind = GeneratedKind::Warehouse;
-  g.agents = 50;
-  g.seed = 3;
-  const Scenario s = generate_scenario(g);
+// Before: a robot that renumbered its ticks backwards took a late copy of a plan that
+// the coordinator had settled as not taken in the old numbering (its anchor tick came
+// round again), and ran on a future the coordinator no longer held (3 robot-ticks, r38
+// at tick 126, 0.105 m off; no overlap). Plans now carry the numbering they were
+// computed in (docs/math.md, "Renumbering").
+TEST(ChaosRegression, ARenumberedRobotTakesOnlyPlansOfItsNumbering) {
+  const Scenario s = warehouse_50();
   ChaosOptions o;
   o.faults = fault_level("envelope");
   o.seed = 18;
@@ -187,11 +186,7 @@ namespace {
 TEST(ChaosRegression, AWarehouseQueueInSwarmsUnderLateTicksNoLongerOverlaps) {
   // Before: seeds 3, 4 and 7 overlapped, by 0.015, 0.035 and 0.018 m (followers driving
   // into leaders that stopped a tick sooner, agents split over two swarm processes).
-  GeneratorParams g;
-  g.kind = GeneratedKind::Warehouse;
-  g.agents = 50;
-  g.seed = 3;
-  const Scenario s = generate_scenario(g);
+  const Scenario s = warehouse_50();
   for (const std::uint64_t seed : {3, 4, 7}) {
     ChaosOptions o;
     o.faults = fault_level("daemon_load");
@@ -249,6 +244,25 @@ TEST(ChaosRegression, TheDoorwayPairUnderSustained30PercentLossArrives) {
   EXPECT_EQ(r.metrics.collisions, 0) << r.worst_pair.what << " " << r.worst_pair.gap;
   EXPECT_EQ(r.pair_violations, 0u) << r.first_pair_violation;
   EXPECT_TRUE(r.all_arrived);
+}
+
+TEST(ChaosRegression, TheDoorwayOfFourNoLongerLocksUpUnderLossAndBursts) {
+  // Before, of 200 seeds each: under loss30 seed 144, a1 ran 20 ticks ahead of the
+  // coordinator after answers to its old states shifted it three times, and was never
+  // commanded again (3 of 4 arrived); under bursts seeds 78, 116 and 157, two robots at
+  // rest and touching in the doorway got every plan refused (the chord bound of the gap
+  // was negative for any plan that drove one off sideways): 2, 2 and 0 of 4 arrived.
+  const Scenario s = make_mini_game(MiniGame::Doorway, 4);
+  for (const auto& [level, seed] : std::vector<std::pair<std::string, std::uint64_t>>{
+           {"loss30", 144}, {"bursts", 78}, {"bursts", 116}, {"bursts", 157}}) {
+    ChaosOptions o;
+    o.faults = fault_level(level);
+    o.seed = seed;
+    o.time_limit = 3.0 * s.run.time_limit;
+    const ChaosResult r = run_chaos(s, o);
+    EXPECT_EQ(r.metrics.collisions, 0) << level << " " << seed;
+    EXPECT_TRUE(r.all_arrived) << level << " " << seed << ": " << r.metrics.arrived << " of 4 arrived";
+  }
 }
 
 TEST(ChaosRegression, TheLCornerPairsWhoseArcsLeftTheirBoundsNoLongerTouch) {

@@ -88,6 +88,19 @@ TEST(Future, BoundsHoldItsDiscAtEveryInstantBetweenTicksToo) {
   }
 }
 
+TEST(Future, TouchingRobotsDrivingApartSidewaysAreClear) {
+  // At rest and touching, one drives off at 45 degrees: the chord bound less the
+  // sagitta is negative (a pair in a doorway, bursts seed 157, stayed stuck at a gap of
+  // 0.0000 m for 250 s: every plan was refused); the exact least distance is the start's.
+  const Future a(0, {Vec2(0.0, 0.0), Vec2::Zero()}, {1, 0, Vec2(-1.0, 1.0).normalized(), 4}, kLimits, 0.2);
+  const Future b(0, {Vec2(0.4, 0.0), Vec2::Zero()}, Plan::none(), kLimits, 0.2);
+  EXPECT_GE(least_gap(a, b, kDt), -1e-15);
+  EXPECT_LE(least_gap(a, b, kDt), 1e-15);
+  // Driving into it, the same way round, is not clear.
+  const Future c(0, {Vec2(0.0, 0.0), Vec2::Zero()}, {1, 0, Vec2(1.0, 1.0).normalized(), 4}, kLimits, 0.2);
+  EXPECT_LT(least_gap(c, b, kDt), -1e-4);
+}
+
 TEST(Future, DisjointBoundsAreAPositiveGap) {
   // Side by side, driving apart at full acceleration: the chord bound alone is below
   // the true gap by the arcs' sagitta; disjoint bounds say they never meet.

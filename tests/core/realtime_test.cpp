@@ -9,6 +9,7 @@
 #include "fleet/realtime/command_validity.hpp"
 #include "fleet/realtime/latency_log.hpp"
 #include "fleet/realtime/sample_phase_lock.hpp"
+#include "fleet/realtime/possible_futures.hpp"
 #include "fleet/realtime/simulated_agent.hpp"
 #include "fleet/realtime/tick_schedule.hpp"
 
@@ -245,9 +246,13 @@ TEST(SimulatedAgent, AlignsToTheCoordinatorsTicksOnceAndLaterOnlyAtRest) {
   a.step();
   a.step();  // published states 0, 1, 2 on its own count
   // The coordinator answered state 0 at its tick 40, after it had waited a period and
-  // 3 ms there: it belonged to tick 39.
-  ASSERT_EQ(a.receive({{40, 41, Vec2(1.0, 0.0), 43}, a.state(), 0, kDt + 0.003}), SimulatedAgent::Receipt::Taken);
+  // 3 ms there: it belonged to tick 39. It aligns to the coordinator's ticks; the plan
+  // was computed in its old numbering, where step 41 is another step: not taken.
+  EXPECT_EQ(a.receive({{40, 41, Vec2(1.0, 0.0), 43}, a.state(), 0, kDt + 0.003}), SimulatedAgent::Receipt::Late);
   EXPECT_EQ(a.tick(), 41u);
+  EXPECT_EQ(a.numbering(), 1u);
+  // The next, computed from its state of tick 41 in the new numbering, is.
+  ASSERT_EQ(a.receive({{41, 41, Vec2(1.0, 0.0), 43}, a.state(), 41, 0.0, 1}), SimulatedAgent::Receipt::Taken);
   EXPECT_EQ(a.step(), 0u);  // the plan, from its anchor
   EXPECT_EQ(a.tick(), 42u);
   // Moving: an offset that persists does not renumber it (that would move it in time).
@@ -265,6 +270,39 @@ TEST(SimulatedAgent, AlignsToTheCoordinatorsTicksOnceAndLaterOnlyAtRest) {
   EXPECT_EQ(a.tick(), t + 30);
   EXPECT_EQ(a.numbering(), 2u) << "its states say they are in another numbering";
   EXPECT_EQ(SimulatedAgent({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt).tick_of_state(40, 2.5 * kDt), 38u);
+}
+
+TEST(SimulatedAgent, TakesOnlyPlansOfTheNumberingItIsIn) {
+  // Renumbered backwards (at rest, a coordinator 30 ticks behind it), its ticks 20-30
+  // come round again: a late copy of a plan anchored there in the old numbering, which
+  // the coordinator settled as not taken when it heard of those ticks, must not be.
+  SimulatedAgent a({Vec2::Zero(), Vec2::Zero()}, 1.0, 0.5, kDt);
+  a.set_aligned();
+  a.set_tick(50);
+  const PlanCommand old{{20, 25, Vec2(1.0, 0.0), 27}, a.state(), 19, 0.0, 0};
+  for (int k = 0; k < SimulatedAgent::kRealignAfter; ++k) a.answered(50, 20);
+  ASSERT_EQ(a.tick(), 20u);
+  ASSERT_EQ(a.numbering(), 1u);
+  EXPECT_EQ(a.receive(old), SimulatedAgent::Receipt::Late);
+  PlanCommand now = old;
+  now.numbering = 1;
+  now.state_tick = 20;
+  EXPECT_EQ(a.receive(now), SimulatedAgent::Receipt::Taken);
+  for (int k = 0; k < 6; ++k) a.step();
+  EXPECT_EQ(a.plan().id, 20u) << "the plan of its numbering, at its anchor";
+}
+
+TEST(PossibleFutures, AReportInANewerNumberingSettlesThePlansOfTheOlderOne) {
+  PossibleFutures f({1.0, 0.5, kDt}, 0.2);
+  const AgentState rest{Vec2::Zero(), Vec2::Zero()};
+  f.confirm(50, rest, Plan::none(), 0);
+  f.add({51, 55, Vec2(1.0, 0.0), 57}, rest, 0);
+  EXPECT_EQ(f.pending(), 1u);
+  f.confirm(20, rest, Plan::none(), 1);  // renumbered: ticks 20-55 come round again
+  EXPECT_EQ(f.pending(), 0u) << "a robot takes only plans of the numbering it is in";
+  f.add({52, 25, Vec2(1.0, 0.0), 27}, rest, 1);
+  f.confirm(21, rest, Plan::none(), 1);
+  EXPECT_EQ(f.pending(), 1u);
 }
 
 TEST(SimulatedAgent, DropsInvalidPlans) {

@@ -7,11 +7,17 @@
 namespace fleet {
 namespace {
 
-TEST(SafetyWatch, APairOverlappingInStatesOfOneTickIsOneViolationUntilItEnds) {
-  const WallMap walls(std::vector<Polygon>{});
+/// Two robots of radius 0.2 m.
+SafetyWatch two_robots(const WallMap& walls) {
   SafetyWatch w(walls);
   w.add(0.2);
   w.add(0.2);
+  return w;
+}
+
+TEST(SafetyWatch, APairOverlappingInStatesOfOneTickIsOneViolationUntilItEnds) {
+  const WallMap walls(std::vector<Polygon>{});
+  SafetyWatch w = two_robots(walls);
   std::vector<SafetyViolation> out;
   w.observe(0, 10, Vec2(0.0, 0.0), out);
   w.observe(1, 10, Vec2(0.5, 0.0), out);
@@ -40,9 +46,7 @@ TEST(SafetyWatch, APairOverlappingInStatesOfOneTickIsOneViolationUntilItEnds) {
 
 TEST(SafetyWatch, StatesOfDifferentTicksAreNoPairButAStaleRobotIsWhereItWasLastSeen) {
   const WallMap walls(std::vector<Polygon>{});
-  SafetyWatch w(walls);
-  w.add(0.2);
-  w.add(0.2);
+  SafetyWatch w = two_robots(walls);
   std::vector<SafetyViolation> out;
   w.observe(0, 10, Vec2(0.0, 0.0), out);
   w.observe(1, 11, Vec2(0.1, 0.0), out);  // another tick: it may have moved since

@@ -15,6 +15,7 @@ CommandIn command_in(const msg::AgentCommand& c) {
   in.state_wait = c.state_wait();
   in.anchor = c.anchor_tick();
   in.expected = {from_msg(c.expected_position()), from_msg(c.expected_velocity())};
+  in.numbering = c.numbering();
   return in;
 }
 

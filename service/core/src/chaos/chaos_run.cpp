@@ -434,7 +434,8 @@ void ChaosWorld::daemon_wake(double t, std::uint64_t gen) {
     m.process = process_of_[c.agent];
     m.writer = daemon_.incarnation;
     m.seq = ++daemon_.seq;
-    m.command = {c.agent_id, c.acceleration, c.tick, c.state_tick, c.valid_through, c.state_wait, c.anchor, c.expected};
+    m.command = {c.agent_id, c.acceleration, c.tick,   c.state_tick, c.valid_through,
+                 c.state_wait, c.anchor,       c.expected, c.numbering};
     ++result_.commands_sent;
     double arrivals[2];
     const int n = down_[m.process].send(end, arrivals);

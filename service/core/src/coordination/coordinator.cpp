@@ -315,7 +315,7 @@ Coordinator::Intake Coordinator::receive_state(const StateReport& m, double now,
   s.received_at = now;
   if (s.commanded) s.validity.report(m.command_lag);
   if (!options_.lockstep) {
-    s.futures.confirm(m.tick, s.state, m.plan);
+    s.futures.confirm(m.tick, s.state, m.plan, m.numbering);
     // How late the newest plan it heard of came: its tick then, against the plan's anchor.
     s.heard_any |= m.heard_tick > 0;
     if (m.heard_tick > s.heard_checked) {
@@ -679,6 +679,7 @@ void Coordinator::certify(std::uint64_t k, double due_at, const FleetTick& t) {
       c.state_wait = due_at - s.received_at;  // against T_k, not the start: the phase locks aim at the grid
       c.anchor = s.anchor;
       c.expected = s.expected;
+      c.numbering = s.numbering;
       out_.commands.push_back(std::move(c));
       s.commanded = true;
       sent = true;
@@ -687,7 +688,7 @@ void Coordinator::certify(std::uint64_t k, double due_at, const FleetTick& t) {
   }
   // Added once every check is done: the verifier holds pointers to the futures.
   for (const AgentCommandOut& c : out_.commands)
-    slots_[c.agent].futures.add({c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected);
+    slots_[c.agent].futures.add({c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected, c.numbering);
 }
 
 void Coordinator::compute(std::uint64_t k, double tick_start, double due_at) {

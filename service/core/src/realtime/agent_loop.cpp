@@ -45,7 +45,8 @@ void AgentLoop::receive(const CommandIn& c, double now) {
   if (it == index_.end()) return;
   Robot& r = robots_[it->second];
   const std::uint64_t newest = r.agent.tick();  // the state it published last
-  const PlanCommand plan{{c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected, c.state_tick, c.state_wait};
+  const PlanCommand plan{{c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected, c.state_tick, c.state_wait,
+                         c.numbering};
   if (r.agent.receive(plan) == SimulatedAgent::Receipt::Invalid) {
     ++invalid_;
     if (log_ && now - last_invalid_note_ > 1.0) {

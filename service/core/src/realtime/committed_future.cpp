@@ -14,6 +14,48 @@ constexpr double kRestSpeed = 1e-9;
 /// A plan's future is cut here (braking from v_max at alpha takes v_max / (alpha dt)
 /// steps; a plan drives at most a few dozen): a bound, never reached by sane limits.
 constexpr std::size_t kMaxFutureSteps = 4096;
+
+/// The least |p(tau)| over tau in [0, dt] for p(tau) = d0 + v tau + w tau^2 / 2 (one step
+/// of the relative motion of two robots, or of one robot against a point), exactly up
+/// to rounding: at the ends, and where |p|^2 is stationary, the real roots of the cubic
+/// p . p' = A tau^3 + B tau^2 + C tau + D, found by bisection on the pieces where it is
+/// monotone (split at the roots of its derivative). The chord bound, less |w| dt^2 / 8,
+/// is what cannot tell two touching robots that drive apart from two that meet.
+double least_norm_on_step(const Vec2& d0, const Vec2& v, const Vec2& w, double dt) {
+  auto at = [&](double tau) { return (d0 + v * tau + 0.5 * tau * tau * w).norm(); };
+  const double A = 0.5 * w.squaredNorm(), B = 1.5 * v.dot(w), C = v.squaredNorm() + d0.dot(w), D = d0.dot(v);
+  auto g = [&](double tau) { return ((A * tau + B) * tau + C) * tau + D; };
+  double cuts[4] = {0.0, dt, dt, dt};
+  int n = 1;
+  // Stationary points of g: 3A tau^2 + 2B tau + C = 0.
+  const double qa = 3.0 * A, qb = 2.0 * B, qc = C;
+  if (qa > 0.0) {
+    const double disc = qb * qb - 4.0 * qa * qc;
+    if (disc > 0.0) {
+      const double r = std::sqrt(disc);
+      for (const double x : {(-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa)})
+        if (x > 0.0 && x < dt) cuts[n++] = x;
+    }
+  } else if (qb != 0.0) {
+    const double x = -qc / qb;
+    if (x > 0.0 && x < dt) cuts[n++] = x;
+  }
+  cuts[n++] = dt;
+  std::sort(cuts, cuts + n);
+  double least = at(dt);
+  for (int k = 0; k < n; ++k) least = std::min(least, at(cuts[k]));
+  for (int k = 0; k + 1 < n; ++k) {
+    double lo = cuts[k], hi = cuts[k + 1];
+    double glo = g(lo), ghi = g(hi);
+    if (!(glo < 0.0 && ghi > 0.0)) continue;  // |p|^2 has a minimum inside only where p.p' rises through 0
+    for (int it = 0; it < 60 && hi - lo > 0.0; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (g(mid) < 0.0 ? lo : hi) = mid;
+    }
+    least = std::min({least, at(lo), at(hi)});
+  }
+  return least;
+}
 }  // namespace
 
 Vec2 plan_acceleration(const Plan& p, std::uint64_t t, const Vec2& v, const RobotLimits& l) {
@@ -71,8 +113,11 @@ double least_gap(const Future& a, const Future& b, double dt) {
   for (std::uint64_t t = from; t < to; ++t) {
     const Vec2 d0 = a.at(t).position - b.at(t).position;
     const Vec2 d1 = a.at(t + 1).position - b.at(t + 1).position;
-    const double w = (a.acceleration(t) - b.acceleration(t)).norm();
-    least = std::min(least, point_segment_distance(Vec2::Zero(), d0, d1) - w * sagitta - radii);
+    const Vec2 w = a.acceleration(t) - b.acceleration(t);
+    // The chord bound first (cheap); the exact least only where it could be the least.
+    const double chord = point_segment_distance(Vec2::Zero(), d0, d1) - radii;
+    if (chord - w.norm() * sagitta >= least) continue;
+    least = std::min(least, least_norm_on_step(d0, a.at(t).velocity - b.at(t).velocity, w, dt) - radii);
   }
   return least;
 }

@@ -54,15 +54,13 @@ bool PlanVerifier::admissible(std::size_t i, const Future& f, const Future& curr
   // Clear: admissible. Already too close while on its current plan (outside the
   // invariant: a joiner, a frozen robot): no worse than that plan, up to what the bound
   // between ticks adds to a moving future (|w| dt^2 / 8 for the relative acceleration).
-  const double worse = 0.25 * dt_ * dt_;
-  auto acceptable = [&](double gap, double current_gap) { return current_gap < 0.0 && gap >= current_gap - worse; };
-  if (const double wall = least_wall_gap(f, walls_, dt_); wall < 0.0 && !acceptable(wall, least_wall_gap(current, walls_, dt_)))
+  if (const double wall = least_wall_gap(f, walls_, dt_); wall < 0.0 && !no_deeper(wall, least_wall_gap(current, walls_, dt_), dt_))
     return false;
   bool ok = true;
   for_each_near(f.bounds(), [&](const Entry& e) {
     if (e.robot == i) return true;
     const double gap = least_gap(f, *e.future, dt_);
-    if (gap < 0.0) ok = acceptable(gap, least_gap(current, *e.future, dt_));
+    if (gap < 0.0) ok = no_deeper(gap, least_gap(current, *e.future, dt_), dt_);
     return ok;
   });
   return ok;

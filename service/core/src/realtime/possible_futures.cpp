@@ -4,19 +4,20 @@
 
 namespace fleet {
 
-void PossibleFutures::confirm(std::uint64_t tick, const AgentState& state, const Plan& plan) {
+void PossibleFutures::confirm(std::uint64_t tick, const AgentState& state, const Plan& plan, std::uint32_t numbering) {
   known_ = true;
   tick_ = tick;
   state_ = state;
   plan_ = plan;
   // A plan anchored before the report was taken (the report's plan says so) or not.
-  pending_.erase(std::remove_if(pending_.begin(), pending_.end(), [&](const Sent& s) { return s.plan.anchor < tick; }),
+  pending_.erase(std::remove_if(pending_.begin(), pending_.end(),
+                                [&](const Sent& s) { return s.plan.anchor < tick || s.numbering != numbering; }),
                  pending_.end());
   rebuild();
 }
 
-void PossibleFutures::add(const Plan& plan, const AgentState& expected) {
-  pending_.push_back({plan, expected});
+void PossibleFutures::add(const Plan& plan, const AgentState& expected, std::uint32_t numbering) {
+  pending_.push_back({plan, expected, numbering});
   futures_.emplace_back(plan.anchor, expected, plan, limits_, radius_);
 }
 

@@ -19,10 +19,16 @@ SimulatedAgent::Receipt SimulatedAgent::receive(const PlanCommand& c) {
   if (!is_finite(p.u) || p.u.norm() > limits_.max_accel * (1.0 + 1e-6) || p.last < p.anchor ||
       !is_finite(c.expected.position) || !is_finite(c.expected.velocity))
     return Receipt::Invalid;
-  answered(c.state_tick, tick_of_state(p.id, c.state_wait));  // the plan's ticks are the coordinator's: align first
+  // The plan's ticks are the coordinator's: align first. Only by an answer to a state of
+  // the numbering it is in: an answer to an older state, sent before the coordinator
+  // heard of our renumbering, would shift us a second time by the same offset.
+  if (c.numbering == numbering_) answered(c.state_tick, tick_of_state(p.id, c.state_wait));
   heard_tick_ = std::max(heard_tick_, p.id);
   heard_at_ = tick_;
-  if (p.anchor < tick_) {  // its step has been taken already
+  // Its step has been taken already, or it was computed in another numbering of our
+  // ticks (before we renumbered, perhaps because of this very plan): its anchor tick
+  // is another step now, which the coordinator may have settled as not taken.
+  if (p.anchor < tick_ || c.numbering != numbering_) {
     ++missed_;
     return Receipt::Late;
   }
@@ -40,11 +46,8 @@ bool SimulatedAgent::clear_of_walls(const Plan& p) const {
   if (!walls_) return true;
   const double dt = limits_.dt;
   const double next = least_wall_gap(Future(tick_, state_, p, limits_, radius_), *walls_, dt);
-  if (next >= 0.0) return true;
-  // Already touching one: no nearer than the current plan goes, up to what the bound
-  // between ticks adds to a moving future (as the coordinator checks).
-  const double now = least_wall_gap(Future(tick_, state_, plan_, limits_, radius_), *walls_, dt);
-  return now < 0.0 && next >= now - 0.25 * dt * dt;
+  // Already touching one: no nearer than the current plan goes (as the coordinator checks).
+  return next >= 0.0 || no_deeper(next, least_wall_gap(Future(tick_, state_, plan_, limits_, radius_), *walls_, dt), dt);
 }
 
 std::uint32_t SimulatedAgent::step() {

@@ -97,6 +97,7 @@ struct AgentCommandOut {
   /// Real time: the step it is taken at, and the state it was computed for there.
   std::uint64_t anchor = 0;
   AgentState expected;
+  std::uint32_t numbering = 0;  ///< of the robot's ticks it was computed in
 };
 
 /// What one tick decided; its storage is reused by the next tick.

@@ -51,6 +51,7 @@ struct CommandIn {
   double state_wait = 0.0;
   std::uint64_t anchor = 0;
   AgentState expected;
+  std::uint32_t numbering = 0;  ///< of the robot's ticks it was computed in
 };
 
 /// A state to publish (AgentState), with the plan that drove the step that ended in it.

@@ -70,12 +70,17 @@ class Future {
 };
 
 /// The least gap ||p_a - p_b|| - r_a - r_b over every instant both futures cover (from
-/// the later start on, between ticks too: each step's chord, less the most the arc can
-/// leave it, |w| dt^2 / 8 for the relative acceleration w), m. A lower bound: where
-/// the bounds are disjoint, their distance (> 0), which is all a certificate needs.
+/// the later start on, between ticks too: on each step the relative motion is a
+/// parabola, and its least distance is found exactly, up to rounding), m. Where the
+/// bounds are disjoint, their distance (> 0), which is all a certificate needs.
 double least_gap(const Future& a, const Future& b, double dt);
 /// The least clearance of a future from the walls (wall distance - r, the same way), m,
 /// or at most `range` (no wall within `range` of its path: `range`).
 double least_wall_gap(const Future& f, const WallMap& walls, double dt, double range = 1.0);
+/// A future whose least gap `next` (m) is negative is admissible only for a robot
+/// already inside (its current plan's gap `now` < 0) that goes no deeper than that plan,
+/// up to what the bound between ticks can add (|w| dt^2 / 8, |w| <= 2 alpha): a robot
+/// outside the invariant (a joiner, a frozen robot) can get out, and nothing more.
+inline bool no_deeper(double next, double now, double dt) { return now < 0.0 && next >= now - 0.25 * dt * dt; }
 
 }  // namespace fleet

@@ -21,9 +21,12 @@ class PossibleFutures {
   /// step that ended there (it keeps driving unless a pending plan is taken). Plans sent
   /// before `tick` are settled by it; the rest are kept while the robot can still reach
   /// the state each was computed for.
-  void confirm(std::uint64_t tick, const AgentState& state, const Plan& plan);
-  /// A plan sent to the robot, computed for it being in `expected` at the plan's anchor.
-  void add(const Plan& plan, const AgentState& expected);
+  /// `numbering`: of the report's ticks; pending plans of another numbering are settled
+  /// (the robot takes only plans of the numbering it is in, which only grows).
+  void confirm(std::uint64_t tick, const AgentState& state, const Plan& plan, std::uint32_t numbering = 0);
+  /// A plan sent to the robot, computed for it being in `expected` at the plan's anchor,
+  /// in the numbering `numbering` of its ticks.
+  void add(const Plan& plan, const AgentState& expected, std::uint32_t numbering = 0);
 
   bool known() const { return known_; }
   std::uint64_t report_tick() const { return tick_; }
@@ -44,6 +47,7 @@ class PossibleFutures {
   struct Sent {
     Plan plan;
     AgentState expected;
+    std::uint32_t numbering = 0;
   };
   void rebuild();
 

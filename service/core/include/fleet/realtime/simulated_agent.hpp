@@ -28,6 +28,9 @@ struct PlanCommand {
   /// s from that state's arrival at the coordinator to T_k of the plan's tick k: whole
   /// periods of it say the state belonged to an earlier tick than k (alignment).
   double state_wait = 0.0;
+  /// The numbering of the robot's ticks it was computed in (numbering()): a plan of
+  /// another numbering is not taken, since its anchor tick means another step.
+  std::uint32_t numbering = 0;
 };
 
 class SimulatedAgent {
