@@ -5,8 +5,10 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <optional>
 
 #include "agent_node.hpp"
+#include "fleet/dds/teardown_guard.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -46,8 +48,12 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
+    std::optional<fleet::dds::TeardownGuard> teardown;  // outlives the node: armed while it is torn down
     fleet::AgentNode node(o);
-    return node.run(g_stop);
+    const int rc = node.run(g_stop);
+    spdlog::default_logger()->flush();
+    teardown.emplace("fleet_agent", fleet::dds::kTeardownSeconds, rc);
+    return rc;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;

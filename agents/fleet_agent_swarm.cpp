@@ -12,11 +12,13 @@
 #include <csignal>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <vector>
 #include <thread>
 
 #include "fleet/dds/convert.hpp"
 #include "fleet/dds/fleet_participant.hpp"
+#include "fleet/dds/teardown_guard.hpp"
 #include "fleet/realtime/agent_loop.hpp"
 #include "fleet/realtime/latency_log.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
@@ -82,6 +84,7 @@ int main(int argc, char** argv) {
                   to - 1);
     return 1;
   }
+  std::optional<fleet::dds::TeardownGuard> teardown;  // outlives the DDS entities below
   std::unique_ptr<fleet::dds::FleetParticipant> participant;
   fleet::dds::Writer<fleet::msg::AgentInfo> info;
   fleet::dds::Writer<fleet::msg::AgentState> state;
@@ -163,5 +166,7 @@ int main(int argc, char** argv) {
   const std::vector<fleet::LatencySample>& latencies = loop.latencies();
   if (!latency_out.empty() && !fleet::write_latency_log(latency_out, latencies))
     spdlog::error("cannot write {}", latency_out);
+  spdlog::default_logger()->flush();
+  teardown.emplace("fleet_agent_swarm", fleet::dds::kTeardownSeconds, 0);
   return 0;
 }

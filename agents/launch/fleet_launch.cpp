@@ -27,6 +27,7 @@
 #include "fleet/scenario/scenario_limits.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 #include "fleet/sim/experiment.hpp"
+#include "fleet/dds/convert.hpp"
 #include "fleet/dds/teardown_guard.hpp"
 #include "fleet_run.hpp"
 #include "metrics_json.hpp"
@@ -184,7 +185,24 @@ int main(int argc, char** argv) try {
   for (std::size_t i = 0; i < s.agents.size(); ++i)
     if (run->samples(i) == 0)
       std::fprintf(stderr, "fleet_launch: agent '%s' never published a state\n", s.agents[i].id.c_str());
+  // Who is not at its goal, where, and in which mode, before the processes go.
+  struct Left {
+    std::string id, mode, reason;
+    fleet::AgentState state;
+    fleet::Vec2 goal;
+  };
+  std::vector<Left> left;
+  for (std::size_t i = 0; i < s.agents.size(); ++i) {
+    if (run->at_goal(i)) continue;
+    const fleet::msg::AgentStatus* st = run->status(s.agents[i].id);
+    left.push_back({s.agents[i].id, st ? fleet::dds::mode_name(st->mode()) : "no status", st ? st->reason() : "",
+                    run->latest(i), st ? fleet::dds::from_msg(st->goal()) : s.agents[i].goal});
+  }
   run->shutdown();
+  for (const fleet::ChildExit& e : run->exits())
+    if (e.killed)
+      std::fprintf(stderr, "fleet_launch: %s (pid %d) had not exited %.1f s after SIGTERM: killed\n",
+                   e.program.c_str(), static_cast<int>(e.pid), e.seconds);
   const fleet::RunTiming timing = run->timing();  // the agents write their latencies as they exit
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -232,8 +250,33 @@ int main(int argc, char** argv) try {
               "their tick was due: median %.2f ms, p99 %.2f ms)\n",
               timing.latency_median_ms, timing.latency_p99_ms, timing.latency_max_ms, timing.latency_samples,
               timing.state_wait_median_ms, timing.state_wait_p99_ms);
+  if (!left.empty()) {
+    std::printf("  not arrived         %zu agents%s:\n", left.size(),
+                rec.timed_out ? " when the scenario's time was up" : "");
+    constexpr std::size_t kListed = 20;
+    for (std::size_t k = 0; k < left.size() && k < kListed; ++k)
+      std::printf("    %-12s %-10s at (%.2f, %.2f), %.2f m/s, %.2f m from its goal (%.2f, %.2f)%s%s\n",
+                  left[k].id.c_str(), left[k].mode.c_str(), left[k].state.position.x(), left[k].state.position.y(),
+                  left[k].state.velocity.norm(), (left[k].state.position - left[k].goal).norm(), left[k].goal.x(),
+                  left[k].goal.y(), left[k].reason.empty() ? "" : ": ", left[k].reason.c_str());
+    if (left.size() > kListed) std::printf("    ... and %zu more (every one in --json)\n", left.size() - kListed);
+  }
+  std::size_t killed = 0;
+  for (const fleet::ChildExit& e : run->exits()) killed += e.killed;
   if (!json_out.empty()) {
     nlohmann::json j;
+    j["timed_out"] = rec.timed_out;
+    j["not_arrived"] = nlohmann::json::array();
+    for (const Left& l : left)
+      j["not_arrived"].push_back({{"id", l.id},
+                                  {"mode", l.mode},
+                                  {"reason", l.reason},
+                                  {"position", {l.state.position.x(), l.state.position.y()}},
+                                  {"speed", l.state.velocity.norm()},
+                                  {"goal", {l.goal.x(), l.goal.y()}},
+                                  {"distance_to_goal", (l.state.position - l.goal).norm()}});
+    j["processes"] = run->exits().size();
+    j["processes_killed"] = killed;
     j["scenario"] = s.name;
     j["mode"] = o.lockstep ? "lockstep" : "real-time";
     j["agents"] = s.agents.size();
@@ -273,7 +316,7 @@ int main(int argc, char** argv) try {
   std::fflush(stdout);
   const int rc = m.success ? fleet::tools::kExitOk : fleet::tools::kExitRunFailed;
   {
-    const fleet::dds::TeardownGuard guard("fleet_launch", 30.0, rc);
+    const fleet::dds::TeardownGuard guard("fleet_launch", 3 * fleet::dds::kTeardownSeconds, rc);  // its recorder holds every agent
     run.reset();
   }
   return rc;

@@ -356,6 +356,8 @@ MeasuredSafety FleetRun::measured() const {
   return measured_safety(scenario_, tracks_, FleetControllerOptions{}.arrival_speed, &filled_);
 }
 
-void FleetRun::shutdown() { procs_.terminate_all(); }
+void FleetRun::shutdown() {
+  for (ChildExit& e : procs_.terminate_all()) exits_.push_back(std::move(e));
+}
 
 }  // namespace fleet

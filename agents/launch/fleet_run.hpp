@@ -151,6 +151,8 @@ class FleetRun {
   MeasuredSafety measured() const;
   /// Stops every process (SIGTERM, then SIGKILL after a grace period).
   void shutdown();
+  /// How the processes stopped by shutdown() ended (exit codes, any SIGKILLed).
+  const std::vector<ChildExit>& exits() const { return exits_; }
   /// The tick budget from the diagnostics, and (after shutdown, with
   /// measure_latency) the agents' state-to-command latencies: from publishing a
   /// state to receiving the command computed from it, on the agent's clock.
@@ -177,6 +179,7 @@ class FleetRun {
   FilledTicks filled_;  ///< ticks of tracks_ fill_gap wrote
   void fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next);
   std::map<std::string, msg::AgentStatus> status_;
+  std::vector<ChildExit> exits_;
   struct Unverified {
     msg::AgentState state;
     eprosima::fastdds::dds::SampleInfo info;

@@ -39,6 +39,7 @@ pid_t ProcessGroup::spawn(const std::vector<std::string>& argv, const std::strin
     _exit(127);
   }
   children_.push_back(pid);
+  programs_.emplace_back(pid, argv[0].substr(argv[0].find_last_of('/') + 1));
   return pid;
 }
 
@@ -72,13 +73,34 @@ int ProcessGroup::wait(pid_t pid, double timeout_s) {
   }
 }
 
-void ProcessGroup::terminate_all(double grace_s) {
-  for (pid_t pid : children_) ::kill(pid, SIGTERM);
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_s);
+std::vector<ChildExit> ProcessGroup::terminate_all(double grace_s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<ChildExit> exits;
+  for (pid_t pid : children_) {
+    ::kill(pid, SIGTERM);
+    ChildExit e;
+    e.pid = pid;
+    for (const auto& [p, name] : programs_)
+      if (p == pid) e.program = name;
+    exits.push_back(e);
+  }
+  auto reaped = [&](pid_t pid, int status) {
+    for (ChildExit& e : exits)
+      if (e.pid == pid) {
+        e.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
+  };
+  const auto end = t0 + std::chrono::duration<double>(grace_s);
   while (!children_.empty() && std::chrono::steady_clock::now() < end) {
     for (auto it = children_.begin(); it != children_.end();) {
       int status = 0;
-      it = waitpid(*it, &status, WNOHANG) == *it ? children_.erase(it) : it + 1;
+      if (waitpid(*it, &status, WNOHANG) == *it) {
+        reaped(*it, status);
+        it = children_.erase(it);
+      } else {
+        ++it;
+      }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -86,9 +108,13 @@ void ProcessGroup::terminate_all(double grace_s) {
     ::kill(pid, SIGKILL);
     int status = 0;
     waitpid(pid, &status, 0);
+    reaped(pid, status);
+    for (ChildExit& e : exits) e.killed = e.killed || e.pid == pid;
   }
   children_.clear();
+  return exits;
 }
+
 
 std::string executable_dir() {
   char buf[4096];

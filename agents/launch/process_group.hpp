@@ -8,6 +8,15 @@
 
 namespace fleet {
 
+/// How a child ended once terminate_all asked it to.
+struct ChildExit {
+  pid_t pid = 0;
+  std::string program;  ///< argv[0]'s file name
+  bool killed = false;  ///< still running after the grace period: SIGKILLed
+  int status = -1;      ///< its exit code, or 128 + the signal that ended it
+  double seconds = 0.0; ///< from SIGTERM until it was reaped
+};
+
 class ProcessGroup {
  public:
   ProcessGroup() = default;
@@ -22,12 +31,15 @@ class ProcessGroup {
   bool signal(pid_t pid, int sig);
   /// Waits up to `timeout_s` for pid to exit; returns its exit status, or -1.
   int wait(pid_t pid, double timeout_s);
-  /// SIGTERM to every child, then SIGKILL to those still alive after `grace_s`.
-  void terminate_all(double grace_s = 5.0);
+  /// SIGTERM to every child, then SIGKILL to those still alive after `grace_s`
+  /// (each program bounds its own teardown well below it: fleet/dds/teardown_guard.hpp);
+  /// says how each ended.
+  std::vector<ChildExit> terminate_all(double grace_s = 15.0);
   bool running(pid_t pid);
 
  private:
   std::vector<pid_t> children_;
+  std::vector<std::pair<pid_t, std::string>> programs_;  ///< every child spawned, by pid
 };
 
 /// Directory of the running executable (to find sibling programs).

@@ -39,23 +39,25 @@ bool found_daemon(FleetView& view, const CtlOptions& o) {
 }
 
 int run_agents(const CtlOptions& o, bool json, bool all, const std::atomic<bool>& stop) {
-  FleetView view(o, stop);
-  if (!found_daemon(view, o)) return kExitNoAnswer;
-  view.gather(o.security.enabled() ? kGatherMaxSecured : kGatherMax);
-  std::cout << (json ? agents_json(view.agents(), all) + "\n" : agents_table(view.agents(), all));
-  return kExitOk;
+  return with_view(o, stop, [&](FleetView& view) {
+    if (!found_daemon(view, o)) return kExitNoAnswer;
+    view.gather(o.security.enabled() ? kGatherMaxSecured : kGatherMax);
+    std::cout << (json ? agents_json(view.agents(), all) + "\n" : agents_table(view.agents(), all));
+    return kExitOk;
+  });
 }
 
 int run_world(const CtlOptions& o, bool json, const std::atomic<bool>& stop) {
-  FleetView view(o, stop);
-  if (!found_daemon(view, o)) return kExitNoAnswer;
-  const std::optional<msg::World> w = view.world(o.wait);
-  if (!w) {
-    std::cerr << "fleet_ctl: the daemon sent no map within " << o.wait << " s\n";
-    return kExitNoAnswer;
-  }
-  std::cout << (json ? world_json(*w) + "\n" : world_text(*w));
-  return kExitOk;
+  return with_view(o, stop, [&](FleetView& view) {
+    if (!found_daemon(view, o)) return kExitNoAnswer;
+    const std::optional<msg::World> w = view.world(o.wait);
+    if (!w) {
+      std::cerr << "fleet_ctl: the daemon sent no map within " << o.wait << " s\n";
+      return kExitNoAnswer;
+    }
+    std::cout << (json ? world_json(*w) + "\n" : world_text(*w));
+    return kExitOk;
+  });
 }
 
 namespace {
@@ -86,27 +88,28 @@ bool ready_to_send(FleetView& view, const dds::Writer<msg::GoalRequest>& writer,
 
 int run_goal(const CtlOptions& o, const GoalArgs& g, const std::atomic<bool>& stop) {
   const msg::GoalRequest req = goal_request(g);
-  FleetView view(o, stop);
-  if (!found_daemon(view, o)) return kExitNoAnswer;
-  const Clock::time_point start = Clock::now();
-  dds::Writer<msg::GoalRequest> writer = view.participant().goal_writer();
-  const std::string prefix = "goal request " + std::to_string(req.request_id()) + " ";
-  if (ready_to_send(view, writer, start, g.timeout) && !writer.write(req))
-    throw std::runtime_error("the goal request could not be written");
-  std::string reason;
-  // The answer is the proof of delivery: only then may the process (and its writer) go.
-  while (!stop && since(start) < g.timeout) {
-    view.take_statuses();
-    const Answer a = answer_of(view, g.id, prefix, reason);
-    if (a != Answer::None) {
-      std::cout << reason << "\n";
-      return a == Answer::Accepted ? kExitOk : kExitRejected;
+  return with_view(o, stop, [&](FleetView& view) {
+    if (!found_daemon(view, o)) return kExitNoAnswer;
+    const Clock::time_point start = Clock::now();
+    dds::Writer<msg::GoalRequest> writer = view.participant().goal_writer();
+    const std::string prefix = "goal request " + std::to_string(req.request_id()) + " ";
+    if (ready_to_send(view, writer, start, g.timeout) && !writer.write(req))
+      throw std::runtime_error("the goal request could not be written");
+    std::string reason;
+    // The answer is the proof of delivery: only then may the process (and its writer) go.
+    while (!stop && since(start) < g.timeout) {
+      view.take_statuses();
+      const Answer a = answer_of(view, g.id, prefix, reason);
+      if (a != Answer::None) {
+        std::cout << reason << "\n";
+        return a == Answer::Accepted ? kExitOk : kExitRejected;
+      }
+      view.wait(0.05);
     }
-    view.wait(0.05);
-  }
-  std::cerr << "fleet_ctl: no answer from the daemon to " << prefix << "for agent '" << g.id << "' within "
-            << g.timeout << " s\n";
-  return kExitNoAnswer;
+    std::cerr << "fleet_ctl: no answer from the daemon to " << prefix << "for agent '" << g.id << "' within "
+              << g.timeout << " s\n";
+    return kExitNoAnswer;
+  });
 }
 
 }  // namespace fleet::ctl

@@ -3,8 +3,11 @@
 // UsageError for bad input, anything else for a DDS failure.
 #include <atomic>
 #include <cstdint>
+#include <iostream>
+#include <optional>
 #include <string>
 
+#include "fleet/dds/teardown_guard.hpp"
 #include "fleet_view.hpp"
 
 namespace fleet::ctl {
@@ -35,5 +38,19 @@ int run_world(const CtlOptions& o, bool json, const std::atomic<bool>& stop);
 
 /// Waits for the daemon; on failure says so on stderr (exit kExitNoAnswer).
 bool found_daemon(FleetView& view, const CtlOptions& o);
+
+/// Runs `body` (returning the exit code) on a view of the fleet, then tears the view's
+/// DDS participant down within a bound (fleet/dds/teardown_guard.hpp): what the
+/// command printed is out first, and a Fast DDS teardown deadlock ends the process
+/// with the command's own exit code.
+template <class Body>
+int with_view(const CtlOptions& o, const std::atomic<bool>& stop, Body body) {
+  std::optional<dds::TeardownGuard> teardown;  // outlives the view
+  FleetView view(o, stop);
+  const int rc = body(view);
+  std::cout.flush();
+  teardown.emplace("fleet_ctl", dds::kTeardownSeconds, rc);
+  return rc;
+}
 
 }  // namespace fleet::ctl

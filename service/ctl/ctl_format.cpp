@@ -21,19 +21,6 @@ Json goal_of(const msg::AgentStatus& s) { return s.mode() != msg::MODE_REJECTED 
 Json pseudo_goal_of(const msg::AgentStatus& s) { return s.has_pseudo_goal() ? point(s.pseudo_goal()) : Json(); }
 }  // namespace
 
-std::string mode_name(msg::AgentMode m) {
-  switch (m) {
-    case msg::MODE_IDLE: return "idle";
-    case msg::MODE_NAVIGATING: return "navigating";
-    case msg::MODE_PERTURBING: return "perturbing";
-    case msg::MODE_ARRIVED: return "arrived";
-    case msg::MODE_BRAKING: return "braking";
-    case msg::MODE_STALE: return "stale";
-    case msg::MODE_REJECTED: return "rejected";
-  }
-  return "mode " + std::to_string(static_cast<int>(m));  // a newer daemon's mode
-}
-
 std::string text_point(const msg::Vector2& p, int decimals) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "(%.*f, %.*f)", decimals, p.x(), decimals, p.y());

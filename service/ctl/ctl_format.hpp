@@ -6,12 +6,12 @@
 #include <string>
 
 #include "FleetMsgs.h"
+#include "fleet/dds/convert.hpp"
 #include "fleet_view.hpp"
 
 namespace fleet::ctl {
 
-/// "idle", "navigating", ... as the status enum says.
-std::string mode_name(msg::AgentMode m);
+using dds::mode_name;
 /// (x, y), fixed decimals.
 std::string text_point(const msg::Vector2& p, int decimals = 2);
 

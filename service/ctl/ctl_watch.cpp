@@ -71,12 +71,13 @@ class Watch {
 }  // namespace
 
 int run_watch(const CtlOptions& o, const WatchArgs& w, const std::atomic<bool>& stop) {
-  FleetView view(o, stop);
-  if (!found_daemon(view, o)) return kExitNoAnswer;
-  Watch watch(view, w, !w.json && isatty(STDOUT_FILENO));
-  while (!stop && watch.step()) {
-  }
-  return kExitOk;
+  return with_view(o, stop, [&](FleetView& view) {
+    if (!found_daemon(view, o)) return kExitNoAnswer;
+    Watch watch(view, w, !w.json && isatty(STDOUT_FILENO));
+    while (!stop && watch.step()) {
+    }
+    return kExitOk;
+  });
 }
 
 }  // namespace fleet::ctl

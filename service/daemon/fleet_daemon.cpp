@@ -8,8 +8,10 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <optional>
 
 #include "coordinator_node.hpp"
+#include "fleet/dds/teardown_guard.hpp"
 #include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 
@@ -87,8 +89,12 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
+    std::optional<fleet::dds::TeardownGuard> teardown;  // outlives the node: armed while it is torn down
     fleet::CoordinatorNode node(scenario, o);
-    return node.run(g_stop);
+    const int rc = node.run(g_stop);
+    spdlog::default_logger()->flush();
+    teardown.emplace("fleet_daemon", fleet::dds::kTeardownSeconds, rc);
+    return rc;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;

@@ -19,9 +19,9 @@ gtest_discover_tests(dds_realtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 # More agents than Fast DDS's default limits served (14 processes, 120 in swarms):
 # real time, so alone as well.
 add_executable(dds_scale_tests dds_scale_test.cpp)
-target_link_libraries(dds_scale_tests PRIVATE fleet_launch_lib GTest::gtest_main)
+target_link_libraries(dds_scale_tests PRIVATE fleet_launch_lib nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(dds_scale_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}")
-add_dependencies(dds_scale_tests fleet_daemon fleet_agent fleet_agent_swarm)
+add_dependencies(dds_scale_tests fleet_daemon fleet_agent fleet_agent_swarm fleet_launch)
 gtest_discover_tests(dds_scale_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds RUN_SERIAL TRUE)
 
 # DDS Security (docs/security.md): credentials made by deploy/security/make-fleet-pki.sh,

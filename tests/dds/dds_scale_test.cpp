@@ -2,6 +2,7 @@
 // 14-agent fleet served 10 agents, silently): real time, so they run alone
 // (RUN_SERIAL). Each checks, from an observer's own command reader, that every
 // agent received commands, and from the recorder that it moved and arrived.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <set>
@@ -11,6 +12,9 @@
 #include "dds_test_support.hpp"
 #include "fleet/dds/convert.hpp"
 #include "fleet/metrics/run_metrics.hpp"
+#include "fleet/scenario/scenario_writer.hpp"
+
+#include <nlohmann/json.hpp>
 
 using namespace fleet;
 using namespace fleet::test;
@@ -156,4 +160,81 @@ TEST_F(DdsTest, HundredTwentyAgentsInFourSwarmProcesses) {
   commands.poll();
   expect_everyone_served(run, s, commands, dir);
   run.shutdown();
+}
+
+// Fast DDS 2.9.1 can deadlock a participant's teardown while remote participants
+// leave (upstream issue 6502; fleet/dds/teardown_guard.hpp), and the end of every
+// fleet run is that moment: 200 agents in 8 swarm processes, the daemon and the
+// launcher's recorder all stop together. Each round, fleet_launch must end by itself
+// with its results written and every process it started gone without SIGKILL; a
+// teardown that hangs is cut by its guard (counted) with the program's exit code.
+TEST_F(DdsTest, TwoHundredAgentsStoppingTogetherNeverHangAnExit) {
+  const std::string kCut = "DDS teardown did not finish";
+  auto occurrences = [](const std::string& text, const std::string& what) {
+    int n = 0;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  const std::string dir = scratch_dir("teardown200");
+  const std::string file = write_file(dir + "/grid200.yaml", grid_scenario("grid200", 200));
+  int guarded = 0;
+  for (int round = 0; round < 3; ++round) {
+    const std::string out = dir + "/round" + std::to_string(round), json_file = out + ".json",
+                      log = out + "_launch.log";
+    std::filesystem::remove_all(out);
+    std::filesystem::remove(json_file);
+    std::filesystem::remove(log);
+    ProcessGroup procs;
+    const pid_t launcher =
+        procs.spawn({executable_dir() + "/fleet_launch", file, "--realtime", "--swarm", "8", "--domain",
+                     std::to_string(test_domain(117)), "--out-dir", out, "--json", json_file},
+                    log);
+    const int rc = procs.wait(launcher, 150.0);
+    ASSERT_NE(rc, -1) << "round " << round << ": fleet_launch still running after 150 s; " << log;
+    EXPECT_EQ(rc, 0) << "round " << round << ": " << log;
+    std::ifstream in(json_file);
+    ASSERT_TRUE(in) << "round " << round << ": no " << json_file << " (results not written); " << log;
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["processes"], 9) << "the daemon and 8 swarms were still running when the launcher stopped them";
+    EXPECT_EQ(j["processes_killed"], 0) << "a process needed SIGKILL; " << log;
+    EXPECT_EQ(j["metrics"]["arrived"], 200);
+    for (const auto& e : std::filesystem::directory_iterator(out))
+      if (e.path().extension() == ".log") guarded += occurrences(read_text(e.path().string()), kCut);
+    guarded += occurrences(read_text(log), kCut);
+  }
+  RecordProperty("teardowns_cut_by_their_guard", guarded);
+  std::printf("teardowns cut by their guard: %d\n", guarded);
+}
+
+// A run stopped by the scenario's time limit says who did not arrive, where each one
+// was and in which mode, in fleet_launch's summary and JSON (issue 26).
+TEST_F(DdsTest, ARunCutByItsTimeLimitNamesWhoDidNotArrive) {
+  const std::string dir = scratch_dir("time_up");
+  Scenario s = load_scenario(scenario_path("hallway_10"));
+  s.run.time_limit = 3.0;  // the hallway takes about 30 s
+  const std::string file = write_file(dir + "/hallway_3s.yaml", scenario_to_yaml(s));
+  const std::string json_file = dir + "/run.json", log = dir + "/launch.log";
+  ProcessGroup procs;
+  const pid_t launcher = procs.spawn({executable_dir() + "/fleet_launch", file, "--realtime", "--domain",
+                                      std::to_string(test_domain(120)), "--out-dir", dir + "/out", "--json",
+                                      json_file},
+                                     log);
+  EXPECT_EQ(procs.wait(launcher, 90.0), 3) << "a run whose agents did not arrive failed; " << log;
+  std::ifstream in(json_file);
+  ASSERT_TRUE(in) << log;
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["timed_out"], true);
+  ASSERT_EQ(j["not_arrived"].size(), s.agents.size()) << log;
+  for (const auto& a : j["not_arrived"]) {
+    EXPECT_TRUE(a["mode"] == "navigating" || a["mode"] == "perturbing" || a["mode"] == "braking") << a.dump();
+    EXPECT_GT(a["distance_to_goal"].get<double>(), s.controller.goal_tolerance) << a.dump();
+    const std::string id = a["id"];
+    const auto spec = std::find_if(s.agents.begin(), s.agents.end(), [&](const AgentSpec& x) { return x.id == id; });
+    ASSERT_NE(spec, s.agents.end()) << id;
+    EXPECT_NEAR(a["goal"][0].get<double>(), spec->goal.x(), 1e-9);
+    EXPECT_NEAR(a["goal"][1].get<double>(), spec->goal.y(), 1e-9);
+  }
+  const std::string text = read_text(log);
+  EXPECT_NE(text.find("not arrived         10 agents when the scenario's time was up"), std::string::npos) << text;
+  EXPECT_NE(text.find("w1           navigating at ("), std::string::npos) << text;
 }

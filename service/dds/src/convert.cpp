@@ -30,6 +30,19 @@ msg::AgentMode to_msg(AgentMode m) {
   return msg::MODE_IDLE;
 }
 
+std::string mode_name(msg::AgentMode m) {
+  switch (m) {
+    case msg::MODE_IDLE: return "idle";
+    case msg::MODE_NAVIGATING: return "navigating";
+    case msg::MODE_PERTURBING: return "perturbing";
+    case msg::MODE_ARRIVED: return "arrived";
+    case msg::MODE_BRAKING: return "braking";
+    case msg::MODE_STALE: return "stale";
+    case msg::MODE_REJECTED: return "rejected";
+  }
+  return "mode " + std::to_string(static_cast<int>(m));  // a newer daemon's mode
+}
+
 msg::Time now_msg() {
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
                       std::chrono::system_clock::now().time_since_epoch())

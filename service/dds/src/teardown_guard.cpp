@@ -8,6 +8,8 @@
 namespace fleet::dds {
 
 TeardownGuard::TeardownGuard(std::string program, double seconds, int exit_code) {
+  std::fflush(stdout);
+  std::fflush(stderr);
   watch_ = std::thread([this, program = std::move(program), seconds, exit_code] {
     std::unique_lock<std::mutex> lock(mutex_);
     if (done_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return finished_; })) return;

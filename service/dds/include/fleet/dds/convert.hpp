@@ -1,6 +1,7 @@
 #pragma once
 // Conversions between wire types and core types (both in the world frame, SI units).
 #include <chrono>
+#include <string>
 
 #include "FleetMsgs.h"
 #include "fleet/scenario/scenario.hpp"
@@ -18,6 +19,8 @@ inline msg::Vector2 to_msg(const Vec2& v) {
 inline Vec2 from_msg(const msg::Vector2& m) { return {m.x(), m.y()}; }
 
 msg::AgentMode to_msg(AgentMode m);
+/// "idle", "navigating", ... as the status enum says (fleet_ctl's and fleet_launch's words).
+std::string mode_name(msg::AgentMode m);
 /// A received command as the agents' real-time loop takes it.
 CommandIn command_in(const msg::AgentCommand& c);
 msg::Time now_msg();

@@ -14,9 +14,14 @@
 
 namespace fleet::dds {
 
+/// Seconds a program gives its DDS teardown (a healthy one takes well under one;
+/// launchers give their children three times as long before SIGKILL).
+constexpr double kTeardownSeconds = 5.0;
+
 class TeardownGuard {
  public:
   /// Armed from now: `seconds` of wall time for everything until this guard is destroyed.
+  /// Flushes stdout and stderr first: what was printed is out before any teardown.
   TeardownGuard(std::string program, double seconds, int exit_code);
   ~TeardownGuard();  ///< disarms it
   TeardownGuard(const TeardownGuard&) = delete;
