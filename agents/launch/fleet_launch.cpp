@@ -163,7 +163,17 @@ int main(int argc, char** argv) try {
   // Wall time by the clock: lockstep may run slower than real time, real time
   // gets 10 s beyond the scenario's limit for start-up.
   const double wall_limit = o.lockstep ? 600.0 : s.run.time_limit + 10.0;
+  auto last_check = std::chrono::steady_clock::now();
+  auto report_ended = [&] {  // once a second: a process that died is named at once
+    if (std::chrono::steady_clock::now() - last_check < std::chrono::seconds(1)) return;
+    last_check = std::chrono::steady_clock::now();
+    for (const fleet::ChildExit& e : run->check_processes())
+      std::fprintf(stderr, "fleet_launch: %s (pid %d) ended during the run with %s %d\n", e.program.c_str(),
+                   static_cast<int>(e.pid), e.status > 128 ? "signal" : "exit code",
+                   e.status > 128 ? e.status - 128 : e.status);
+  };
   const bool arrived = run->poll_until([&] {
+    report_ended();
     if (g_stop.load() || run->all_arrived()) return true;
     for (std::size_t i = 0; i < s.agents.size(); ++i)
       if (run->latest_tick(i) * s.controller.dt >= s.run.time_limit) return true;
@@ -173,7 +183,10 @@ int main(int argc, char** argv) try {
     std::printf("fleet_launch: %s; the fleet keeps running for new goals until Ctrl-C (--hold)\n",
                 arrived ? "every agent arrived" : "the scenario's time is up");
     std::fflush(stdout);
-    while (!g_stop.load()) run->poll_until([] { return g_stop.load(); }, 3600.0);
+    while (!g_stop.load()) run->poll_until([&] {
+      report_ended();
+      return g_stop.load();
+    }, 3600.0);
   }
   // Every agent's last tick too: the recorder hears the agents one by one.
   const std::uint64_t last = run->settle();
@@ -199,10 +212,20 @@ int main(int argc, char** argv) try {
                     run->latest(i), st ? fleet::dds::from_msg(st->goal()) : s.agents[i].goal});
   }
   run->shutdown();
-  for (const fleet::ChildExit& e : run->exits())
+  // A process that crashed during the run (its status is there at once) or needed
+  // SIGKILL is named: the run's figures do not hide it.
+  std::size_t killed = 0, failed = 0;
+  for (const fleet::ChildExit& e : run->exits()) {
+    killed += e.killed;
     if (e.killed)
       std::fprintf(stderr, "fleet_launch: %s (pid %d) had not exited %.1f s after SIGTERM: killed\n",
                    e.program.c_str(), static_cast<int>(e.pid), e.seconds);
+    if (e.killed || e.status == 0) continue;
+    ++failed;
+    std::fprintf(stderr, "fleet_launch: %s (pid %d) ended with %s %d%s\n", e.program.c_str(), static_cast<int>(e.pid),
+                 e.status > 128 ? "signal" : "exit code", e.status > 128 ? e.status - 128 : e.status,
+                 e.status > 128 ? " (it crashed or was killed during the run)" : "");
+  }
   const fleet::RunTiming timing = run->timing();  // the agents write their latencies as they exit
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -250,6 +273,8 @@ int main(int argc, char** argv) try {
               "their tick was due: median %.2f ms, p99 %.2f ms)\n",
               timing.latency_median_ms, timing.latency_p99_ms, timing.latency_max_ms, timing.latency_samples,
               timing.state_wait_median_ms, timing.state_wait_p99_ms);
+  std::printf("  processes           %zu: %zu exited cleanly, %zu failed or crashed, %zu killed at the end\n",
+              run->exits().size(), run->exits().size() - failed - killed, failed, killed);
   if (!left.empty()) {
     std::printf("  not arrived         %zu agents%s:\n", left.size(),
                 rec.timed_out ? " when the scenario's time was up" : "");
@@ -261,8 +286,6 @@ int main(int argc, char** argv) try {
                   left[k].goal.y(), left[k].reason.empty() ? "" : ": ", left[k].reason.c_str());
     if (left.size() > kListed) std::printf("    ... and %zu more (every one in --json)\n", left.size() - kListed);
   }
-  std::size_t killed = 0;
-  for (const fleet::ChildExit& e : run->exits()) killed += e.killed;
   if (!json_out.empty()) {
     nlohmann::json j;
     j["timed_out"] = rec.timed_out;
@@ -277,6 +300,7 @@ int main(int argc, char** argv) try {
                                   {"distance_to_goal", (l.state.position - l.goal).norm()}});
     j["processes"] = run->exits().size();
     j["processes_killed"] = killed;
+    j["processes_failed"] = failed;  // a non-zero exit code or a signal, not SIGKILL at the end
     j["scenario"] = s.name;
     j["mode"] = o.lockstep ? "lockstep" : "real-time";
     j["agents"] = s.agents.size();

@@ -56,14 +56,14 @@ FleetRun::FleetRun(const Scenario& scenario, FleetRunOptions options)
   observer_ = std::make_unique<dds::FleetParticipant>(
       o_.domain, "fleet_observer", o_.capacity,
       dds::Security{o_.security_dir, "operator-launcher", dds::Role::Operator, {}});
-  std::vector<std::string> ids;
-  for (const AgentSpec& a : scenario_.agents) ids.push_back(a.id);
-  // The scenario's agents only: another id on the domain takes no recorder slot.
-  // Secured, without the content filter: with DDS Security, the filtered recorder lost
-  // the first states of a run (Fast DDS reported them lost, in about a third of the
-  // doorway demo's runs; never without it), and the partitions already bound what it
-  // gets to the fleet's agents.
-  states_ = o_.security_dir.empty() ? observer_->state_recorder_for(ids) : observer_->state_recorder();
+  // Every state on the domain, the scenario's agents' kept on take. No content
+  // filter: Fast DDS 2.9.1 updates a writer's table of its readers' filters from the
+  // discovery thread without the writer's lock while the writing thread walks it
+  // (upstream issues 4878, 6502's neighbourhood), so a recorder re-matched in the
+  // middle of a run (a lease that lapsed in a stall) once corrupted a swarm's table:
+  // that swarm's states stopped reaching the recorder and the swarm later crashed in
+  // ContentFilterInfo::cdr_serialize. Secured, the partitions already bound what it gets.
+  states_ = observer_->state_recorder();
   statuses_ = observer_->status_reader();
   diagnostics_ = observer_->diagnostics_reader();
   for (std::size_t i = 0; i < scenario_.agents.size(); ++i) index_[scenario_.agents[i].id] = i;
@@ -354,6 +354,12 @@ RunRecord FleetRun::record(std::uint64_t last_tick) const {
 
 MeasuredSafety FleetRun::measured() const {
   return measured_safety(scenario_, tracks_, FleetControllerOptions{}.arrival_speed, &filled_);
+}
+
+std::vector<ChildExit> FleetRun::check_processes() {
+  std::vector<ChildExit> ended = procs_.reap_exited();
+  exits_.insert(exits_.end(), ended.begin(), ended.end());
+  return ended;
 }
 
 void FleetRun::shutdown() {

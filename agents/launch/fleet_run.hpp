@@ -151,8 +151,11 @@ class FleetRun {
   MeasuredSafety measured() const;
   /// Stops every process (SIGTERM, then SIGKILL after a grace period).
   void shutdown();
-  /// How the processes stopped by shutdown() ended (exit codes, any SIGKILLed).
+  /// How the processes stopped by shutdown() ended (exit codes, any SIGKILLed), and
+  /// those check_processes() found ended before.
   const std::vector<ChildExit>& exits() const { return exits_; }
+  /// The processes that have ended by themselves since the last call (kept in exits()).
+  std::vector<ChildExit> check_processes();
   /// The tick budget from the diagnostics, and (after shutdown, with
   /// measure_latency) the agents' state-to-command latencies: from publishing a
   /// state to receiving the command computed from it, on the agent's clock.

@@ -59,6 +59,25 @@ bool ProcessGroup::running(pid_t pid) {
   return true;
 }
 
+std::vector<ChildExit> ProcessGroup::reap_exited() {
+  std::vector<ChildExit> exits;
+  for (auto it = children_.begin(); it != children_.end();) {
+    int status = 0;
+    if (waitpid(*it, &status, WNOHANG) != *it) {
+      ++it;
+      continue;
+    }
+    ChildExit e;
+    e.pid = *it;
+    for (const auto& [p, name] : programs_)
+      if (p == e.pid) e.program = name;
+    e.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    exits.push_back(e);
+    it = children_.erase(it);
+  }
+  return exits;
+}
+
 int ProcessGroup::wait(pid_t pid, double timeout_s) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (true) {

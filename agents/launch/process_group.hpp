@@ -36,6 +36,8 @@ class ProcessGroup {
   /// says how each ended.
   std::vector<ChildExit> terminate_all(double grace_s = 15.0);
   bool running(pid_t pid);
+  /// Reaps the children that have ended by themselves (a crash, an early exit).
+  std::vector<ChildExit> reap_exited();
 
  private:
   std::vector<pid_t> children_;

@@ -197,6 +197,7 @@ TEST_F(DdsTest, TwoHundredAgentsStoppingTogetherNeverHangAnExit) {
     const nlohmann::json j = nlohmann::json::parse(in);
     EXPECT_EQ(j["processes"], 9) << "the daemon and 8 swarms were still running when the launcher stopped them";
     EXPECT_EQ(j["processes_killed"], 0) << "a process needed SIGKILL; " << log;
+    EXPECT_EQ(j["processes_failed"], 0) << "a process crashed or failed; " << log;
     EXPECT_EQ(j["metrics"]["arrived"], 200);
     for (const auto& e : std::filesystem::directory_iterator(out))
       if (e.path().extension() == ".log") guarded += occurrences(read_text(e.path().string()), kCut);

@@ -153,6 +153,11 @@ class ParticipantCounter : public edds::DomainParticipantListener {
                      name_, count_.load());
     } else if (info.status == Info::REMOVED_PARTICIPANT || info.status == Info::DROPPED_PARTICIPANT) {
       --count_;
+      // A peer that left without a word (killed, stopped, or starved past the lease):
+      // its endpoints are unmatched now and matched again if it speaks.
+      if (info.status == Info::DROPPED_PARTICIPANT)
+        spdlog::warn("{}: participant '{}' dropped: nothing heard from it for its {:.1f} s lease", name_,
+                     info.info.m_participantName.to_string(), kParticipantLeaseSeconds);
     }
   }
 
@@ -208,7 +213,7 @@ FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int c
   select_unicast_first(qos);
   qos.name(name);
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
-  discovery.leaseDuration = eprosima::fastrtps::Duration_t(2, 0);
+  discovery.leaseDuration = eprosima::fastrtps::Duration_t(kParticipantLeaseSeconds);
   discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, 500000000);
   size_participant(qos, capacity_);
   check_credentials(security_);
@@ -410,10 +415,6 @@ Reader<msg::AgentState> FleetParticipant::agent_state_reader(const std::string& 
   return Reader<msg::AgentState>(
       make_reader_in({agent_partition(id)}, topics_.at(TopicId::AgentState), TopicId::AgentState, false, h, &arrivals, tag),
       h);
-}
-
-Reader<msg::AgentState> FleetParticipant::state_recorder_for(const std::vector<std::string>& ids) {
-  return filtered<msg::AgentState>(TopicId::AgentState, kIdSetFilterClass, id_set_expression(ids), true);
 }
 
 Reader<msg::AgentInfo> FleetParticipant::info_reader(IdGate& gate, GateMode mode) {

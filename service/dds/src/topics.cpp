@@ -148,6 +148,9 @@ edds::DataReaderQos recorder_qos(TopicId t, int capacity) {
   // is what it has not yet taken, and FleetRun takes continuously.
   q.resource_limits().max_samples = eprosima::fastdds::dds::LENGTH_UNLIMITED;
   q.resource_limits().max_samples_per_instance = eprosima::fastdds::dds::LENGTH_UNLIMITED;
+  // Unfiltered (fleet_run.cpp), a recorder sees every id on the domain: a flood of
+  // made-up ids must not take the instances the fleet's agents need.
+  q.resource_limits().max_instances = eprosima::fastdds::dds::LENGTH_UNLIMITED;
   return q;
 }
 

@@ -198,11 +198,10 @@ class FleetParticipant {
   Reader<msg::World> world_reader() { return reader<msg::World>(TopicId::World); }
   Reader<msg::AgentInfo> info_reader() { return reader<msg::AgentInfo>(TopicId::AgentInfo); }
   Reader<msg::AgentState> state_reader() { return reader<msg::AgentState>(TopicId::AgentState); }
-  /// Every state sample, for recording trajectories.
+  /// Every state sample of every id, for recording trajectories (unfiltered: see
+  /// fleet_run.cpp; its instances are not bounded by the capacity, so made-up ids
+  /// cannot crowd the fleet's agents out of it).
   Reader<msg::AgentState> state_recorder() { return reader<msg::AgentState>(TopicId::AgentState, true); }
-  /// Every state sample of these agents only (a fixed id-set filter: the agents'
-  /// writers drop the others' samples before sending).
-  Reader<msg::AgentState> state_recorder_for(const std::vector<std::string>& ids);
   Reader<msg::AgentCommand> command_reader() { return reader<msg::AgentCommand>(TopicId::AgentCommand); }
   /// Commands for these agents only (a fixed id-set filter, evaluated by the
   /// daemon's writer).
