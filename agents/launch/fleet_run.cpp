@@ -53,6 +53,18 @@ FleetRun::FleetRun(const Scenario& scenario, FleetRunOptions options)
       throw std::invalid_argument("agent program for '" + id + "': no such agent in the scenario");
     if (program.empty()) throw std::invalid_argument("agent program for '" + id + "' is empty");
   }
+  join_domain();
+  for (std::size_t i = 0; i < scenario_.agents.size(); ++i) index_[scenario_.agents[i].id] = i;
+  tracks_.resize(scenario_.agents.size());
+  filled_.resize(scenario_.agents.size());
+  agents_.assign(scenario_.agents.size(), -1);
+}
+
+void FleetRun::join_domain() {
+  states_ = {};
+  statuses_ = {};
+  diagnostics_ = {};
+  observer_.reset();
   observer_ = std::make_unique<dds::FleetParticipant>(
       o_.domain, "fleet_observer", o_.capacity,
       dds::Security{o_.security_dir, "operator-launcher", dds::Role::Operator, {}});
@@ -66,10 +78,6 @@ FleetRun::FleetRun(const Scenario& scenario, FleetRunOptions options)
   states_ = observer_->state_recorder();
   statuses_ = observer_->status_reader();
   diagnostics_ = observer_->diagnostics_reader();
-  for (std::size_t i = 0; i < scenario_.agents.size(); ++i) index_[scenario_.agents[i].id] = i;
-  tracks_.resize(scenario_.agents.size());
-  filled_.resize(scenario_.agents.size());
-  agents_.assign(scenario_.agents.size(), -1);
 }
 
 FleetRun::~FleetRun() { shutdown(); }
@@ -161,9 +169,21 @@ void FleetRun::start_all() {
     writers = scenario_.agents.size();
   }
   if (!secured) return;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (states_.matched() < static_cast<int>(writers) && std::chrono::steady_clock::now() < end)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  // Under CPU load a Fast DDS 2.9.1 authentication handshake between two participants
+  // can stall for good (seen 1 in 15 runs of the secured isolation test beside a busy
+  // process: the recorder never matched one agent's writer in 270 s while the daemon
+  // had). A new participant (a new GUID) handshakes afresh; nothing is lost, since
+  // the agents speak only once the daemon is up.
+  constexpr int kJoins = 3;
+  for (int join = 1;; ++join) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (states_.matched() < static_cast<int>(writers) && std::chrono::steady_clock::now() < end)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (states_.matched() >= static_cast<int>(writers) || join == kJoins) break;
+    std::fprintf(stderr, "fleet_run: the recorder matched %d of %zu state writers in 10 s (secured discovery "
+                 "stalled); joining the domain again (%d of %d)\n", states_.matched(), writers, join + 1, kJoins);
+    join_domain();
+  }
   start_daemon();
 }
 

@@ -161,6 +161,8 @@ class FleetRun {
   /// state to receiving the command computed from it, on the agent's clock.
   RunTiming timing() const;
 
+  /// The recorder's participant. Secured lockstep, start_all() may replace it (a
+  /// discovery that stalled): take it after start_all() there.
   dds::FleetParticipant& participant() { return *observer_; }
 
  private:
@@ -180,6 +182,8 @@ class FleetRun {
   std::vector<std::map<std::uint64_t, AgentState>> tracks_;
   std::size_t interpolated_ = 0;
   FilledTicks filled_;  ///< ticks of tracks_ fill_gap wrote
+  /// (Re)creates the recorder's participant and its readers.
+  void join_domain();
   void fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next);
   std::map<std::string, msg::AgentStatus> status_;
   std::vector<ChildExit> exits_;
