@@ -38,6 +38,56 @@
 namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
+
+/// "exit code 3" or "signal 11", from a ChildExit status.
+std::string ended_with(int status) {
+  return status > 128 ? "signal " + std::to_string(status - 128) : "exit code " + std::to_string(status);
+}
+
+/// An agent away from its goal when the run ended: where, in which mode, and why.
+struct NotArrived {
+  std::string id, mode, reason;
+  fleet::AgentState state;
+  fleet::Vec2 goal;
+  double distance() const { return (state.position - goal).norm(); }
+};
+
+std::vector<NotArrived> not_arrived(const fleet::Scenario& s, const fleet::FleetRun& run) {
+  std::vector<NotArrived> left;
+  for (std::size_t i = 0; i < s.agents.size(); ++i) {
+    if (run.at_goal(i)) continue;
+    const fleet::msg::AgentStatus* st = run.status(s.agents[i].id);
+    left.push_back({s.agents[i].id, st ? fleet::dds::mode_name(st->mode()) : "no status", st ? st->reason() : "",
+                    run.latest(i), st ? fleet::dds::from_msg(st->goal()) : s.agents[i].goal});
+  }
+  return left;
+}
+
+void print_not_arrived(const std::vector<NotArrived>& left, bool timed_out) {
+  if (left.empty()) return;
+  std::printf("  not arrived         %zu agents%s:\n", left.size(), timed_out ? " when the scenario's time was up" : "");
+  constexpr std::size_t kListed = 20;
+  for (std::size_t k = 0; k < left.size() && k < kListed; ++k) {
+    const NotArrived& a = left[k];
+    std::printf("    %-12s %-10s at (%.2f, %.2f), %.2f m/s, %.2f m from its goal (%.2f, %.2f)%s%s\n", a.id.c_str(),
+                a.mode.c_str(), a.state.position.x(), a.state.position.y(), a.state.velocity.norm(), a.distance(),
+                a.goal.x(), a.goal.y(), a.reason.empty() ? "" : ": ", a.reason.c_str());
+  }
+  if (left.size() > kListed) std::printf("    ... and %zu more (every one in --json)\n", left.size() - kListed);
+}
+
+nlohmann::json not_arrived_json(const std::vector<NotArrived>& left) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const NotArrived& a : left)
+    out.push_back({{"id", a.id},
+                   {"mode", a.mode},
+                   {"reason", a.reason},
+                   {"position", {a.state.position.x(), a.state.position.y()}},
+                   {"speed", a.state.velocity.norm()},
+                   {"goal", {a.goal.x(), a.goal.y()}},
+                   {"distance_to_goal", a.distance()}});
+  return out;
+}
 }  // namespace
 
 int main(int argc, char** argv) try {
@@ -168,9 +218,8 @@ int main(int argc, char** argv) try {
     if (std::chrono::steady_clock::now() - last_check < std::chrono::seconds(1)) return;
     last_check = std::chrono::steady_clock::now();
     for (const fleet::ChildExit& e : run->check_processes())
-      std::fprintf(stderr, "fleet_launch: %s (pid %d) ended during the run with %s %d\n", e.program.c_str(),
-                   static_cast<int>(e.pid), e.status > 128 ? "signal" : "exit code",
-                   e.status > 128 ? e.status - 128 : e.status);
+      std::fprintf(stderr, "fleet_launch: %s (pid %d) ended during the run with %s\n", e.program.c_str(),
+                   static_cast<int>(e.pid), ended_with(e.status).c_str());
   };
   const bool arrived = run->poll_until([&] {
     report_ended();
@@ -198,19 +247,7 @@ int main(int argc, char** argv) try {
   for (std::size_t i = 0; i < s.agents.size(); ++i)
     if (run->samples(i) == 0)
       std::fprintf(stderr, "fleet_launch: agent '%s' never published a state\n", s.agents[i].id.c_str());
-  // Who is not at its goal, where, and in which mode, before the processes go.
-  struct Left {
-    std::string id, mode, reason;
-    fleet::AgentState state;
-    fleet::Vec2 goal;
-  };
-  std::vector<Left> left;
-  for (std::size_t i = 0; i < s.agents.size(); ++i) {
-    if (run->at_goal(i)) continue;
-    const fleet::msg::AgentStatus* st = run->status(s.agents[i].id);
-    left.push_back({s.agents[i].id, st ? fleet::dds::mode_name(st->mode()) : "no status", st ? st->reason() : "",
-                    run->latest(i), st ? fleet::dds::from_msg(st->goal()) : s.agents[i].goal});
-  }
+  const std::vector<NotArrived> left = not_arrived(s, *run);  // before the processes go
   run->shutdown();
   // A process that crashed during the run (its status is there at once) or needed
   // SIGKILL is named: the run's figures do not hide it.
@@ -222,9 +259,8 @@ int main(int argc, char** argv) try {
                    e.program.c_str(), static_cast<int>(e.pid), e.seconds);
     if (e.killed || e.status == 0) continue;
     ++failed;
-    std::fprintf(stderr, "fleet_launch: %s (pid %d) ended with %s %d%s\n", e.program.c_str(), static_cast<int>(e.pid),
-                 e.status > 128 ? "signal" : "exit code", e.status > 128 ? e.status - 128 : e.status,
-                 e.status > 128 ? " (it crashed or was killed during the run)" : "");
+    std::fprintf(stderr, "fleet_launch: %s (pid %d) ended with %s%s\n", e.program.c_str(), static_cast<int>(e.pid),
+                 ended_with(e.status).c_str(), e.status > 128 ? " (it crashed or was killed during the run)" : "");
   }
   const fleet::RunTiming timing = run->timing();  // the agents write their latencies as they exit
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -275,29 +311,11 @@ int main(int argc, char** argv) try {
               timing.state_wait_median_ms, timing.state_wait_p99_ms);
   std::printf("  processes           %zu: %zu exited cleanly, %zu failed or crashed, %zu killed at the end\n",
               run->exits().size(), run->exits().size() - failed - killed, failed, killed);
-  if (!left.empty()) {
-    std::printf("  not arrived         %zu agents%s:\n", left.size(),
-                rec.timed_out ? " when the scenario's time was up" : "");
-    constexpr std::size_t kListed = 20;
-    for (std::size_t k = 0; k < left.size() && k < kListed; ++k)
-      std::printf("    %-12s %-10s at (%.2f, %.2f), %.2f m/s, %.2f m from its goal (%.2f, %.2f)%s%s\n",
-                  left[k].id.c_str(), left[k].mode.c_str(), left[k].state.position.x(), left[k].state.position.y(),
-                  left[k].state.velocity.norm(), (left[k].state.position - left[k].goal).norm(), left[k].goal.x(),
-                  left[k].goal.y(), left[k].reason.empty() ? "" : ": ", left[k].reason.c_str());
-    if (left.size() > kListed) std::printf("    ... and %zu more (every one in --json)\n", left.size() - kListed);
-  }
+  print_not_arrived(left, rec.timed_out);
   if (!json_out.empty()) {
     nlohmann::json j;
     j["timed_out"] = rec.timed_out;
-    j["not_arrived"] = nlohmann::json::array();
-    for (const Left& l : left)
-      j["not_arrived"].push_back({{"id", l.id},
-                                  {"mode", l.mode},
-                                  {"reason", l.reason},
-                                  {"position", {l.state.position.x(), l.state.position.y()}},
-                                  {"speed", l.state.velocity.norm()},
-                                  {"goal", {l.goal.x(), l.goal.y()}},
-                                  {"distance_to_goal", (l.state.position - l.goal).norm()}});
+    j["not_arrived"] = not_arrived_json(left);
     j["processes"] = run->exits().size();
     j["processes_killed"] = killed;
     j["processes_failed"] = failed;  // a non-zero exit code or a signal, not SIGKILL at the end
@@ -340,7 +358,8 @@ int main(int argc, char** argv) try {
   std::fflush(stdout);
   const int rc = m.success ? fleet::tools::kExitOk : fleet::tools::kExitRunFailed;
   {
-    const fleet::dds::TeardownGuard guard("fleet_launch", 3 * fleet::dds::kTeardownSeconds, rc);  // its recorder holds every agent
+    // Longer than the others': its recorder holds every agent's instances.
+    const fleet::dds::TeardownGuard guard("fleet_launch", 3 * fleet::dds::kTeardownSeconds, rc);
     run.reset();
   }
   return rc;

@@ -11,6 +11,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <functional>
+#include <memory>
 
 #include "FleetMsgsPubSubTypes.h"
 #include "dds_test_support.hpp"
@@ -283,22 +284,26 @@ TEST_F(DdsTest, AnAgentsCertificateCannotSpeakForAnotherNorReadItsCommands) {
   fleet::dds::FleetParticipant rogue_b(domain, "rogue_b", fleet::dds::kDefaultCapacity, as_b);
   EXPECT_THROW(rogue_b.state_writer(), std::runtime_error) << "agent-a published in b's partition";
   EXPECT_THROW(rogue_b.command_reader_for("b"), std::runtime_error) << "agent-a read b's partition";
-  fleet::dds::FleetParticipant rogue(domain, "rogue_a", fleet::dds::kDefaultCapacity,
-                              fleet::dds::Security{pki, "agent-a", fleet::dds::Role::Agents, {"a"}});
-  EXPECT_THROW(rogue.goal_writer(), std::runtime_error) << "an agent may not send goals";
-  EXPECT_THROW(rogue.command_writer(), std::runtime_error) << "only the daemon may publish commands";
+  auto make_rogue = [&] {
+    return std::make_unique<fleet::dds::FleetParticipant>(
+        domain, "rogue_a", fleet::dds::kDefaultCapacity,
+        fleet::dds::Security{pki, "agent-a", fleet::dds::Role::Agents, {"a"}});
+  };
+  std::unique_ptr<fleet::dds::FleetParticipant> rogue = make_rogue();
+  EXPECT_THROW(rogue->goal_writer(), std::runtime_error) << "an agent may not send goals";
+  EXPECT_THROW(rogue->command_writer(), std::runtime_error) << "only the daemon may publish commands";
   // In its own partition, claiming b: the daemon refuses it by the writer's partition.
   // Made once the run is under way: the launcher starts the daemon when its recorder
   // has matched as many state writers as the fleet has agents.
   fleet::dds::Writer<msg::AgentState> states;
-  RawCommandReader mine(domain, pki, fleet::dds::agent_partition("a"));
+  auto mine = std::make_unique<RawCommandReader>(domain, pki, fleet::dds::agent_partition("a"));
   RawCommandReader all(domain, pki, fleet::dds::kEveryAgentPartition);
-  ASSERT_NE(mine.reader, nullptr);
+  ASSERT_NE(mine->reader, nullptr);
   std::string b_reason;
   Hooks hooks;
   auto next_write = std::chrono::steady_clock::now();
   hooks.each = [&](FleetRun& run) {
-    if (!states.get()) states = rogue.state_writer();
+    if (!states.get()) states = rogue->state_writer();
     if (std::chrono::steady_clock::now() >= next_write) {  // 100 a second, whatever the poll rate
       next_write += std::chrono::milliseconds(10);
       msg::AgentState st;
@@ -308,20 +313,36 @@ TEST_F(DdsTest, AnAgentsCertificateCannotSpeakForAnotherNorReadItsCommands) {
       states.write(st);
     }
     if (const auto* s = run.status("b")) b_reason = s->reason();
-    mine.take();
+    mine->take();
     all.take();
   };
+  const auto refused = [&] { return b_reason.find("not in the partition") != std::string::npos; };
   hooks.after = [&](FleetRun& run) {  // the lockstep fleet keeps ticking at its goals
-    run.poll_until([&] {
-      hooks.each(run);
-      return b_reason.find("not in the partition") != std::string::npos && mine.seen["a"] > 20;
-    }, 20.0);
+    // A Fast DDS 2.9.1 authentication handshake can stall for good under load
+    // (docs/security.md, "Tests"): a rogue the daemon has not heard, or a raw reader
+    // that got none of a's commands, in 8 s joins again with a new participant.
+    for (int join = 1;; ++join) {
+      if (run.poll_until([&] {
+            hooks.each(run);
+            return refused() && mine->seen["a"] > 20;
+          }, 8.0) || join == 3)
+        return;
+      if (!refused()) {
+        states = {};
+        rogue = make_rogue();
+      }
+      if (mine->seen["a"] <= 20) {
+        const auto seen = mine->seen;  // what it read stays counted (b's must stay 0)
+        mine = std::make_unique<RawCommandReader>(domain, pki, fleet::dds::agent_partition("a"));
+        mine->seen = seen;
+      }
+    }
   };
   const RunRecord r = secured_run("doorway", 123, pki, dir, hooks);
   EXPECT_NE(b_reason.find("state for 'b' rejected: its writer is not in the partition agent/b"), std::string::npos)
       << b_reason;
-  EXPECT_GT(mine.seen["a"], 20u) << "the raw reader did not get a's own commands: the test proves nothing";
-  EXPECT_EQ(mine.seen["b"], 0u) << "agent a's certificate read b's commands";
+  EXPECT_GT(mine->seen["a"], 20u) << "the raw reader did not get a's own commands: the test proves nothing";
+  EXPECT_EQ(mine->seen["b"], 0u) << "agent a's certificate read b's commands";
   EXPECT_TRUE(all.reader == nullptr || all.seen.empty()) << "a reader in agent/* with a's certificate got commands";
   expect_in_process_run("doorway", r);
 }
