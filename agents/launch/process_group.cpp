@@ -13,7 +13,19 @@
 
 namespace fleet {
 
+namespace {
+/// A waitpid status as one number: the exit code, or 128 + the signal that ended it.
+int exit_status(int wstatus) { return WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus); }
+}  // namespace
+
 ProcessGroup::~ProcessGroup() { terminate_all(); }
+
+ChildExit ProcessGroup::exit_of(pid_t pid) const {
+  ChildExit e;
+  e.pid = pid;
+  if (const auto it = programs_.find(pid); it != programs_.end()) e.program = it->second;
+  return e;
+}
 
 pid_t ProcessGroup::spawn(const std::vector<std::string>& argv, const std::string& log_path) {
   std::vector<char*> args;
@@ -39,7 +51,7 @@ pid_t ProcessGroup::spawn(const std::vector<std::string>& argv, const std::strin
     _exit(127);
   }
   children_.push_back(pid);
-  programs_.emplace_back(pid, argv[0].substr(argv[0].find_last_of('/') + 1));
+  programs_[pid] = argv[0].substr(argv[0].find_last_of('/') + 1);
   return pid;
 }
 
@@ -67,11 +79,8 @@ std::vector<ChildExit> ProcessGroup::reap_exited() {
       ++it;
       continue;
     }
-    ChildExit e;
-    e.pid = *it;
-    for (const auto& [p, name] : programs_)
-      if (p == e.pid) e.program = name;
-    e.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    ChildExit e = exit_of(*it);
+    e.status = exit_status(status);
     exits.push_back(e);
     it = children_.erase(it);
   }
@@ -85,7 +94,7 @@ int ProcessGroup::wait(pid_t pid, double timeout_s) {
     const pid_t r = waitpid(pid, &status, WNOHANG);
     if (r == pid) {
       children_.erase(std::remove(children_.begin(), children_.end(), pid), children_.end());
-      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      return exit_status(status);
     }
     if (r < 0 || std::chrono::steady_clock::now() > end) return -1;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -97,16 +106,12 @@ std::vector<ChildExit> ProcessGroup::terminate_all(double grace_s) {
   std::vector<ChildExit> exits;
   for (pid_t pid : children_) {
     ::kill(pid, SIGTERM);
-    ChildExit e;
-    e.pid = pid;
-    for (const auto& [p, name] : programs_)
-      if (p == pid) e.program = name;
-    exits.push_back(e);
+    exits.push_back(exit_of(pid));
   }
   auto reaped = [&](pid_t pid, int status) {
     for (ChildExit& e : exits)
       if (e.pid == pid) {
-        e.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        e.status = exit_status(status);
         e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
   };
@@ -133,7 +138,6 @@ std::vector<ChildExit> ProcessGroup::terminate_all(double grace_s) {
   children_.clear();
   return exits;
 }
-
 
 std::string executable_dir() {
   char buf[4096];

@@ -3,6 +3,7 @@
 // terminates (SIGTERM, then SIGKILL after a grace period) whatever is still running.
 #include <sys/types.h>
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,8 @@ class ProcessGroup {
 
  private:
   std::vector<pid_t> children_;
-  std::vector<std::pair<pid_t, std::string>> programs_;  ///< every child spawned, by pid
+  std::map<pid_t, std::string> programs_;  ///< every child spawned: argv[0]'s file name
+  ChildExit exit_of(pid_t pid) const;     ///< pid and program, nothing known yet of its end
 };
 
 /// Directory of the running executable (to find sibling programs).
