@@ -14,6 +14,7 @@ add_library(fleet_core STATIC
   src/scenario/scenario_validation.cpp
   src/scenario/scenario_writer.cpp
   src/scenario/scenario_generator.cpp
+  src/scenario/crowd_scenarios.cpp
   src/scenario/mini_games.cpp
   src/qp/ipopt_qp_solver.cpp
   src/qp/dual_newton_qp_solver.cpp

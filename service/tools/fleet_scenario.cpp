@@ -16,6 +16,7 @@
 
 #include "fleet/planning/nominal_planner.hpp"
 #include "fleet/random/derive_seed.hpp"
+#include "fleet/scenario/crowd_scenarios.hpp"
 #include "fleet/scenario/mini_games.hpp"
 #include "fleet/scenario/scenario_generator.hpp"
 #include "fleet/scenario/scenario_limits.hpp"
@@ -114,6 +115,8 @@ int generate(const std::string& kind, std::size_t agents, std::uint64_t seed, do
       p.seed = seed;
       p.area_per_agent = area;
       yaml = scenario_to_yaml(generate_scenario(p));
+    } else if (kind == "circle" || kind == "crossing" || kind == "choke_point") {
+      yaml = scenario_to_yaml(make_crowd(parse_crowd_kind(kind), agents));
     } else {
       // A mini-game's world grows with its queue: refuse what check would refuse.
       const Scenario s = make_mini_game(parse_mini_game(kind), static_cast<int>(agents));
@@ -166,9 +169,10 @@ int main(int argc, char** argv) try {
   double area = 6.0;
   auto* gen_cmd = app.add_subcommand("generate", "Write a large seeded scenario");
   gen_cmd->add_option("--kind", kind,
-                      "open_field, warehouse (seeded), or a mini-game: doorway, intersection, "
-                      "hallway, l_corner")
-      ->check(CLI::IsMember({"open_field", "warehouse", "doorway", "intersection", "hallway", "l_corner"}));
+                      "open_field, warehouse (seeded), a mini-game: doorway, intersection, "
+                      "hallway, l_corner, or a dense crowd: circle, crossing, choke_point")
+      ->check(CLI::IsMember({"open_field", "warehouse", "doorway", "intersection", "hallway", "l_corner", "circle",
+                             "crossing", "choke_point"}));
   gen_cmd->add_option("--agents", agents, "Number of agents (at most the scenario limit)")
       ->check(CLI::Range(std::size_t{1}, fleet::limits::kMaxAgents));
   gen_cmd->add_option("--seed", seed, "Random seed");

@@ -5,6 +5,7 @@
 #include "fleet/geometry/wall_map.hpp"
 
 #include <random>
+#include <set>
 
 using namespace fleet;
 
@@ -111,6 +112,34 @@ TEST(BarrierConstraints, SpeedRowKeepsNextSpeedWithinLimit) {
   EXPECT_GT(satisfied, 1000);
   LinearRow none;
   EXPECT_FALSE(speed_row(0, agent({0, 0}, {0, 0}), p, none));
+}
+
+TEST(BarrierConstraints, EveryRowHasAKeyThatNamesTheSameConstraintNextTick) {
+  // Wall, pair and speed rows of agents with ids: one distinct key per row, the same
+  // on a rebuild (the filter warm-starts multipliers by them); none without an id.
+  WallMap walls({Polygon::thick_segment(Vec2(-10, 0), Vec2(10, 0), 0.2)});
+  BarrierBuilder builder(walls, {1.0, 0.05, 1e-4});
+  std::vector<BarrierAgent> agents;
+  for (int k = 0; k < 12; ++k) {
+    BarrierAgent a = agent({-3.0 + 0.5 * k, 0.35 + 0.1 * (k % 3)}, {0.1 * (k % 2), -0.2});
+    a.id = 100 + k;
+    agents.push_back(a);
+  }
+  std::vector<LinearRow> rows;
+  builder.build(agents, rows);
+  const std::vector<std::uint64_t> keys = builder.row_keys();
+  ASSERT_EQ(keys.size(), rows.size());
+  std::set<std::uint64_t> distinct(keys.begin(), keys.end());
+  EXPECT_EQ(distinct.size(), keys.size());
+  EXPECT_EQ(distinct.count(BarrierBuilder::kNoRowKey), 0u);
+  bool pair = false, wall = false, speed = false;
+  for (const LinearRow& r : rows) (r.j != kNoAgent ? pair : (r.ai.y() != 0.0 && r.ai.x() == 0.0 ? wall : speed)) = true;
+  EXPECT_TRUE(pair && wall && speed);
+  builder.build(agents, rows);
+  EXPECT_EQ(builder.row_keys(), keys);
+  for (BarrierAgent& a : agents) a.id = -1;
+  builder.build(agents, rows);
+  for (const std::uint64_t k : builder.row_keys()) EXPECT_EQ(k, BarrierBuilder::kNoRowKey);
 }
 
 TEST(BarrierConstraints, RowsBeyondTheCutoffAreImpliedByTheInputBounds) {
@@ -262,7 +291,9 @@ TEST(BarrierConstraints, AHeldMarginStaysWhileTheStateLeavesItRoomAndNeverLeaves
     BarrierAgent ah = a, bh = b;  // the held margin as fixed bigger discs
     ah.radius += held;
     ah.delay = bh.delay = 0.0;
-    if (pair_barrier(ah, bh, p) >= 0.0) EXPECT_GE(pair_barrier(a, b, p, held), -1e-12) << t;
+    if (pair_barrier(ah, bh, p) >= 0.0) {
+      EXPECT_GE(pair_barrier(a, b, p, held), -1e-12) << t;
+    }
     // Inside the held margin's safe set (free space, after braking, beyond it): kept.
     const Vec2 dp = a.state.position - b.state.position;
     const double closing = dp.dot(a.state.velocity - b.state.velocity) / dp.norm();

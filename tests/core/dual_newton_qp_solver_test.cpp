@@ -253,5 +253,102 @@ TEST(KktCertificate, BoundHoldsOnRandomPerturbationsOfTheOptimum) {
   }
 }
 
+/// A ring of n agents, neighbours joined by pair rows that allow them to close by
+/// at most `slack` m/s^2, every nominal pointing to the centre at full strength: the
+/// compressed ring of a circle swap, every row active, multipliers of order n.
+QpProblem compressed_ring(int n, double slack = 0.001) {
+  QpProblem p;
+  const double step = 2.0 * M_PI / n;
+  for (int k = 0; k < n; ++k) {
+    p.u_hat.push_back(-Vec2(std::cos(k * step), std::sin(k * step)));
+    p.alpha.push_back(1.0);
+  }
+  for (int k = 0; k < n; ++k) {
+    const int j = (k + 1) % n;
+    const Vec2 d = Vec2(std::cos(k * step), std::sin(k * step)) - Vec2(std::cos(j * step), std::sin(j * step));
+    const Vec2 e = d / d.norm();
+    p.rows.push_back(pair_row(k, -e, j, e, slack));  // -e.(u_k - u_j) <= slack
+  }
+  return p;
+}
+
+TEST(DualNewtonQpSolver, SparseAndDenseNewtonSystemsGiveTheSameAnswer) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 10; ++trial) {
+    const QpProblem p = random_problem(rng, 60, 200);
+    DualNewtonOptions dense, sparse;
+    dense.dense_rows = 1 << 20;
+    sparse.dense_rows = 0;
+    std::vector<Vec2> ud, us;
+    std::vector<double> ld, ls;
+    DualNewtonQpSolver a(dense), b(sparse);
+    ASSERT_EQ(a.solve(p, ud, ld), DualNewtonStatus::Converged);
+    ASSERT_EQ(b.solve(p, us, ls), DualNewtonStatus::Converged);
+    EXPECT_LT(max_difference(ud, us), 1e-9) << "trial " << trial;
+    EXPECT_TRUE(check_kkt(p, us, ls).certified(kCertified));
+  }
+}
+
+TEST(DualNewtonQpSolver, AWarmStartReachesTheSameOptimum) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> jitter(0.5, 1.5);
+  for (int trial = 0; trial < 20; ++trial) {
+    const QpProblem p = random_problem(rng, 30, 90);
+    const Solved cold = solve(p);
+    ASSERT_EQ(cold.status, DualNewtonStatus::Converged);
+    std::vector<double> start = cold.lambda;  // last tick's multipliers, roughly
+    for (double& l : start) l *= jitter(rng);
+    const Solved warm = solve(p, start);
+    ASSERT_EQ(warm.status, DualNewtonStatus::Converged);
+    EXPECT_LT(max_difference(cold.u, warm.u), 1e-9);
+    EXPECT_TRUE(warm.kkt.certified(kCertified));
+  }
+}
+
+TEST(DualNewtonQpSolver, ExtendedPrecisionCertifiesACompressedRingThatDoubleRoundingCannot) {
+  // 200 agents pressed into a ring: every row active, multipliers summing to
+  // thousands, so double's rounding of the rows alone (1e-16 x |b|) puts the
+  // certificate's bound above 1e-6 although the answer agrees with Ipopt.
+  const QpProblem p = compressed_ring(200);
+  const Solved s = solve(p);
+  ASSERT_EQ(s.status, DualNewtonStatus::Converged);
+  EXPECT_GT(s.kkt.distance_bound, 1e-6) << "the double certificate is no longer limited by rounding: "
+                                           "this test no longer shows the refinement's need";
+  DualNewtonQpSolver solver;
+  std::vector<Vec2> u;
+  std::vector<double> lambda;
+  ASSERT_EQ(solver.solve(p, u, lambda), DualNewtonStatus::Converged);
+  std::vector<Vec2x> ux;
+  std::vector<long double> lx;
+  ASSERT_TRUE(solver.refine(p, lambda, ux, lx));
+  const KktReport refined = check_kkt_extended(p, ux, lx);
+  EXPECT_TRUE(refined.certified(kCertified)) << "bound " << refined.distance_bound;
+  EXPECT_LT(refined.distance_bound, 1e-7);
+  const QpResult ipopt = IpoptQpSolver().solve(p);
+  ASSERT_TRUE(ipopt.success);
+  std::vector<Vec2> rounded;
+  for (const Vec2x& v : ux) rounded.push_back(v.cast<double>());
+  EXPECT_LT(max_difference(rounded, ipopt.u), 1e-6);
+}
+
+TEST(KktCertificate, ExtendedPrecisionCheckAgreesWithTheDoubleOneOnSmallProblems) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    const QpProblem p = random_problem(rng, 5, 10);
+    const Solved s = solve(p);
+    ASSERT_TRUE(s.kkt.certified(kCertified));
+    std::vector<Vec2x> ux;
+    for (const Vec2& v : s.u) ux.push_back(v.cast<long double>());
+    const std::vector<long double> lx(s.lambda.begin(), s.lambda.end());
+    const KktReport x = check_kkt_extended(p, ux, lx);
+    EXPECT_TRUE(x.certified(kCertified));
+    EXPECT_NEAR(x.stationarity, s.kkt.stationarity, 1e-12);
+    EXPECT_NEAR(x.max_violation, s.kkt.max_violation, 1e-12);
+    // A wrong answer stays wrong in extended precision.
+    ux[0] += Vec2x(1e-4L, 0.0L);
+    EXPECT_FALSE(check_kkt_extended(p, ux, lx).certified(kCertified));
+  }
+}
+
 }  // namespace
 }  // namespace fleet

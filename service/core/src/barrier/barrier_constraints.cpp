@@ -157,7 +157,7 @@ double BarrierBuilder::cached_cutoff(double a, double closing_speed) {
 }
 
 namespace {
-constexpr std::uint64_t kNoKey = ~0ULL;
+constexpr std::uint64_t kNoKey = BarrierBuilder::kNoRowKey;
 /// A row's key across ticks: the pair of ids, or an id and a wall (high bit set).
 std::uint64_t pair_key(const BarrierAgent& a, const BarrierAgent& b) {
   if (a.id < 0 || b.id < 0) return kNoKey;
@@ -168,7 +168,17 @@ std::uint64_t wall_key(const BarrierAgent& a, std::uint32_t wall) {
   if (a.id < 0) return kNoKey;
   return static_cast<std::uint64_t>(a.id) << 32 | 0x80000000ULL | (wall & 0x7fffffffU);
 }
+/// The low word of wall 2^31 - 1 (scenarios hold far fewer walls) names the speed row.
+std::uint64_t speed_key(const BarrierAgent& a) {
+  if (a.id < 0) return kNoKey;
+  return static_cast<std::uint64_t>(a.id) << 32 | 0xffffffffULL;
+}
 }  // namespace
+
+void BarrierBuilder::push(LinearRow row, std::uint64_t key, std::vector<LinearRow>& rows) {
+  rows.push_back(row);
+  keys_.push_back(key);
+}
 
 double BarrierBuilder::held(std::uint64_t key) const {
   if (key == kNoKey || held_.empty()) return 0.0;
@@ -185,7 +195,7 @@ void BarrierBuilder::add_pair_row(std::int32_t i, std::int32_t j, const BarrierA
   const std::uint64_t key = pair_key(a, b);
   const double margin = delay_margin(a) + delay_margin(b) > 0.0 ? pair_margin(a, b, held(key)) : 0.0;
   hold(key, margin);
-  rows.push_back(pair_row(i, j, a, b, params_, margin));
+  push(pair_row(i, j, a, b, params_, margin), key, rows);
 }
 
 void BarrierBuilder::add_single_agent_rows(std::int32_t i, const BarrierAgent& a, double wall_range,
@@ -198,14 +208,15 @@ void BarrierBuilder::add_single_agent_rows(std::int32_t i, const BarrierAgent& a
     const bool inside = c.signed_distance < 0.0;
     const double margin = delayed ? wall_margin(a, c.closest, held(key), inside) : 0.0;
     hold(key, margin);
-    rows.push_back(wall_row(i, a, c.closest, params_, margin, inside));
+    push(wall_row(i, a, c.closest, params_, margin, inside), key, rows);
   }
   LinearRow speed;
-  if (speed_row(i, a, params_, speed)) rows.push_back(speed);
+  if (speed_row(i, a, params_, speed)) push(speed, speed_key(a), rows);
 }
 
 void BarrierBuilder::build(const std::vector<BarrierAgent>& agents, std::vector<LinearRow>& rows) {
   rows.clear();
+  keys_.clear();
   holding_.clear();
   build_rows(agents, rows);
   held_.swap(holding_);
@@ -248,6 +259,7 @@ void BarrierBuilder::build_rows(const std::vector<BarrierAgent>& agents, std::ve
 void BarrierBuilder::build_all_pairs(const std::vector<BarrierAgent>& agents,
                                      std::vector<LinearRow>& rows) {
   rows.clear();
+  keys_.clear();
   holding_.clear();
   for (std::size_t i = 0; i < agents.size(); ++i) {
     for (std::size_t j = i + 1; j < agents.size(); ++j)

@@ -1,12 +1,17 @@
 #include "fleet/qp/safety_filter.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "fleet/control/nominal_controller.hpp"
 
 namespace fleet {
 
 namespace {
+
+/// Components with at least this many rows are warm-started (chosen on
+/// fleet_bench_filter: below it the lookups cost more than the iterations they save).
+constexpr std::size_t kWarmRows = 16;
 
 /// True when no admissible input can violate the row: |a_i.u_i| <= |a_i| alpha_i.
 bool implied_by_discs(const LinearRow& r, const std::vector<BarrierAgent>& agents) {
@@ -22,11 +27,44 @@ SafetyFilter::SafetyFilter(const WallMap& walls, SafetyFilterParams params, Ipop
 
 void SafetyFilter::filter(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
                           FilterOutput& out) {
+  solve_components(agents, u_hat, out);
+  // This tick's multipliers are the next one's warm start; rows without them start at 0.
+  std::sort(warm_next_.begin(), warm_next_.end());
+  warm_.swap(warm_next_);
+  warm_next_.clear();
+}
+
+void SafetyFilter::drop_implied_rows(const std::vector<BarrierAgent>& agents) {
+  const std::vector<std::uint64_t>& keys = builder_.row_keys();
+  row_keys_.clear();
+  std::size_t kept = 0;
+  for (std::size_t r = 0; r < rows_.size(); ++r) {
+    if (implied_by_discs(rows_[r], agents)) continue;
+    rows_[kept++] = rows_[r];
+    row_keys_.push_back(keys[r]);
+  }
+  rows_.resize(kept);
+}
+
+double SafetyFilter::warm_multiplier(std::uint64_t key) const {
+  if (key == BarrierBuilder::kNoRowKey) return 0.0;
+  const auto it = std::lower_bound(warm_.begin(), warm_.end(), std::make_pair(key, 0.0),
+                                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  return it != warm_.end() && it->first == key ? it->second : 0.0;
+}
+
+void SafetyFilter::solve_components(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+                                    FilterOutput& out) {
   const std::size_t n = agents.size();
   out.u.resize(n);
   out.fallback.assign(n, false);
   out.stats = {};
-  if (rows_.capacity() < 16 * n) rows_.reserve(16 * n);  // grown once, not tick by tick
+  if (rows_.capacity() < 16 * n) {  // grown once, not tick by tick
+    rows_.reserve(16 * n);
+    row_keys_.reserve(16 * n);
+    warm_.reserve(16 * n);
+    warm_next_.reserve(16 * n);
+  }
   movable_.resize(n);
   local_.resize(n);
   // Without a binding row an agent's optimum is its nominal projected into its disc.
@@ -36,9 +74,7 @@ void SafetyFilter::filter(const std::vector<BarrierAgent>& agents, const std::ve
     out.u[i] = clamp_norm(u_hat[i], alpha);
   }
   builder_.build(agents, rows_);
-  rows_.erase(std::remove_if(rows_.begin(), rows_.end(),
-                             [&](const LinearRow& r) { return implied_by_discs(r, agents); }),
-              rows_.end());
+  drop_implied_rows(agents);
   out.stats.rows = static_cast<int>(rows_.size());
   if (std::none_of(rows_.begin(), rows_.end(), [&](const LinearRow& r) { return r.slack(out.u) < 0.0; }))
     return;
@@ -105,13 +141,58 @@ void SafetyFilter::extract(const std::vector<BarrierAgent>& agents, const std::v
 SafetyFilter::FastOutcome SafetyFilter::solve_fast(const std::vector<BarrierAgent>& agents,
                                                    const std::vector<Vec2>& u_hat, std::size_t c, FilterOutput& out) {
   extract(agents, u_hat, c, component_qp_);
-  fast_lambda_.clear();  // cold start
+  // Warm start: a row's multiplier of the last tick, if it had one. Any start >= 0
+  // converges to the same optimum; a good one saves the active-set search. Small
+  // components converge in a few iterations from 0 and skip the lookups.
+  const bool warm = components_.row_end(c) - components_.row_begin(c) >= kWarmRows;
+  fast_lambda_.clear();
+  for (std::size_t k = components_.row_begin(c); k < components_.row_end(c); ++k)
+    fast_lambda_.push_back(warm ? warm_multiplier(row_keys_[components_.row(k)]) : 0.0);
   const DualNewtonStatus status = fast_.solve(component_qp_, fast_u_, fast_lambda_);
+  const bool certified = status == DualNewtonStatus::Converged && certify(out);
+  // The next tick starts from these multipliers, certified or not: an iteration cut
+  // by its limit hands its progress on (Ipopt answers this tick meanwhile).
+  if (warm && (status == DualNewtonStatus::Converged || status == DualNewtonStatus::IterationLimit))
+    remember_multipliers(c);
   if (status == DualNewtonStatus::Infeasible) return FastOutcome::Infeasible;
-  if (status != DualNewtonStatus::Converged) return FastOutcome::Uncertified;
-  if (!check_kkt(component_qp_, fast_u_, fast_lambda_).certified(params_.certificate)) return FastOutcome::Uncertified;
+  if (!certified) return FastOutcome::Uncertified;
   write_back(c, fast_u_, 0, out);
   return FastOutcome::Certified;
+}
+
+void SafetyFilter::remember_multipliers(std::size_t c) {
+  for (std::size_t k = components_.row_begin(c); k < components_.row_end(c); ++k) {
+    const double l = fast_lambda_[k - components_.row_begin(c)];
+    const std::uint64_t key = row_keys_[components_.row(k)];
+    if (l > 0.0 && std::isfinite(l) && key != BarrierBuilder::kNoRowKey) warm_next_.emplace_back(key, l);
+  }
+}
+
+bool SafetyFilter::certify(FilterOutput& out) {
+  const KktReport plain = check_kkt(component_qp_, fast_u_, fast_lambda_);
+  if (plain.certified(params_.certificate)) return true;
+  // Feasibility is the applied (double) u's; only the distance bound is limited by
+  // double's rounding of the rows. Refined in long double, the candidate is certified
+  // there, and |u - u*| <= its bound + |u - u_x| (the rounding to double).
+  if (!plain.finite || plain.max_violation > params_.certificate.row_violation ||
+      plain.max_disc_excess > params_.certificate.disc_excess || plain.min_multiplier < 0.0)
+    return false;
+  if (!fast_.refine(component_qp_, fast_lambda_, refined_u_, refined_lambda_)) return false;
+  KktReport refined = check_kkt_extended(component_qp_, refined_u_, refined_lambda_);
+  long double rounding2 = 0.0L;
+  for (std::size_t i = 0; i < refined_u_.size(); ++i) {
+    const Vec2 applied = refined_u_[i].cast<double>();
+    rounding2 += (refined_u_[i] - applied.cast<long double>()).squaredNorm();
+    fast_u_[i] = applied;
+  }
+  refined.distance_bound += static_cast<double>(std::sqrt(rounding2));
+  if (!refined.certified(params_.certificate)) return false;
+  const KktReport applied = check_kkt(component_qp_, fast_u_, fast_lambda_);
+  for (std::size_t r = 0; r < refined_lambda_.size(); ++r) fast_lambda_[r] = static_cast<double>(refined_lambda_[r]);
+  const bool certified = applied.max_violation <= params_.certificate.row_violation &&
+                         applied.max_disc_excess <= params_.certificate.disc_excess;
+  out.stats.fast_refined += certified ? 1 : 0;
+  return certified;
 }
 
 void SafetyFilter::solve_with_ipopt(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,

@@ -95,6 +95,11 @@ class BarrierBuilder {
   void build(const std::vector<BarrierAgent>& agents, std::vector<LinearRow>& rows);
   /// The same rows for every pair (no cutoff, no grid): the monolithic reference.
   void build_all_pairs(const std::vector<BarrierAgent>& agents, std::vector<LinearRow>& rows);
+  /// One key per row of the last build, the same for the same constraint across ticks
+  /// (its pair of ids, id and wall, or id and speed limit); kNoRowKey where an agent
+  /// has no id. The filter warm-starts a row's multiplier by it.
+  const std::vector<std::uint64_t>& row_keys() const { return keys_; }
+  static constexpr std::uint64_t kNoRowKey = ~0ULL;
 
  private:
   double cached_cutoff(double a, double closing_speed);
@@ -103,6 +108,7 @@ class BarrierBuilder {
                              std::vector<LinearRow>& rows);
   void add_pair_row(std::int32_t i, std::int32_t j, const BarrierAgent& a, const BarrierAgent& b,
                     std::vector<LinearRow>& rows);
+  void push(LinearRow row, std::uint64_t key, std::vector<LinearRow>& rows);
   /// The margin a row held last tick (0 if none), and the one it takes now.
   double held(std::uint64_t key) const;
   void hold(std::uint64_t key, double margin);
@@ -115,6 +121,7 @@ class BarrierBuilder {
   std::vector<std::size_t> neighbours_;
   std::vector<WallContact> contacts_;
   std::vector<std::pair<std::pair<double, double>, double>> cutoffs_;
+  std::vector<std::uint64_t> keys_;
   /// Margins (m) the rows took, by pair or agent-and-wall key: last build's and this one's.
   std::unordered_map<std::uint64_t, double> held_, holding_;
 };

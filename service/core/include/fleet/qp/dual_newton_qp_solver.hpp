@@ -7,20 +7,28 @@
 // the bound-constrained dual (Bertsekas 1982) and returns u(lambda). Derivation,
 // convergence and the certificate that decides whether the answer is used:
 // docs/math.md. Allocation-free once its buffers have grown to a problem's size.
+#include <Eigen/SparseCholesky>
 #include <vector>
 
+#include "fleet/qp/kkt_certificate.hpp"
 #include "fleet/qp/qp_problem.hpp"
 
 namespace fleet {
 
 struct DualNewtonOptions {
-  int max_iterations = 60;
+  int max_iterations = 200;
   double tolerance = 1e-14;      ///< projected dual gradient: |s_r| (or violation) / (1 + |b_r|)
   double armijo = 1e-4;          ///< sufficient-decrease fraction of the line search
   int max_backtracks = 50;
   double ridge = 1e-12;          ///< relative ridge on the Newton matrix (dependent rows)
+  /// Adds this x the largest scaled projected-gradient entry to the diagonal of the
+  /// sparse Newton systems (a Levenberg-Marquardt term: it vanishes at the solution).
+  double residual_regularisation = 0.1;
   double bound_band = 1e-3;      ///< Bertsekas' epsilon: multipliers this small may be held at 0
   double max_multiplier = 1e8;   ///< beyond it the rows are taken to be infeasible
+  /// Newton systems over more free rows are factorised sparse (AMD-ordered Cholesky);
+  /// smaller ones dense. Chosen from fleet_bench_qp (docs/performance.md).
+  int dense_rows = 96;
 };
 
 /// Converged: the dual stopped (the answer still needs check_kkt). Infeasible: the rows
@@ -40,6 +48,17 @@ class DualNewtonQpSolver {
   /// Invalid (u empty) for mismatched sizes, indices out of range or non-finite data.
   DualNewtonStatus solve(const QpProblem& p, std::vector<Vec2>& u, std::vector<double>& lambda);
   int iterations() const { return iterations_; }
+  /// Newton systems factorised by the last solve (iterations plus re-solves).
+  int factorisations() const { return factorisations_; }
+
+  /// Iterative refinement of a converged solve in extended precision: the slacks of
+  /// u(lambda) are evaluated in long double and corrected by Newton steps on the rows
+  /// with lambda_r > 0 (the matrix in double: each step gains its accuracy again), so
+  /// that active rows hold to long double's rounding instead of double's. Writes the
+  /// refined multipliers and u(lambda) in long double; false when a step fails. Call
+  /// after solve() on the same problem, with the lambda it returned.
+  bool refine(const QpProblem& p, const std::vector<double>& lambda, std::vector<Vec2x>& u,
+              std::vector<long double>& lambda_x, int steps = 2);
 
   /// For lambda >= 0: -lambda^T b - sum_i alpha_i |(A^T lambda)_i|, the minimum of
   /// lambda^T (A u - b) over the discs, for lambda scaled to max_r lambda_r = 1. Positive
@@ -51,13 +70,33 @@ class DualNewtonQpSolver {
     std::int32_t row;
     bool second;  ///< the row's j side
   };
+  struct Progress {
+    double worst = 0.0;    ///< largest projected-gradient entry over 1 + |b_r|
+    double band = 0.0;     ///< |lambda - [lambda - s]_+|_inf (Bertsekas' epsilon)
+    double largest = 0.0;  ///< largest multiplier
+  };
+  static Progress projected_gradient(const QpProblem& p, const std::vector<double>& lambda,
+                                     const std::vector<double>& slack);
   double evaluate(const QpProblem& p, const std::vector<double>& lambda, std::vector<Vec2>& u,
                   std::vector<double>& slack);
   void build_incidence(const QpProblem& p);
+  void order_rows(const QpProblem& p);
+  /// u(lambda) and the slacks in long double; also sets the projection state (w_, e_,
+  /// scale_, projected_) in double for the Newton matrix, and slack_ rounded.
+  void evaluate_extended(const QpProblem& p, const std::vector<long double>& lambda, std::vector<Vec2x>& u,
+                         std::vector<long double>& slack);
   bool newton_direction(const QpProblem& p);
+  bool resolve_without_clipped(const QpProblem& p, const std::vector<double>& lambda, double& resolved_phi);
+  bool dense_direction(const QpProblem& p);
+  bool sparse_direction(const QpProblem& p);
+  /// Calls f(pa, pb, value) for each entry of A_F J A_F^T with pb >= pa (positions in free_).
+  template <class F>
+  void for_each_hessian_entry(const QpProblem& p, F&& f) const;
 
   DualNewtonOptions o_;
   int iterations_ = 0;
+  int factorisations_ = 0;
+  double regularisation_ = 0.0;
   // Per agent: w = u_hat - A^T lambda and the Jacobian of the disc projection at w,
   // kept as scale * (I - e e^T * projected): inside the disc I, outside it
   // (alpha/|w|)(I - e e^T) with e = w/|w|.
@@ -66,10 +105,23 @@ class DualNewtonQpSolver {
   std::vector<char> projected_;
   std::vector<double> slack_, trial_lambda_, trial_slack_, direction_;
   std::vector<Vec2> trial_u_;
+  std::vector<long double> slack_x_;
+  std::vector<double> resolved_lambda_, resolved_slack_, saved_direction_;
+  std::vector<Vec2> resolved_u_;
+  std::vector<std::int32_t> saved_free_, saved_position_;
   std::vector<std::int32_t> free_, position_;  ///< free rows; row -> position in free_ or -1
   std::vector<std::int32_t> agent_start_;
   std::vector<Incidence> incidence_;           ///< rows touching each agent (CSR)
   std::vector<double> hessian_, rhs_;          ///< the free rows' Newton system, dense
+  // The sparse system: within a solve its pattern depends only on the free rows, so
+  // the symbolic analysis (ordering, elimination tree) is redone only when they change.
+  std::vector<Eigen::Triplet<double>> triplets_;
+  Eigen::SparseMatrix<double> sparse_hessian_;
+  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> sparse_llt_;
+  std::vector<double> diagonal_;
+  std::vector<std::int32_t> order_;  ///< rows in the order free rows are numbered (order_rows)
+  std::vector<std::int32_t> analysed_free_;
+  bool analysed_ = false;
 };
 
 }  // namespace fleet

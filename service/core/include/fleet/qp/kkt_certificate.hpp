@@ -38,4 +38,13 @@ struct KktReport {
 KktReport check_kkt(const QpProblem& problem, const std::vector<Vec2>& u,
                     const std::vector<double>& lambda);
 
+/// The same check of a candidate held in extended precision (long double: a 64-bit
+/// significand on x86-64), evaluated in it. A component of hundreds of agents pressed
+/// together has multipliers of order 10-100 on every row, so in double the rows'
+/// rounding (1e-16 x |b| per row) alone makes c about 1e-12 and the bound 1e-6; in
+/// extended precision the same candidate's c is 1e-4 of that (docs/math.md, "Certificate").
+using Vec2x = Eigen::Matrix<long double, 2, 1>;
+KktReport check_kkt_extended(const QpProblem& problem, const std::vector<Vec2x>& u,
+                    const std::vector<long double>& lambda);
+
 }  // namespace fleet

@@ -70,6 +70,15 @@ class SafetyFilter : public CollisionAvoidance {
 
  private:
   enum class FastOutcome { Certified, Infeasible, Uncertified };
+  void solve_components(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, FilterOutput& out);
+  void drop_implied_rows(const std::vector<BarrierAgent>& agents);
+  /// The certificate of the fast path's answer in component_qp_, refined in extended
+  /// precision when double's rounding alone fails it; may replace fast_u_ by the
+  /// refined answer.
+  bool certify(FilterOutput& out);
+  /// Keeps component c's multipliers (fast_lambda_) for the next tick's warm start.
+  void remember_multipliers(std::size_t c);
+  double warm_multiplier(std::uint64_t key) const;
   FastOutcome solve_fast(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, std::size_t c,
                          FilterOutput& out);
   void solve_with_ipopt(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
@@ -83,6 +92,9 @@ class SafetyFilter : public CollisionAvoidance {
   DualNewtonQpSolver fast_;
   CouplingComponents components_;
   std::vector<LinearRow> rows_;
+  std::vector<std::uint64_t> row_keys_;     ///< BarrierBuilder::row_keys() of rows_
+  /// Row multipliers by key, sorted: the last tick's (warm starts) and this tick's.
+  std::vector<std::pair<std::uint64_t, double>> warm_, warm_next_;
   std::vector<char> movable_, violated_;
   std::vector<std::int32_t> local_;          ///< agent -> index in its component's problem
   std::vector<std::size_t> to_ipopt_;        ///< components for this tick's Ipopt call
@@ -90,6 +102,8 @@ class SafetyFilter : public CollisionAvoidance {
   QpProblem component_qp_, batch_qp_;
   std::vector<Vec2> fast_u_;
   std::vector<double> fast_lambda_;
+  std::vector<Vec2x> refined_u_;
+  std::vector<long double> refined_lambda_;
 };
 
 }  // namespace fleet

@@ -37,6 +37,7 @@ struct TickStats {
   int qp_solves = 0;          ///< components solved, by either path
   int fast_solves = 0;        ///< components whose fast-path answer was certified
   int fast_rejected = 0;      ///< fast-path answers that failed the certificate (then Ipopt)
+  int fast_refined = 0;       ///< of fast_solves: certified after refinement in extended precision
   int fast_infeasible = 0;    ///< components the fast path proved infeasible (they brake)
   int ipopt_components = 0;   ///< components solved by Ipopt (forced, too large, or rejected)
   int ipopt_calls = 0;        ///< Ipopt solves (a tick's Ipopt components share one)
