@@ -2,9 +2,10 @@
 // by the fast path (dual Newton + certificate) and by Ipopt. The components are
 // recorded from a generated 100-agent warehouse under SPGP (every component that
 // held a violated row during the first 200 ticks), so the mix is the real one.
-// The *Random/N pair is the worst case that sets SafetyFilterParams::max_fast_agents:
+// The *Random/N pair is the worst case behind SafetyFilterParams::max_fast_agents:
 // random components of N agents and 2N rows with many rows and discs active
-// (tests/core/qp_test_support.hpp), where the dense Newton system grows with N^3.
+// (tests/core/qp_test_support.hpp); their random pairs, unlike a crowd's neighbours,
+// give the sparse Newton system's factor the most fill.
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -125,14 +126,14 @@ void BM_DualNewtonRandom(benchmark::State& state) {
   state.counters["iterations"] = solver.iterations();
   state.counters["certified"] = certified;
 }
-BENCHMARK(BM_DualNewtonRandom)->Arg(10)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DualNewtonRandom)->Arg(10)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Arg(1600)->Unit(benchmark::kMillisecond);
 
 void BM_IpoptRandom(benchmark::State& state) {
   const QpProblem& p = random_component(static_cast<int>(state.range(0)));
   IpoptQpSolver solver;
   for (auto _ : state) benchmark::DoNotOptimize(solver.solve(p).u.data());
 }
-BENCHMARK(BM_IpoptRandom)->Arg(10)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IpoptRandom)->Arg(10)->Arg(50)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->Arg(1600)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

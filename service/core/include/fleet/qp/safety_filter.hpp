@@ -23,9 +23,10 @@ namespace fleet {
 struct SafetyFilterParams {
   BarrierParams barrier;
   QpSolverKind solver = QpSolverKind::Auto;
-  /// Auto: components with more agents go to Ipopt (chosen from measurements,
-  /// docs/performance.md).
-  std::size_t max_fast_agents = 400;
+  /// Auto: components with more agents go to Ipopt. With the sparse Newton system the
+  /// fast path is 50x cheaper than Ipopt at 1600 random agents (fleet_bench_qp,
+  /// docs/performance.md); the bound is the largest size measured, not a cost limit.
+  std::size_t max_fast_agents = 5000;
   DualNewtonOptions fast;
   /// The fast path's answer is used only within these (|u - u*| <= 1e-6 m/s^2).
   KktTolerances certificate{1e-9, 1e-12, 1e-6};
