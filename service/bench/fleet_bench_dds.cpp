@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -31,6 +32,7 @@
 #include "fleet/dds/convert.hpp"
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dds/profiles.hpp"
+#include "fleet/dds/teardown_guard.hpp"
 #include "fleet/dds/topics.hpp"
 #include "fleet/realtime/latency_log.hpp"
 #include "fleet/scenario/scenario_generator.hpp"
@@ -174,8 +176,11 @@ int hop_echo(int domain) {
 
 /// A third participant flooding the domain with states of made-up agent ids, at
 /// `rate` samples/s for `seconds` (the fault tests, deploy/netfault.sh). Prints what
-/// it sent.
+/// it sent, then leaves within the teardown bound: its writer's history of 200k
+/// samples took over ten minutes to delete in a clean-clone suite run (a lagging
+/// reader; teardown_guard.hpp), and the fault test waited on it.
 void flood(double rate, double seconds, int domain) {
+  std::optional<fleet::dds::TeardownGuard> teardown;  // outlives the DDS entities below
   fleet::dds::FleetParticipant p(domain, "fleet_bench_flood");
   auto states = p.state_writer();
   fleet::msg::AgentState s;
@@ -198,7 +203,7 @@ void flood(double rate, double seconds, int domain) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("flood    %llu states of %zu made-up ids in %.1f s (%.0f samples/s)\n",
               static_cast<unsigned long long>(sent), ids.size(), wall, static_cast<double>(sent) / wall);
-  std::fflush(stdout);
+  teardown.emplace("fleet_bench_dds", fleet::dds::kTeardownSeconds, 0);
 }
 
 void latency(const std::string& bin, const std::string& dir, std::size_t n, double seconds, int domain,

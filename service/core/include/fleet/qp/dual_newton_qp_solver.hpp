@@ -6,7 +6,8 @@
 // dual's gradient is the row slack s(lambda) = b - A u(lambda); the method solves
 // the bound-constrained dual (Bertsekas 1982) and returns u(lambda). Derivation,
 // convergence and the certificate that decides whether the answer is used:
-// docs/math.md. Allocation-free once its buffers have grown to a problem's size.
+// docs/math.md. Allocation-free once its buffers have grown to a problem's size, except
+// for the sparse Newton systems of large components (Eigen allocates their factors).
 #include <Eigen/SparseCholesky>
 #include <vector>
 
@@ -27,7 +28,8 @@ struct DualNewtonOptions {
   double bound_band = 1e-3;      ///< Bertsekas' epsilon: multipliers this small may be held at 0
   double max_multiplier = 1e8;   ///< beyond it the rows are taken to be infeasible
   /// Newton systems over more free rows are factorised sparse (AMD-ordered Cholesky);
-  /// smaller ones dense. Chosen from fleet_bench_qp (docs/performance.md).
+  /// smaller ones dense. Not tuned: below it the crowds of fleet_bench_filter never
+  /// reach the sparse path, above it the dense cubic cost dominates.
   int dense_rows = 96;
 };
 

@@ -39,7 +39,10 @@ class SafetyFilter : public CollisionAvoidance {
   SafetyFilter(const WallMap& walls, SafetyFilterParams params, IpoptQpOptions qp = {});
 
   /// u_hat[i] is agent i's nominal acceleration (m/s^2). Writes into `out`, reusing
-  /// its storage: in steady state a tick allocates nothing unless Ipopt runs.
+  /// its storage: in steady state a tick allocates nothing unless Ipopt or the sparse
+  /// path of a large component runs. Call once per tick, in tick order: large
+  /// components start from the multipliers their rows had on the previous call
+  /// (by BarrierAgent::id; the answer is the same from any start, docs/math.md).
   void filter(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, FilterOutput& out);
   FilterOutput filter(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat) {
     FilterOutput out;
