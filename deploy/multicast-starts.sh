@@ -14,7 +14,7 @@
 # b); once every Cyclone agent logs that its command reader matched the daemon's writer,
 # and a second more has passed, the daemon is stopped with SIGINT. A start is an abort
 # when the daemon exits with 134 (SIGABRT) or its log holds "Assertion". The Fast DDS
-# profile is deploy/fastdds/local_host.xml (SHM + UDPv4 whitelisted to 127.0.0.1) unless
+# profile is deploy/fastdds/local_host.xml (UDPv4 whitelisted to 127.0.0.1) unless
 # --profile names another.
 #
 # Why two Cyclone agents: the abort needs two matched readers of one daemon writer that

@@ -29,7 +29,7 @@ shift || true
 if [ ${#secure[@]} -gt 0 ]; then
   "$root/deploy/security/make-fleet-pki.sh" "$root/out/fleet-pki" --scenario "$scenario"
 fi
-# Keep the demo on this host (shared memory, UDP on 127.0.0.1; no multicast on the
+# Keep the demo on this host (UDP on 127.0.0.1; no multicast on the
 # LAN) unless the caller chose a Fast DDS profile.
 export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$root/deploy/fastdds/local_host.xml}"
 "$root/build/bin/fleet_scenario" check "$scenario"

@@ -84,6 +84,9 @@ class FleetRun {
   void kill_agent(std::size_t i, int sig = 9);
   /// Sends `sig` to agent i's process without waiting (SIGSTOP/SIGCONT).
   void signal_agent(std::size_t i, int sig);
+  /// The daemon's process id, -1 before start_daemon; agent i's (not with `swarm`).
+  pid_t daemon_pid() const { return daemon_; }
+  pid_t agent_pid(std::size_t i) const { return agents_.at(i); }
   /// Starts swarm process j of `swarm` (agents [j N / K, (j + 1) N / K)).
   void start_swarm(int j);
   /// The daemon, then every agent (one process each, or the swarm processes).

@@ -1,10 +1,10 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
-  Fast DDS 2.x profile for the fleet: UDPv4 only, shared memory OFF.
+  Fast DDS 2.x profile for the fleet: UDPv4 on every interface.
 
   Use on every participant of a fleet whose agents run on other hosts than the
-  daemon (or when /dev/shm cannot be shared, e.g. containers without a common
-  /dev/shm). All traffic, same-host traffic included, goes through UDP sockets.
+  daemon. All traffic, same-host traffic included, goes through UDP sockets (fleet
+  programs use no shared memory in any case: docs/remote-hosts.md, "Transports").
   Discovery: standard multicast SPDP on 239.255.0.1, port 7400 + 250 * domain.
   If multicast does not cross the network, use udp_only_peers.xml (initial peers)
   or the discovery-server pair ds_server.xml / ds_client.xml instead.
@@ -31,7 +31,7 @@
         <userTransports>
           <transport_id>fleet_udpv4</transport_id>
         </userTransports>
-        <!-- Without this the builtin SHM + UDPv4 transports are added as well. -->
+        <!-- Without this Fast DDS adds its builtin transports as well. -->
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>

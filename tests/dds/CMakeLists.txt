@@ -6,7 +6,8 @@ gtest_discover_tests(dds_unit_tests DISCOVERY_TIMEOUT 60)
 # DDS integration tests: real daemon and agent processes, one domain id per test.
 add_executable(dds_integration_tests dds_integration_test.cpp)
 target_link_libraries(dds_integration_tests PRIVATE fleet_launch_lib GTest::gtest_main)
-target_compile_definitions(dds_integration_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}")
+target_compile_definitions(dds_integration_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}"
+  FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(dds_integration_tests fleet_daemon fleet_agent)
 gtest_discover_tests(dds_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds)
 

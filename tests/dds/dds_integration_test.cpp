@@ -172,6 +172,61 @@ TEST_F(DdsTest, AnAgentHeldStaleInLockstepRejoinsAndArrives) {
   EXPECT_NE(text.find("is back at"), std::string::npos) << "the agent was never held stale: the test proves nothing";
 }
 
+/// Whether process `pid` maps any of Fast DDS's shared-memory files (segments, port queues).
+bool maps_shared_memory(pid_t pid) {
+  return read_text("/proc/" + std::to_string(pid) + "/maps").find("/dev/shm/fastrtps") != std::string::npos;
+}
+
+// The cause of the test above's failures, removed: a process stopped while one of its
+// threads held the lock of its shared-memory port queue blocked the daemon's write into it
+// (Fast DDS 2.9 takes that lock without a timeout), so the daemon's loop, and every other
+// agent's commands, stopped with it (about one run in six, with local_host.xml offering
+// shared memory). Fleet programs use no shared memory, whatever their profile offers, and a
+// profile with nothing else is refused by name.
+TEST_F(DdsTest, FleetProgramsUseNoSharedMemoryEvenWhenTheProfileOffersIt) {
+  const std::string dir = scratch_dir("no_shm");
+  const std::string transports = R"(<transport_descriptor><transport_id>shm</transport_id><type>SHM</type></transport_descriptor>)";
+  const std::string udp = R"(<transport_descriptor><transport_id>lo</transport_id><type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList></transport_descriptor>)";
+  auto profile = [](const std::string& descriptors, const std::string& ids) {
+    return R"(<?xml version="1.0" encoding="UTF-8" ?><dds><profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+      <transport_descriptors>)" + descriptors + R"(</transport_descriptors>
+      <participant profile_name="p" is_default_profile="true"><rtps><userTransports>)" + ids +
+           R"(</userTransports><useBuiltinTransports>false</useBuiltinTransports></rtps></participant></profiles></dds>)";
+  };
+  const std::string both = write_file(dir + "/shm_and_udp.xml",
+                                      profile(transports + udp, "<transport_id>shm</transport_id><transport_id>lo</transport_id>"));
+  const std::string only = write_file(dir + "/shm_only.xml", profile(transports, "<transport_id>shm</transport_id>"));
+
+  // Children inherit the profile; this process's recorder reads it at its first participant.
+  ASSERT_EQ(setenv("FASTRTPS_DEFAULT_PROFILES_FILE", both.c_str(), 1), 0);
+  const Scenario s = load_scenario(scenario_path("hallway"));
+  {
+    FleetRun run(s, options(scenario_path("hallway"), 130, dir));
+    run.start_all();
+    ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 20 && run.latest_tick(1) >= 20; }, 60.0))
+        << "logs in " << dir;
+    EXPECT_FALSE(maps_shared_memory(run.daemon_pid())) << "the daemon maps a shared-memory file";
+    EXPECT_FALSE(maps_shared_memory(run.agent_pid(0))) << "agent a maps a shared-memory file";
+    EXPECT_FALSE(maps_shared_memory(getpid())) << "the recorder maps a shared-memory file";
+    EXPECT_TRUE(run.poll_until([&] { return run.all_arrived(); }, 60.0)) << "logs in " << dir;
+    run.shutdown();
+  }
+  EXPECT_NE(read_text(dir + "/daemon.log").find("shared-memory transport is not used"), std::string::npos);
+
+  ASSERT_EQ(setenv("FASTRTPS_DEFAULT_PROFILES_FILE", only.c_str(), 1), 0);
+  // Bounded: were the profile accepted, the daemon would wait for its agents for ever.
+  const std::string log = dir + "/shm_only.log";
+  const int rc = std::system(("timeout 30 " + std::string(FLEET_BIN_DIR) + "/fleet_daemon " + scenario_path("hallway") +
+                              " --domain " + std::to_string(test_domain(130)) + " >" + log + " 2>&1")
+                                 .c_str());
+  ASSERT_EQ(setenv("FASTRTPS_DEFAULT_PROFILES_FILE", kTestProfile.c_str(), 1), 0);
+  ASSERT_TRUE(WIFEXITED(rc));
+  EXPECT_NE(WEXITSTATUS(rc), 0);
+  EXPECT_NE(WEXITSTATUS(rc), 124) << "the daemon ran on a profile of shared memory only";
+  EXPECT_NE(read_text(log).find("no transport but shared memory"), std::string::npos) << read_text(log);
+}
+
 TEST_F(DdsTest, RestartedDaemonRecoversAgentsAndGoals) {
   const Scenario s = load_scenario(scenario_path("intersection"));
   const std::string dir = scratch_dir("restart");

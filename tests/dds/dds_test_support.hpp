@@ -17,7 +17,7 @@
 namespace fleet::test {
 
 /// Every DDS test process (and, by inheritance, the daemon and agents it starts)
-/// keeps its traffic on this host: shared memory and UDP on 127.0.0.1, no
+/// keeps its traffic on this host: UDP on 127.0.0.1, no
 /// multicast on the LAN. Set at static initialisation, before any participant;
 /// a profile the user chose with FASTRTPS_DEFAULT_PROFILES_FILE wins.
 inline const std::string kTestProfile = dds::use_profile_unless_set(dds::local_host_profile());
@@ -28,7 +28,7 @@ inline std::string scenario_path(const std::string& name) {
 
 /// Added to every test's domain id (FLEET_TEST_DOMAIN_OFFSET, default 0): two
 /// checkouts that run the DDS suite on one machine at once must use different
-/// offsets (ids stay within 0-232: the tests use 101-116 and 121-129, and
+/// offsets (ids stay within 0-232: the tests use 101-130, 132 and 170, and
 /// TCP ports 18000 + domain for the web view), or their fleets meet.
 inline int domain_offset() {
   const char* v = std::getenv("FLEET_TEST_DOMAIN_OFFSET");
@@ -71,7 +71,8 @@ inline Exit run_program(const std::string& args, const std::string& log) {
 }
 #endif
 
-/// Shared-memory segments of killed processes are left in /dev/shm; remove them.
+/// Shared-memory segments of killed processes are left in /dev/shm; remove them
+/// (fleet programs use none, but a plain Fast DDS participant of a test may).
 inline void clean_shared_memory() {
   if (std::system("command -v fastdds >/dev/null 2>&1") == 0)
     (void)std::system("fastdds shm clean >/dev/null 2>&1");

@@ -9,6 +9,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/UDPv6TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <spdlog/spdlog.h>
 
 #include <deque>
@@ -36,6 +37,37 @@ void select_unicast_first(edds::DomainParticipantQos& qos) {
         std::dynamic_pointer_cast<frtps::UDPv6TransportDescriptor>(d))
       d = std::make_shared<UnicastFirstTransportDescriptor>(d);
 }
+
+// A process stopped while one of its threads holds the lock of its shared-memory port
+// queue (SIGSTOP, Ctrl-Z, a debugger, a paused container) blocks every writer that pushes
+// into that queue for as long as it stays stopped: Fast DDS 2.9's shared-memory transport
+// takes the peer port's mutex without a timeout (SharedMemGlobal::Port::try_push). A
+// stopped agent froze the daemon's loop, and with it the commands of every other agent, in
+// about one run of six of DdsTest.AnAgentHeldStaleInLockstepRejoinsAndArrives. So no fleet
+// participant uses shared memory, whatever the profile says; on one host UDP on the
+// loopback interface measured the same latency (docs/remote-hosts.md, "Transports").
+// Returns whether the profile itself named a shared-memory transport.
+bool drop_shared_memory(edds::DomainParticipantQos& qos) {
+  namespace frtps = eprosima::fastdds::rtps;
+  auto& transports = qos.transport().user_transports;
+  const std::size_t before = transports.size();
+  transports.erase(std::remove_if(transports.begin(), transports.end(),
+                                  [](const std::shared_ptr<frtps::TransportDescriptorInterface>& d) {
+                                    return std::dynamic_pointer_cast<frtps::SharedMemTransportDescriptor>(d) != nullptr;
+                                  }),
+                   transports.end());
+  const bool named = transports.size() != before;
+  if (qos.transport().use_builtin_transports) {  // Fast DDS's builtin pair: UDPv4 and shared memory
+    qos.transport().use_builtin_transports = false;
+    transports.push_back(std::make_shared<frtps::UDPv4TransportDescriptor>());
+  }
+  if (transports.empty())
+    throw std::runtime_error("the Fast DDS profile (FASTRTPS_DEFAULT_PROFILES_FILE) has no transport but shared "
+                             "memory, which fleet programs do not use (docs/remote-hosts.md, \"Transports\"): add a "
+                             "UDPv4 transport, as deploy/fastdds/local_host.xml has");
+  return named;
+}
+
 edds::TypeSupport type_of(TopicId t) {
   switch (t) {
     case TopicId::World: return edds::TypeSupport(new msg::WorldPubSubType());
@@ -210,6 +242,9 @@ FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int c
   // default QoS copied below would not include the XML default profile.
   factory->load_profiles();
   edds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  if (drop_shared_memory(qos))
+    spdlog::info("{}: the profile's shared-memory transport is not used (a stopped peer process would block "
+                 "our writers); UDP carries same-host traffic", name);
   select_unicast_first(qos);
   qos.name(name);
   auto& discovery = qos.wire_protocol().builtin.discovery_config;

@@ -150,8 +150,10 @@ class FleetParticipant {
  public:
   /// Joins `domain_id` (0-232) with every resource limit sized for `capacity`
   /// agents (topics.hpp). Transports and discovery come from the Fast DDS XML
-  /// profile named by FASTRTPS_DEFAULT_PROFILES_FILE, when set; the participant
-  /// lease is lowered to 2 s so that dead peers are purged quickly. With
+  /// profile named by FASTRTPS_DEFAULT_PROFILES_FILE, when set, except shared
+  /// memory, which is never used (a stopped peer blocks its writers: see
+  /// drop_shared_memory); the participant lease is lowered to 2 s so that dead
+  /// peers are purged quickly. With
   /// `security` enabled the participant authenticates with its credentials,
   /// encrypts, and places its endpoints in the partitions of its role (security.hpp).
   /// Throws std::runtime_error when the credentials are bad (naming the file) or the

@@ -8,7 +8,7 @@
 namespace fleet::dds {
 
 /// Absolute path of deploy/fastdds/local_host.xml in the source tree this was
-/// built from: shared memory plus UDPv4 on 127.0.0.1 only.
+/// built from: UDPv4 on 127.0.0.1 only.
 const char* local_host_profile();
 
 /// Sets FASTRTPS_DEFAULT_PROFILES_FILE to `path` unless the user has already set
