@@ -120,10 +120,10 @@ void DualNewtonQpSolver::order_rows(const QpProblem& p) {
         triplets_.emplace_back(incidence_[static_cast<std::size_t>(b)].row, incidence_[static_cast<std::size_t>(a)].row, 1.0);
   }
   for (std::size_t r = 0; r < m; ++r) triplets_.emplace_back(r, r, 1.0);
-  sparse_hessian_.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
-  sparse_hessian_.setFromTriplets(triplets_.begin(), triplets_.end());
+  row_graph_.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
+  row_graph_.setFromTriplets(triplets_.begin(), triplets_.end());
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> permutation;
-  Eigen::AMDOrdering<int>()(sparse_hessian_.selfadjointView<Eigen::Lower>(), permutation);
+  Eigen::AMDOrdering<int>()(row_graph_.selfadjointView<Eigen::Lower>(), permutation);
   for (std::size_t k = 0; k < m; ++k) order_[k] = permutation.indices()[static_cast<Eigen::Index>(k)];
 }
 
@@ -143,7 +143,7 @@ void DualNewtonQpSolver::for_each_hessian_entry(const QpProblem& p, F&& f) const
       for (auto b = agent_start_[i]; b < agent_start_[i + 1]; ++b) {
         const Incidence& eb = incidence_[static_cast<std::size_t>(b)];
         const std::int32_t pb = position_[static_cast<std::size_t>(eb.row)];
-        if (pb < 0 || pb < pa) continue;  // lower triangle: (pb, pa) with pb >= pa
+        if (pb < 0 || pb < pa) continue;  // each pair once, pb >= pa
         const LinearRow& rb = p.rows[static_cast<std::size_t>(eb.row)];
         f(pa, pb, t.dot(eb.second ? rb.aj : rb.ai));
       }
@@ -187,7 +187,7 @@ bool DualNewtonQpSolver::sparse_direction(const QpProblem& p) {
   // alpha_i = 0, fixed within a solve); every diagonal entry exists (the ridge).
   for_each_hessian_entry(p, [&](std::int32_t pa, std::int32_t pb, double v) {
     if (pa == pb) diagonal_[static_cast<std::size_t>(pa)] += v;
-    else triplets_.emplace_back(pb, pa, v);
+    else triplets_.emplace_back(pa, pb, v);  // upper triangle: row pa <= column pb
   });
   double max_diag = 0.0;
   for (const double d : diagonal_) max_diag = std::max(max_diag, d);

@@ -9,8 +9,9 @@ namespace fleet {
 
 namespace {
 
-/// Components with at least this many rows are warm-started (chosen on
-/// fleet_bench_filter: below it the lookups cost more than the iterations they save).
+/// Components with at least this many rows are warm-started: small ones converge
+/// from cold in a few dense iterations, where the key lookups would be most of the
+/// saving. A judgement, not swept (warm and cold give the same answers).
 constexpr std::size_t kWarmRows = 16;
 
 /// True when no admissible input can violate the row: |a_i.u_i| <= |a_i| alpha_i.

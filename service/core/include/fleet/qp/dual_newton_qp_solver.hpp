@@ -117,9 +117,16 @@ class DualNewtonQpSolver {
   std::vector<double> hessian_, rhs_;          ///< the free rows' Newton system, dense
   // The sparse system: within a solve its pattern depends only on the free rows, so
   // the symbolic analysis (ordering, elimination tree) is redone only when they change.
+  // The upper triangle, with Eigen::Index indices and NaturalOrdering<Eigen::Index>:
+  // Eigen 3.4's SimplicialLLT then factorises the matrix in place; with a lower
+  // triangle, or int indices (its test for "no ordering" is NaturalOrdering<Index>),
+  // it copied the matrix once per analysis and once per factorisation (9% of a
+  // 200-agent crowd's solve under perf).
+  using SparseSystem = Eigen::SparseMatrix<double, Eigen::ColMajor, Eigen::Index>;
   std::vector<Eigen::Triplet<double>> triplets_;
-  Eigen::SparseMatrix<double> sparse_hessian_;
-  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> sparse_llt_;
+  Eigen::SparseMatrix<double> row_graph_;  ///< order_rows' adjacency of rows
+  SparseSystem sparse_hessian_;
+  Eigen::SimplicialLLT<SparseSystem, Eigen::Upper, Eigen::NaturalOrdering<Eigen::Index>> sparse_llt_;
   std::vector<double> diagonal_;
   std::vector<std::int32_t> order_;  ///< rows in the order free rows are numbered (order_rows)
   std::vector<std::int32_t> analysed_free_;
