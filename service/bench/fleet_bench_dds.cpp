@@ -188,11 +188,13 @@ void flood(double rate, double seconds, int domain) {
   for (int i = 0; i < 1000; ++i) ids.push_back("flood_" + std::to_string(i));
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t sent = 0;
-  for (;;) {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (elapsed >= seconds) break;
-    // Catch up to the rate, then sleep a millisecond.
+  auto since_start = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  for (double elapsed = 0.0; elapsed < seconds; elapsed = since_start()) {
+    // Catch up to the rate, then sleep a millisecond. A write can block (a reliable
+    // reader that lags): the clock is read again every 64 samples, so that the flood
+    // ends on time (it once went on for 126 s of a 10 s flood).
     for (; static_cast<double>(sent) < rate * elapsed; ++sent) {
+      if (sent % 64 == 63 && since_start() >= seconds) break;
       s.agent_id(ids[sent % ids.size()]);
       s.position(fleet::dds::to_msg(Vec2(0.01 * static_cast<double>(sent % 500), 1.0)));
       s.tick(sent);
