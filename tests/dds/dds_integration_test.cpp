@@ -316,6 +316,10 @@ run: {time_limit: 60, seed: 1}
     return [fragment](const std::string& r) { return r.find(fragment) != std::string::npos; };
   };
   auto accepted = [](const std::string& r) { return r.find("rejected") == std::string::npos; };
+  // A first state that fails a check does not fix a joiner's start (issue 25: it used to,
+  // and every genuine state after it failed the reach check); the next good one does.
+  EXPECT_TRUE(until("ghost", says("first state rejected: position (1e+300, 1e+300) is outside"),
+                    [&] { send_state("ghost", Vec2(1e300, 1e300), 1); }));
   EXPECT_TRUE(until("ghost", says("joined at (-2, 2)"), [&] { send_state("ghost", Vec2(-2, 2), 1); }));
   EXPECT_TRUE(until("nobody", says("unknown agent id"), [&] { send_state("nobody", Vec2(1, 1), 1); }));
   // An expected agent's first state must be where its tick allows (here: 8 m from its

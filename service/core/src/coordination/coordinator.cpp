@@ -192,6 +192,23 @@ std::size_t Coordinator::join(const std::string& id, const Vec2& at, double now)
   return i;
 }
 
+std::string Coordinator::implausible_join(const Announcement& a, const StateReport& m, double now) const {
+  std::string why;
+  if (!is_finite(m.position) || !is_finite(m.velocity)) {
+    why = "non-finite position or velocity";
+  } else {
+    AgentSpec spec;
+    spec.radius = a.radius;
+    spec.max_accel = a.max_accel;
+    spec.max_speed = a.max_speed;
+    spec.start = spec.goal = m.position;
+    const Slot none;  // no state yet: only the checks of a first state apply
+    why = implausible(none, spec, m, now, false);
+  }
+  if (why.empty()) return why;
+  return "first state rejected: " + why + "; the agent joins with its first state that passes the checks";
+}
+
 std::string Coordinator::implausible(const Slot& s, const AgentSpec& spec, const StateReport& m, double now,
                                      bool renumbered) const {
   std::ostringstream os;
@@ -276,8 +293,14 @@ Coordinator::Intake Coordinator::receive_state(const StateReport& m, double now,
       if (reason) *reason = why;
       return Intake::Unknown;
     };
-    if (!pending_joins_.count(m.agent_id)) return unknown("unknown agent id: publish AgentInfo first");
-    if (!is_finite(m.position)) return unknown("first state rejected: non-finite position");
+    auto pj = pending_joins_.find(m.agent_id);
+    if (pj == pending_joins_.end()) return unknown("unknown agent id: publish AgentInfo first");
+    // A joiner's start is where its first state puts it, so only a state of the
+    // process that announced it, and one that passes every check, may put it there:
+    // a refused one would have fixed the start for good, and every genuine state
+    // after it would have failed the reach check (issue 25).
+    if (pj->second.sender != m.sender) return Intake::Ignored;
+    if (const std::string why = implausible_join(pj->second, m, now); !why.empty()) return unknown(why);
     join(m.agent_id, m.position, now);
     it = index_.find(m.agent_id);
   }

@@ -160,9 +160,11 @@ class Coordinator {
   enum class Intake {
     Accepted,
     Refused,  ///< implausible or not finite: the reason is the agent's status reason
-    Ignored,  ///< from a second process carrying a live agent's id
-    Unknown,  ///< an id never announced (or a first state without a position): `reason`
-              ///< is for the caller's rejection status
+    Ignored,  ///< from a second process carrying a live agent's id (or a joiner's
+              ///< id, from another process than the one that announced it)
+    Unknown,  ///< an id never announced, or a joiner's first state that fails a check
+              ///< (it stays waiting for a good one): `reason` is for the caller's
+              ///< rejection status
   };
   /// A state sample received at `now`.
   Intake receive_state(const StateReport& s, double now, std::string* reason = nullptr);
@@ -225,6 +227,8 @@ class Coordinator {
     if (log_) log_(level, line);
   }
   std::size_t join(const std::string& id, const Vec2& at, double now);
+  /// Why a pending joiner's first state cannot fix its start (empty: it can).
+  std::string implausible_join(const Announcement& a, const StateReport& m, double now) const;
   /// `renumbered`: the robot's ticks are in a newer numbering than its last state's.
   std::string implausible(const Slot& s, const AgentSpec& spec, const StateReport& m, double now,
                           bool renumbered = false) const;
