@@ -423,6 +423,8 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
   if (!options_.coordinator.lockstep)
     spdlog::info("real-time budget: {} ticks, {} overruns, on-time ratio {:.4f}", schedule.ticks(),
                  schedule.overruns(), schedule.on_time_ratio());
+  if (participant_.secured())
+    spdlog::info("DDS Security: {} remote participants failed authentication", participant_.authentication_failures());
   return 0;
 }
 

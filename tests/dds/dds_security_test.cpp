@@ -271,6 +271,12 @@ TEST_F(DdsTest, SecuredLockstepRunIsTheSimulatorsDespiteOutsiders) {
     const std::string text = read_text(dir + log);
     EXPECT_EQ(text.find("deadlocked"), std::string::npos) << log << " commanded the fleet: " << text;
   }
+  // The knocking leaves a trace (issue 25): the secured daemon names the participants it
+  // refused, and counts them.
+  const std::string daemon = read_text(dir + "/daemon.log");
+  EXPECT_NE(daemon.find("failed authentication (no certificate of this fleet's CA"), std::string::npos) << daemon;
+  EXPECT_EQ(daemon.find("DDS Security: 0 remote participants failed authentication"), std::string::npos) << daemon;
+  EXPECT_NE(daemon.find("remote participants failed authentication"), std::string::npos) << daemon;
 }
 
 // Agent a's certificate (a compromised robot): it may not publish a state for b, nor

@@ -14,6 +14,7 @@
 
 #include <deque>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 
 #include "FleetMsgsPubSubTypes.h"
@@ -193,11 +194,31 @@ class ParticipantCounter : public edds::DomainParticipantListener {
     }
   }
 
+#if HAVE_SECURITY
+  // A remote participant that could not authenticate (no certificate, another CA's, a
+  // failed handshake) matches nothing of ours; without this line it left no trace.
+  void onParticipantAuthentication(edds::DomainParticipant*,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+    if (info.status != Info::UNAUTHORIZED_PARTICIPANT) return;
+    const std::uint64_t n = ++auth_failures_;
+    if (!auth_log_.ready()) return;
+    std::ostringstream guid;
+    guid << info.guid.guidPrefix;
+    spdlog::warn("{}: participant {} failed authentication (no certificate of this fleet's CA, or its handshake "
+                 "failed): it is ignored; {} such failure{} so far",
+                 name_, guid.str(), n, n == 1 ? "" : "s");
+  }
+#endif
+  std::uint64_t authentication_failures() const { return auth_failures_.load(); }
+
  private:
   std::string name_;
   int limit_;
   bool track_writers_;
   std::atomic<int> count_{0};
+  std::atomic<std::uint64_t> auth_failures_{0};
+  RateLimit auth_log_;
   mutable std::mutex m_;
   std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> writers_;
 };
@@ -354,6 +375,10 @@ Writer<msg::AgentCommand> FleetParticipant::command_writer_for(const std::string
     throw std::runtime_error("DDS Security: identity '" + security_.identity + "' may not publish commands for '" +
                              id + "' (its permissions)");
   return Writer<msg::AgentCommand>(w, h, 1);
+}
+
+std::uint64_t FleetParticipant::authentication_failures() const {
+  return listeners_->participants->authentication_failures();
 }
 
 Origin FleetParticipant::origin_of(const edds::SampleInfo& info, const std::string& id) const {

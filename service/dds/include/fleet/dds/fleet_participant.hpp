@@ -181,6 +181,9 @@ class FleetParticipant {
   /// read its commands); without, the shared `shared` writer.
   Writer<msg::AgentCommand> command_writer_for(const std::string& id, const Writer<msg::AgentCommand>& shared);
   bool secured() const { return security_.enabled(); }
+  /// Secured: remote participants refused by authentication so far (each also a
+  /// rate-limited log line naming its GUID prefix).
+  std::uint64_t authentication_failures() const;
   /// The Fast DDS participant, for adapters of this library that add topics of other
   /// types on the same domain (ros2_mirror.hpp).
   eprosima::fastdds::dds::DomainParticipant* native() const { return participant_; }
