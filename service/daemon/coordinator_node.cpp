@@ -269,7 +269,7 @@ void CoordinatorNode::update_view(const msg::TickDiagnostics& d) {
     agents.push_back(std::move(a));
   }
   web_->view().publish(d.tick(), static_cast<double>(d.tick()) * scenario_.controller.dt, std::move(agents),
-                       diagnostics_view(d, options_.coordinator.lockstep), now);
+                       diagnostics_view(d, options_.coordinator.lockstep, participant_.secured()), now);
 }
 
 void CoordinatorNode::listen_to_states_of(const std::string& id) {

@@ -40,7 +40,7 @@ http::ViewServerOptions server_options(const WebViewOptions& o) {
 
 }  // namespace
 
-http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool lockstep) {
+http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool lockstep, bool secured) {
   http::DiagnosticsView v;
   v.tick = d.tick();
   v.period = d.period();
@@ -58,6 +58,7 @@ http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool locks
   v.violations = d.violations();
   v.violations_active = d.violations_active();
   v.lockstep = lockstep;
+  v.secured = secured;
   return v;
 }
 

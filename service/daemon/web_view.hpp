@@ -36,7 +36,7 @@ class DaemonWebView {
 };
 
 /// A tick's diagnostics sample as the view shows it.
-http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool lockstep);
+http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool lockstep, bool secured);
 
 /// The token in `path`: its first line, without surrounding blanks; throws naming
 /// the file when it is missing, unreadable, empty or shorter than 16 characters.

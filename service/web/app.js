@@ -634,7 +634,8 @@
       setText(span, text);
       span.dataset.value = v === undefined ? '' : String(v);
       const warn = (f === 'stale_agents' || f === 'fallbacks' || f === 'overruns' || f === 'violations' || f === 'violations_active') ? isNum(v) && v > 0
-        : f === 'on_time_ratio' ? isNum(v) && v < 0.95 : false;
+        : f === 'on_time_ratio' ? isNum(v) && v < 0.95
+        : f === 'secured' ? v === false : false;
       span.classList.toggle('warn', warn);
     }
   }

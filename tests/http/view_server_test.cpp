@@ -111,7 +111,9 @@ TEST_F(ViewServerTest, ServesThePageTheWorldTheAgentsAndTheDiagnostics) {
   EXPECT_EQ(agents["agents"][0]["goal"], json::array({3.0, 0.0}));
   EXPECT_TRUE(agents["agents"][0]["pseudo_goal"].is_null());
   EXPECT_EQ(agents["agents"][0]["path"].size(), 2u);
-  EXPECT_EQ(json::parse(c.Get("/api/diagnostics")->body)["compute_ms"], 0.5);
+  const json diagnostics = json::parse(c.Get("/api/diagnostics")->body);
+  EXPECT_EQ(diagnostics["compute_ms"], 0.5);
+  EXPECT_EQ(diagnostics["secured"], false) << "the view must say that the fleet is open to anyone on the domain";
   const auto missing = c.Get("/api/nothing");
   EXPECT_EQ(missing->status, 404);
   EXPECT_NE(missing->body.find("no such resource"), std::string::npos);

@@ -282,6 +282,14 @@ FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int c
                              security_.dir + " on domain " + std::to_string(domain_id) +
                              " (Fast DDS's error above says why; the governance and permissions must cover the domain)");
   if (!participant_) throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain_id));
+  if (!security_.enabled()) {  // once per process, however many participants it makes
+    static std::once_flag said;
+    std::call_once(said, [&] {
+      spdlog::warn("{}: DDS Security is off: any process that joins domain {} can read this fleet and command its "
+                   "robots (--security: docs/security.md)",
+                   name, domain_id);
+    });
+  }
   // Every fleet participant can evaluate id-set filters, so a writer filters for
   // its readers (an agent gets only its own commands).
   participant_->register_content_filter_factory(kIdSetFilterClass, &filter_factory_);

@@ -42,7 +42,8 @@ std::string diagnostics_json(const DiagnosticsView& d) {
                         {"oldest_state_ms", d.oldest_state_ms},
                         {"violations", d.violations},
                         {"violations_active", d.violations_active},
-                        {"lockstep", d.lockstep}}
+                        {"lockstep", d.lockstep},
+                        {"secured", d.secured}}
       .dump();
 }
 

@@ -43,6 +43,7 @@ struct DiagnosticsView {
   std::uint64_t violations = 0;          ///< overlaps seen in received states, so far
   std::uint32_t violations_active = 0;   ///< of them, going on now
   bool lockstep = false;
+  bool secured = false;  ///< the daemon runs with DDS Security (else anyone on the domain can command)
 };
 
 /// The JSON of /api/agents and /api/diagnostics (docs/operations.md, "API").
