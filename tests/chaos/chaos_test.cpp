@@ -155,6 +155,40 @@ TEST(Chaos, BeyondTheEnvelopeNoRobotOverlapsAndADeadDaemonLeavesEveryRobotAtRest
   EXPECT_EQ(resting, runs) << "every robot at rest (or arrived) once its plan ran out";
 }
 
+// Before: a daemon restarted in real time ticked before any robot's state had come (it
+// took them for a fresh fleet, at rest, and numbered from 0), found every robot a
+// hundred ticks ahead of its numbering and held them all: no robot got a command again
+// (seen with fleet_daemon killed and restarted beside two fleet_agents, issue 22). Now
+// it waits for a first state and carries the robots' numbering on; and one that ticks
+// first anyway (startup timeout 0 here) answers the robots it holds that far ahead, at
+// rest, so that they realign to its numbering, as robots far behind it did. Those
+// robots renumber their ticks backwards, which the run's record (by tick) cannot show
+// (their later states take the keys of their earlier ones): there the certificate is
+// checked from outside instead (every pair of futures the daemon holds, every tick).
+TEST(ChaosRegression, ADaemonRestartedBeforeItHearsTheRobotsDrivesThemOn) {
+  for (const double startup_timeout : {30.0, 0.0})
+    for (const MiniGame game : {MiniGame::Doorway, MiniGame::Hallway})
+      for (const double crash : {2.0, 4.0}) {
+        const Scenario s = make_mini_game(game, 4);
+        ChaosOptions o;
+        o.faults = fault_level("none");
+        o.faults.crashes.daemon_crash_at = {crash};
+        o.faults.crashes.daemon_restart = 1.0;
+        o.coordinator.startup_timeout = startup_timeout;
+        o.check_pairs = startup_timeout == 0.0;
+        o.seed = 1;
+        o.time_limit = s.run.time_limit;
+        const ChaosResult r = run_chaos(s, o);
+        const std::string what = mini_game_name(game) + ":4, crash at " + std::to_string(crash) +
+                                 " s, startup timeout " + std::to_string(startup_timeout) + " s";
+        EXPECT_EQ(r.daemon_crashes, 1u) << what;
+        if (!o.check_pairs) EXPECT_EQ(r.metrics.collisions, 0) << what;
+        EXPECT_EQ(r.pair_violations, 0u) << what << ": " << r.first_pair_violation;
+        EXPECT_EQ(r.off_futures, 0u) << what << ": " << r.first_off_future;
+        EXPECT_TRUE(r.all_arrived) << what;
+      }
+}
+
 // Before: a robot that renumbered its ticks backwards took a late copy of a plan that
 // the coordinator had settled as not taken in the old numbering (its anchor tick came
 // round again), and ran on a future the coordinator no longer held (3 robot-ticks, r38

@@ -543,6 +543,7 @@ ChaosResult ChaosWorld::run() {
   for (std::size_t j = 0; j < procs_.size(); ++j) push(procs_[j].start, Kind::AgentRestart, static_cast<std::uint32_t>(j));
   const CrashModel& cm = o_.faults.crashes;
   if (cm.daemon_rate > 0.0) push(exponential(crash_rng_, 1.0 / cm.daemon_rate), Kind::DaemonCrash, 0);
+  for (const double t : cm.daemon_crash_at) push(t, Kind::DaemonCrash, 0);
   if (cm.agent_rate > 0.0)
     for (std::size_t j = 0; j < procs_.size(); ++j)
       push(exponential(crash_rng_, 1.0 / cm.agent_rate), Kind::AgentCrash, static_cast<std::uint32_t>(j));

@@ -85,6 +85,7 @@ struct Coordinator::Slot {
   AgentState expected;
   bool commandable = false;
   PossibleFutures held;      ///< a held or unaligned robot, as a static disc over its futures
+  bool answer_only = false;  ///< held far ahead of our numbering, at rest: sent an answer to realign by
   std::string alarm;         ///< a safety violation going on (it leads its status reason)
   std::uint32_t fallback_run = 0;  ///< ticks in a row it got the braking fallback
 };
@@ -599,17 +600,21 @@ bool Coordinator::fleet_ready(double now, std::uint64_t& first_tick, bool* resta
   // restarted): the others may be anywhere, so every robot must be heard from before
   // any plan is checked against it, up to `startup_timeout` (docs/math.md, A2; poll's
   // log names the robots it waits for).
-  bool all = true, moving = false, driven = false;
+  // Nobody heard yet is no fleet to tick for: were it a restart, the robots' first states
+  // would come ahead of a numbering started at 0 (they realign to it, but every one of
+  // them at once, and only from rest).
+  bool all = true, any = slots_.empty(), moving = false, driven = false;
   first_tick = 0;
   for (const Slot& s : slots_) {
     all &= s.have_state;
     if (!s.have_state) continue;
+    any = true;
     first_tick = std::max(first_tick, s.tick + 1);
     moving |= !s.state.velocity.isZero() || s.futures.reported_plan().drives(s.tick);
     driven |= s.heard_any || s.futures.reported_plan().id != 0;
   }
   if (restarted) *restarted = driven;
-  return all || (!driven && !moving) || now - t_start_ >= options_.startup_timeout;
+  return all || (any && !driven && !moving) || now - t_start_ >= options_.startup_timeout;
 }
 
 void Coordinator::predict(std::uint64_t k, std::vector<AgentState>& states) {
@@ -643,6 +648,12 @@ void Coordinator::predict(std::uint64_t k, std::vector<AgentState>& states) {
     const bool ahead = ours && report > present;
     s.commandable = s.have_state && !s.stale && !ahead && f.pending() < kMaxPending &&
                     (!ours || s.anchor - report <= max_lead + 2);
+    // At rest with its plan done but far ahead of our numbering (this coordinator
+    // restarted and ticked before the robot's first state came): held, since its futures
+    // start at its report, after the present; and answered, with a plan it cannot take,
+    // so that it realigns its numbering to ours (SimulatedAgent::answered). Unanswered,
+    // it was held for good.
+    s.answer_only = ahead && resting && !s.stale && report > k + max_lead + 2;
     s.expected = f.predict(ours ? s.anchor : report);
     states[i] = s.expected;
     futures_view_[i] = &s.futures;
@@ -677,7 +688,10 @@ void Coordinator::certify(std::uint64_t k, double due_at, const FleetTick& t) {
   verifier_.begin(futures_view_);
   for (std::size_t i = 0; i < slots_.size(); ++i) {
     Slot& s = slots_[i];
-    if (!s.commandable) continue;
+    if (!s.commandable) {
+      if (s.answer_only) answer_only(i, k, due_at, t.agents[i].mode);
+      continue;
+    }
     const AgentSpec& spec = controller_.spec(i);
     const RobotLimits limits{spec.max_accel, spec.max_speed, dt};
     // The longest drive the certificate admits, down to one step: the longer, the more
@@ -711,7 +725,27 @@ void Coordinator::certify(std::uint64_t k, double due_at, const FleetTick& t) {
   }
   // Added once every check is done: the verifier holds pointers to the futures.
   for (const AgentCommandOut& c : out_.commands)
-    slots_[c.agent].futures.add({c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected, c.numbering);
+    if (!slots_[c.agent].answer_only)
+      slots_[c.agent].futures.add({c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected, c.numbering);
+}
+
+void Coordinator::answer_only(std::size_t i, std::uint64_t k, double due_at, AgentMode mode) {
+  Slot& s = slots_[i];
+  // Anchored before the robot's own tick: it cannot drive it (SimulatedAgent::receive
+  // finds it late), in this numbering or the next. Not one of its futures, then.
+  AgentCommandOut c;
+  c.agent = i;
+  c.agent_id = id(i);
+  c.acceleration = Vec2::Zero();
+  c.tick = k;
+  c.mode = mode;
+  c.state_tick = s.futures.report_tick();
+  c.anchor = s.anchor;
+  c.valid_through = s.anchor;
+  c.state_wait = due_at - s.received_at;
+  c.expected = s.futures.reported_state();
+  c.numbering = s.numbering;
+  out_.commands.push_back(std::move(c));
 }
 
 void Coordinator::compute(std::uint64_t k, double tick_start, double due_at) {

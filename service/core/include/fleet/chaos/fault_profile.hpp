@@ -70,6 +70,9 @@ struct CrashModel {
   double daemon_restart = 2.0;     ///< s until a new daemon starts (< 0: none ever does)
   double agent_rate = 0.0;         ///< crashes per agent process per second
   double agent_restart = 1.0;      ///< s until its process starts again
+  /// s at which the daemon crashes besides (each followed by a restart as above): a
+  /// crash that a test replays at a time it chooses.
+  std::vector<double> daemon_crash_at;
 };
 
 struct FaultProfile {

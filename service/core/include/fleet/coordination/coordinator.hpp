@@ -243,6 +243,9 @@ class Coordinator {
   void predict(std::uint64_t k, std::vector<AgentState>& states);
   /// Real time: the certified plans of tick k from the controller's accelerations.
   void certify(std::uint64_t k, double due_at, const FleetTick& t);
+  /// Real time: a command to held robot i that it cannot drive, only realign its
+  /// numbering by (Slot::answer_only).
+  void answer_only(std::size_t i, std::uint64_t k, double due_at, AgentMode mode);
   /// Real time: when the first tick may run (every agent heard from, or all at rest),
   /// and its number (a restarted coordinator carries on the agents' numbering).
   bool fleet_ready(double now, std::uint64_t& first_tick, bool* restarted = nullptr) const;
