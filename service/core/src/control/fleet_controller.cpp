@@ -110,20 +110,29 @@ std::size_t FleetController::add_agent(const AgentSpec& spec, bool has_goal, std
 
 bool FleetController::set_goal(std::size_t i, const Vec2& position, const Vec2& goal,
                                std::string* error) {
-  Agent& a = agents_.at(i);
-  const PlanResult plan = planner_->plan(position, goal, a.spec.radius,
-                                         derive_seed(options_.seed, kReplanStream + 65536ULL * a.index + a.replans));
+  const PlanResult plan = plan_goal(i, position, goal);
   if (!plan.ok()) {  // refused: no trace, not even a random draw (later replans keep their seeds)
     if (error) *error = plan.message;
     return false;
   }
+  take_goal(i, goal, plan);
+  return true;
+}
+
+PlanResult FleetController::plan_goal(std::size_t i, const Vec2& position, const Vec2& goal) const {
+  const Agent& a = agents_.at(i);
+  return planner_->plan(position, goal, a.spec.radius,
+                        derive_seed(options_.seed, kReplanStream + 65536ULL * a.index + a.replans));
+}
+
+void FleetController::take_goal(std::size_t i, const Vec2& goal, const PlanResult& plan) {
+  Agent& a = agents_.at(i);
   ++a.replans;
   a.spec.goal = goal;
   a.has_goal = true;
   a.tracker.set_path(plan.waypoints);
   a.mode = AgentMode::Navigating;
   a.detector.reset();
-  return true;
 }
 
 void FleetController::set_obstacle(std::size_t i, bool obstacle, bool plan_around) {

@@ -359,7 +359,8 @@ Coordinator::Intake Coordinator::receive_state(const StateReport& m, double now,
   // waited for again it would be held stale again, and never hear from us.
   s.rejoining = options_.lockstep && was_stale && !first && s.tick <= latest_tick_;
   // A restarted daemon (or a late agent) finds it away from where its plan starts.
-  if (first && controller_.has_goal(i) && (controller_.path(i).front() - p).norm() > 1e-9) {
+  if (first && !take_restored_goal(i, p) && controller_.has_goal(i) &&
+      (controller_.path(i).front() - p).norm() > 1e-9) {
     std::string error;
     if (!controller_.set_goal(i, p, controller_.spec(i).goal, &error)) s.reason = "replan failed: " + error;
   }
@@ -432,13 +433,44 @@ GoalDecision Coordinator::decide_goal(const std::string& id, const std::string& 
   bool accepted = false;
   if (!is_finite(goal)) {
     s.reason = request + " rejected: goal is not finite";
+  } else if (const PlanResult plan = controller_.plan_goal(i, s.state.position, goal); !plan.ok()) {
+    s.reason = request + " rejected: " + plan.message;
+  } else if (std::string error; journal_ && !journal_->record({id, goal, request}, &error)) {
+    // "Accepted" promises the goal outlives this process: without the record, it is not.
+    s.reason = request + " rejected: the goal journal could not record it: " + error;
+    log(LogLevel::Error, "agent '" + id + "': " + s.reason);
+    return {GoalDecision::Kind::Rejected, s.reason};
   } else {
-    std::string error;
-    accepted = controller_.set_goal(i, s.state.position, goal, &error);
-    s.reason = request + (accepted ? " accepted: goal " + fmt_point(goal) : " rejected: " + error);
+    controller_.take_goal(i, goal, plan);
+    restored_.erase(id);
+    accepted = true;
+    s.reason = request + " accepted: goal " + fmt_point(goal);
   }
   log(LogLevel::Info, "agent '" + id + "': " + s.reason);
   return {accepted ? Kind::Accepted : Kind::Rejected, s.reason};
+}
+
+void Coordinator::restore_goals(const std::vector<JournaledGoal>& goals) {
+  for (const JournaledGoal& g : goals) restored_[g.agent_id] = g;
+}
+
+bool Coordinator::take_restored_goal(std::size_t i, const Vec2& p) {
+  auto it = restored_.find(id(i));
+  if (it == restored_.end()) return false;
+  const JournaledGoal g = it->second;
+  restored_.erase(it);
+  Slot& s = slots_[i];
+  const PlanResult plan = is_finite(g.goal) ? controller_.plan_goal(i, p, g.goal) : PlanResult{};
+  if (!plan.ok()) {
+    const std::string why = is_finite(g.goal) ? plan.message : "goal is not finite";
+    log(LogLevel::Warn, "agent '" + g.agent_id + "': journaled " + g.request + " (goal " + fmt_point(g.goal) +
+                            ") not restored: " + why + "; it keeps the scenario's goal");
+    return false;
+  }
+  controller_.take_goal(i, g.goal, plan);
+  s.reason = g.request + " restored from the goal journal: goal " + fmt_point(g.goal);
+  log(LogLevel::Info, "agent '" + g.agent_id + "': " + s.reason);
+  return true;
 }
 
 void Coordinator::update_staleness(double now) {

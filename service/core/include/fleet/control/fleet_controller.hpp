@@ -65,6 +65,12 @@ class FleetController {
   std::size_t add_agent(const AgentSpec& spec, bool has_goal, std::string* error);
   /// Plans from `position` to `goal`; on failure the agent keeps its old goal.
   bool set_goal(std::size_t i, const Vec2& position, const Vec2& goal, std::string* error);
+  /// set_goal in two steps, for a caller that must do something between the decision
+  /// and the change (journal an accepted goal): the path agent i would take from
+  /// `position` to `goal`, changing nothing, then that goal and path given to it (the
+  /// same as set_goal when nothing else was planned for it in between).
+  PlanResult plan_goal(std::size_t i, const Vec2& position, const Vec2& goal) const;
+  void take_goal(std::size_t i, const Vec2& goal, const PlanResult& plan);
   /// A dead agent stays in the world as a static obstacle: no share of braking in
   /// the barrier rows, and, with `plan_around`, the others' nominal paths are
   /// replanned around it. An agent that has not shown up yet is an obstacle for the

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "fleet/control/fleet_controller.hpp"
+#include "fleet/coordination/goal_journal.hpp"
 #include "fleet/coordination/safety_watch.hpp"
 #include "fleet/realtime/command_validity.hpp"
 #include "fleet/realtime/committed_future.hpp"
@@ -169,7 +170,17 @@ class Coordinator {
   /// A state sample received at `now`.
   Intake receive_state(const StateReport& s, double now, std::string* reason = nullptr);
   /// A goal for agent `id`, from DDS or the web view; `request` names it in the reason.
+  /// With a journal, an accepted goal is recorded before it is taken (and refused when
+  /// it cannot be).
   GoalDecision decide_goal(const std::string& id, const std::string& request, const Vec2& goal);
+  /// Goals accepted from now on are recorded in `journal` (null: none); it must outlive
+  /// the coordinator.
+  void set_goal_journal(GoalJournal* journal) { journal_ = journal; }
+  /// Goals a previous coordinator accepted (its journal): each agent takes its own with
+  /// its first state, planned from where that state puts it, instead of the scenario's;
+  /// one that cannot be planned any more is dropped with a warning (the agent keeps the
+  /// scenario's goal). A goal decided here before then supersedes it.
+  void restore_goals(const std::vector<JournaledGoal>& goals);
   /// A sample for agent `id` refused by the caller (e.g. a writer outside its partition):
   /// kept as its status reason, logged at most once a second. False when `id` is not served.
   bool refuse(const std::string& id, const std::string& why, double now);
@@ -233,6 +244,9 @@ class Coordinator {
   std::string implausible(const Slot& s, const AgentSpec& spec, const StateReport& m, double now,
                           bool renumbered = false) const;
   void refuse_state(Slot& s, const std::string& id, const std::string& why, double now);
+  /// With agent i's first state at `p`: takes its restored goal, if it has one that can
+  /// still be planned. Returns whether it took one.
+  bool take_restored_goal(std::size_t i, const Vec2& p);
   bool tick_ready(std::uint64_t k) const;
   bool any_live() const;
   void update_staleness(double now);
@@ -264,6 +278,8 @@ class Coordinator {
   std::vector<Slot> slots_;
   std::map<std::string, std::size_t> index_;
   std::map<std::string, Announcement> pending_joins_;  ///< announced, no state yet
+  GoalJournal* journal_ = nullptr;
+  std::map<std::string, JournaledGoal> restored_;  ///< journaled goals of agents with no state yet
   TickSchedule schedule_;
   WallMap walls_;
   PlanVerifier verifier_;
