@@ -182,7 +182,9 @@ TEST(ChaosRegression, ADaemonRestartedBeforeItHearsTheRobotsDrivesThemOn) {
         const std::string what = mini_game_name(game) + ":4, crash at " + std::to_string(crash) +
                                  " s, startup timeout " + std::to_string(startup_timeout) + " s";
         EXPECT_EQ(r.daemon_crashes, 1u) << what;
-        if (!o.check_pairs) EXPECT_EQ(r.metrics.collisions, 0) << what;
+        if (!o.check_pairs) {
+          EXPECT_EQ(r.metrics.collisions, 0) << what;
+        }
         EXPECT_EQ(r.pair_violations, 0u) << what << ": " << r.first_pair_violation;
         EXPECT_EQ(r.off_futures, 0u) << what << ": " << r.first_off_future;
         EXPECT_TRUE(r.all_arrived) << what;
