@@ -51,6 +51,9 @@ fleet_require(nlohmann_json_FOUND nlohmann-json3-dev)
 # DDS Security credentials are checked with libcrypto before Fast DDS loads them.
 find_package(OpenSSL QUIET COMPONENTS Crypto)
 fleet_require(OpenSSL_FOUND libssl-dev)
+# The daemon's journal of accepted goals (service/journal).
+find_package(SQLite3 QUIET)
+fleet_require(SQLite3_FOUND libsqlite3-dev)
 find_package(benchmark CONFIG QUIET)
 fleet_require(benchmark_FOUND libbenchmark-dev)
 if(FLEET_BUILD_TESTS)

@@ -13,6 +13,7 @@ PACKAGES=(
   iproute2 nftables  # deploy/netfault.sh: network namespaces, veth, packet loss
   cyclonedds-dev cyclonedds-tools  # the Cyclone DDS agent (agents/cyclone, its tests; idlc): docs/interop.md
   libcpp-httplib-dev  # the daemon's live web view (--http): docs/operations.md
+  libsqlite3-dev  # the daemon's goal journal (--journal): docs/operations.md
   python3  # the browser test's driver (tests/browser)
   chromium  # the web view's browser test (headless; label browser)
 )

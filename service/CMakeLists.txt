@@ -1,6 +1,7 @@
 add_subdirectory(core)
 add_subdirectory(dds)
 add_subdirectory(http)
+add_subdirectory(journal)
 add_subdirectory(daemon)
 add_subdirectory(ctl)
 add_subdirectory(tools)

@@ -52,6 +52,7 @@ add_subdirectory(tools)
 add_subdirectory(idl)
 add_subdirectory(dds)
 add_subdirectory(http)
+add_subdirectory(journal)
 add_subdirectory(browser)
 add_subdirectory(fuzz)
 

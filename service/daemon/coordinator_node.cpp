@@ -57,7 +57,7 @@ void log_line(LogLevel level, const std::string& line) {
 }
 }  // namespace
 
-CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options)
+CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options, SqliteGoalJournal* journal)
     : scenario_(scenario),
       options_(options),
       core_(scenario, options.coordinator, log_line),
@@ -95,6 +95,17 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
                options_.domain, scenario_.name, scenario_.world.walls.size(), scenario_.agents.size(),
                options_.capacity, options_.coordinator.lockstep ? "lockstep" : "real-time",
                to_string(options_.coordinator.controller.controller));
+  if (journal) {
+    std::vector<std::string> skipped;
+    const std::vector<JournaledGoal> goals = journal->goals(&skipped);
+    for (const std::string& why : skipped) spdlog::warn("goal journal {}: {}: left out", journal->path(), why);
+    core_.set_goal_journal(journal);
+    core_.restore_goals(goals);
+    spdlog::info("goal journal {}: {} accepted goals to restore, each with its agent's first state", journal->path(),
+                 goals.size());
+  } else {
+    spdlog::info("no goal journal (--journal): the goals this daemon accepts do not outlive it");
+  }
   if (options_.web.enabled()) web_ = std::make_unique<DaemonWebView>(scenario_, options_.web);
 }
 

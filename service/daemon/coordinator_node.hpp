@@ -12,6 +12,7 @@
 #include "fleet/coordination/coordinator.hpp"
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dds/ros2_mirror.hpp"
+#include "fleet/journal/sqlite_goal_journal.hpp"
 #include "fleet/scenario/scenario.hpp"
 #include "web_view.hpp"
 
@@ -33,7 +34,9 @@ class CoordinatorNode {
  public:
   /// `scenario` gives the world; its agents (may be none) are expected and keep
   /// their goals, in order, so a lockstep run equals the in-process simulator.
-  CoordinatorNode(const Scenario& scenario, DaemonOptions options);
+  /// `journal` (may be null; it must outlive the node): where accepted goals are
+  /// recorded, and those of a previous daemon restored from.
+  CoordinatorNode(const Scenario& scenario, DaemonOptions options, SqliteGoalJournal* journal = nullptr);
   ~CoordinatorNode();
 
   /// Runs until `stop` is set (or max_time); returns the process exit code.

@@ -2,12 +2,13 @@
 // agents are expected and keep their goals, or a map with none), serves agents
 // over Fast DDS on the given domain; with --http, a live web view of the fleet.
 // Exit codes: 0 clean stop (SIGINT/SIGTERM or --max-time), 1 bad scenario or
-// arguments, 2 DDS or web view failure (e.g. its port is taken).
+// arguments (or a goal journal that cannot be used), 2 DDS or web view failure (e.g. its port is taken).
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <memory>
 #include <optional>
 
 #include "coordinator_node.hpp"
@@ -64,6 +65,10 @@ int main(int argc, char** argv) {
   app.add_option("--http-assets", o.web.assets_dir, "The web page's files (default: installed, else the source tree's)");
   app.add_option("--http-runs", o.web.runs_dir,
                  "Directory of recorded runs (fleet_sim run / fleet_launch --out-dir) the page can replay");
+  std::string journal_file;
+  app.add_option("--journal", journal_file,
+                 "SQLite file where accepted goals are recorded before the answer, and read back at start so that "
+                 "they survive the daemon (created if missing; one per world; docs/operations.md)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   CLI11_PARSE(app, argc, argv);
@@ -71,6 +76,7 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e [daemon] %l %v");
 
   fleet::Scenario scenario;
+  std::unique_ptr<fleet::SqliteGoalJournal> journal;
   try {
     scenario = fleet::load_scenario(scenario_file);
     o.coordinator.controller.controller = fleet::parse_controller(controller);
@@ -81,6 +87,7 @@ int main(int argc, char** argv) {
       fleet::http::parse_listen_address(o.web.listen, host, port);
       if (!o.web.token_file.empty()) (void)fleet::read_token_file(o.web.token_file);
     }
+    if (!journal_file.empty()) journal = std::make_unique<fleet::SqliteGoalJournal>(journal_file, scenario.name);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;
@@ -90,7 +97,7 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   try {
     std::optional<fleet::dds::TeardownGuard> teardown;  // outlives the node: armed while it is torn down
-    fleet::CoordinatorNode node(scenario, o);
+    fleet::CoordinatorNode node(scenario, o, journal.get());
     const int rc = node.run(g_stop);
     spdlog::default_logger()->flush();
     teardown.emplace("fleet_daemon", fleet::dds::kTeardownSeconds, rc);

@@ -242,6 +242,71 @@ TEST_F(DdsTest, RestartedDaemonRecoversAgentsAndGoals) {
   EXPECT_EQ(compute_metrics(s, r, {}).collisions, 0);
 }
 
+// Issue 22: "accepted" means kept. The goal is in the journal before fleet_ctl hears
+// "accepted"; the daemon is killed, and the one started after it (real time, which
+// used to hold every robot for good: its numbering began before their states came)
+// drives the agent there.
+TEST_F(DdsTest, AnAcceptedGoalSurvivesAKilledDaemon) {
+  const std::string dir = scratch_dir("journal");
+  const std::string file = scenario_path("doorway");
+  const Scenario s = load_scenario(file);
+  FleetRunOptions o = options(file, 131, dir, /*lockstep=*/false);
+  o.daemon_args = {"--journal", dir + "/goals.sqlite"};
+  FleetRun run(s, o);
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 10 && run.latest_tick(1) >= 10; }, 60.0))
+      << "logs in " << dir;
+  const Exit goal =
+      run_program("fleet_ctl goal a -3 2 --domain " + std::to_string(test_domain(131)), dir + "/ctl_goal.log");
+  ASSERT_EQ(goal.code, 0) << goal.output;
+  EXPECT_NE(goal.output.find(" accepted: goal (-3, 2)"), std::string::npos) << goal.output;
+  run.stop_daemon(SIGKILL);
+  run.start_daemon();
+  const Vec2 accepted(-3, 2);
+  auto there = [&](std::size_t i, const Vec2& g) {
+    const msg::AgentStatus* st = run.status(s.agents[i].id);
+    return st && st->mode() == msg::MODE_ARRIVED && (run.latest(i).position - g).norm() < 0.05;
+  };
+  EXPECT_TRUE(run.poll_until([&] { return there(0, accepted) && there(1, s.agents[1].goal); }, 90.0))
+      << "a at (" << run.latest(0).position.x() << ", " << run.latest(0).position.y() << "); logs in " << dir;
+  RunRecord r = run.record(run.settle());
+  run.shutdown();
+  EXPECT_EQ(compute_metrics(s, r, {}).collisions, 0);
+  const std::string log = read_text(dir + "/daemon.log");
+  EXPECT_NE(log.find("goal journal " + dir + "/goals.sqlite: 1 accepted goals to restore"), std::string::npos) << log;
+  EXPECT_NE(log.find("agent 'a': goal request "), std::string::npos) << log;
+  EXPECT_NE(log.find(" restored from the goal journal: goal (-3, 2)"), std::string::npos) << log;
+}
+
+// A journal the daemon cannot use stops it before DDS starts, naming the file (exit 1:
+// the systemd unit does not restart it).
+TEST_F(DdsTest, AJournalTheDaemonCannotUseStopsItWithTheFileNamed) {
+  const std::string dir = scratch_dir("bad_journal");
+  const std::string daemon = "fleet_daemon " + scenario_path("doorway") + " --domain " +
+                             std::to_string(test_domain(131)) + " --max-time 1 --journal ";
+  const std::string text = write_file(dir + "/notes.txt", "not a database, some notes\n");
+  Exit e = run_program(daemon + text, dir + "/text.log");
+  EXPECT_EQ(e.code, 1) << e.output;
+  EXPECT_NE(e.output.find("goal journal " + text + ": file is not a database"), std::string::npos) << e.output;
+  EXPECT_EQ(e.output.find("daemon up"), std::string::npos) << "DDS started: " << e.output;
+
+  const std::string hallway = dir + "/hallway.sqlite";
+  ASSERT_EQ(run_program("fleet_daemon " + scenario_path("hallway") + " --domain " + std::to_string(test_domain(131)) +
+                            " --max-time 0.5 --startup-timeout 0.2 --journal " + hallway,
+                        dir + "/hallway.log")
+                .code,
+            0)
+      << read_text(dir + "/hallway.log");
+  e = run_program(daemon + hallway, dir + "/world.log");
+  EXPECT_EQ(e.code, 1) << e.output;
+  EXPECT_NE(e.output.find("holds the goals of world 'hallway', not of 'doorway'"), std::string::npos) << e.output;
+
+  e = run_program(daemon + dir + "/missing/goals.sqlite", dir + "/missing.log");
+  EXPECT_EQ(e.code, 1) << e.output;
+  EXPECT_NE(e.output.find("goal journal " + dir + "/missing/goals.sqlite: cannot be opened"), std::string::npos)
+      << e.output;
+}
+
 TEST_F(DdsTest, BadInputIsRejectedWithAReasonAndOthersAreServed) {
   const std::string dir = scratch_dir("bad");
   const std::string file = write_file(dir + "/solo.yaml", R"(name: solo

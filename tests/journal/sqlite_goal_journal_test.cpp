@@ -1,0 +1,139 @@
+// The daemon's goal journal on real files: what is recorded is read back by the next
+// process, even after a crash, and a file that is not this world's journal is refused
+// by name before anything is written.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "fleet/journal/sqlite_goal_journal.hpp"
+
+namespace fleet {
+namespace {
+
+struct Journal : ::testing::Test {
+  std::string dir;
+  std::string file;
+  void SetUp() override {
+    dir = std::filesystem::temp_directory_path().string() + "/fleet_journal_test_" + std::to_string(getpid()) + "_" +
+          ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    file = dir + "/goals.sqlite";
+  }
+  void TearDown() override { std::filesystem::remove_all(dir); }
+  /// Runs `sql` on the file with SQLite itself (a tampered or foreign file).
+  void sql(const std::string& text) const {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+    char* error = nullptr;
+    const int rc = sqlite3_exec(db, text.c_str(), nullptr, nullptr, &error);
+    const std::string why = error ? error : "";
+    sqlite3_free(error);
+    sqlite3_close(db);
+    ASSERT_EQ(rc, SQLITE_OK) << why;
+  }
+  std::string refusal(const std::string& world) const {
+    try {
+      SqliteGoalJournal j(file, world);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  }
+};
+
+TEST_F(Journal, TheNextProcessReadsTheNewestGoalOfEachAgentInTheOrderTheyWereAccepted) {
+  {
+    SqliteGoalJournal j(file, "doorway");
+    EXPECT_TRUE(j.goals().empty());
+    std::string error;
+    ASSERT_TRUE(j.record({"a", Vec2(-3, 2), "goal request 1"}, &error)) << error;
+    ASSERT_TRUE(j.record({"b", Vec2(1.5, -0.25), "web goal 1"}, &error)) << error;
+    ASSERT_TRUE(j.record({"a", Vec2(3, -2), "goal request 2"}, &error)) << error;
+    EXPECT_EQ(j.records(), 3u);
+  }
+  SqliteGoalJournal j(file, "doorway");
+  const std::vector<JournaledGoal> g = j.goals();
+  ASSERT_EQ(g.size(), 2u);
+  EXPECT_EQ(g[0].agent_id, "b");
+  EXPECT_EQ(g[0].goal, Vec2(1.5, -0.25));
+  EXPECT_EQ(g[0].request, "web goal 1");
+  EXPECT_EQ(g[1].agent_id, "a");
+  EXPECT_EQ(g[1].goal, Vec2(3, -2)) << "the newest goal of a supersedes its older one";
+  EXPECT_EQ(g[1].request, "goal request 2");
+  EXPECT_EQ(j.records(), 0u);
+}
+
+TEST_F(Journal, ARecordSurvivesTheProcessDyingWithoutClosingTheFile) {
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    SqliteGoalJournal j(file, "doorway");
+    std::string error;
+    const bool ok = j.record({"a", Vec2(-3, 2), "goal request 535331855"}, &error);
+    _exit(ok ? 0 : 1);  // no destructor, no close: as kill -9 right after the answer
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  SqliteGoalJournal j(file, "doorway");
+  const std::vector<JournaledGoal> g = j.goals();
+  ASSERT_EQ(g.size(), 1u);
+  EXPECT_EQ(g[0].agent_id, "a");
+  EXPECT_EQ(g[0].goal, Vec2(-3, 2));
+}
+
+TEST_F(Journal, AnotherWorldsJournalIsRefusedByName) {
+  { SqliteGoalJournal j(file, "doorway"); }
+  EXPECT_EQ(refusal("hallway"), "goal journal " + file +
+                                    ": holds the goals of world 'doorway', not of 'hallway': give each world its "
+                                    "own journal file");
+  EXPECT_EQ(refusal("doorway"), "");
+}
+
+TEST_F(Journal, AFileThatIsNotAJournalIsRefusedAndLeftAsItWas) {
+  std::ofstream(file) << "name: doorway\nworld: {}\n this is a scenario, not a database\n";
+  const auto size = std::filesystem::file_size(file);
+  EXPECT_EQ(refusal("doorway"), "goal journal " + file + ": file is not a database");
+  EXPECT_EQ(std::filesystem::file_size(file), size);
+
+  std::filesystem::remove(file);
+  sql("CREATE TABLE orders(id INTEGER PRIMARY KEY, item TEXT);");
+  EXPECT_EQ(refusal("doorway"),
+            "goal journal " + file + ": is an SQLite database of something else, not a fleet goal journal");
+
+  std::filesystem::remove(file);
+  { SqliteGoalJournal j(file, "doorway"); }
+  sql("PRAGMA user_version = 7;");
+  EXPECT_EQ(refusal("doorway"), "goal journal " + file + ": is in format 7, newer than this daemon's (1)");
+}
+
+TEST_F(Journal, AFileThatCannotBeCreatedIsNamed) {
+  file = dir + "/no/such/dir/goals.sqlite";
+  EXPECT_EQ(refusal("doorway").rfind("goal journal " + file + ": cannot be opened: ", 0), 0u) << refusal("doorway");
+}
+
+TEST_F(Journal, RowsThatAreNotGoalsAreLeftOutWithTheReason) {
+  {
+    SqliteGoalJournal j(file, "doorway");
+    std::string error;
+    ASSERT_TRUE(j.record({"a", Vec2(-3, 2), "goal request 1"}, &error)) << error;
+  }
+  sql("INSERT INTO goals VALUES('b', 'left', 2, 'goal request 2', '2026-12-24T00:00:00Z', 5);"
+      "INSERT INTO goals VALUES('', 1, 2, 'goal request 3', '2026-12-24T00:00:00Z', 6);");
+  SqliteGoalJournal j(file, "doorway");
+  std::vector<std::string> skipped;
+  const std::vector<JournaledGoal> g = j.goals(&skipped);
+  ASSERT_EQ(g.size(), 1u);
+  EXPECT_EQ(g[0].agent_id, "a");
+  EXPECT_EQ(skipped, (std::vector<std::string>{"agent 'b': x or y is not a number", "a row with an empty agent id"}));
+}
+
+}  // namespace
+}  // namespace fleet
