@@ -95,6 +95,7 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
                options_.domain, scenario_.name, scenario_.world.walls.size(), scenario_.agents.size(),
                options_.capacity, options_.coordinator.lockstep ? "lockstep" : "real-time",
                to_string(options_.coordinator.controller.controller));
+  journal_ = journal;
   if (journal) {
     std::vector<std::string> skipped;
     const std::vector<JournaledGoal> goals = journal->goals(&skipped);
@@ -106,7 +107,16 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
   } else {
     spdlog::info("no goal journal (--journal): the goals this daemon accepts do not outlive it");
   }
-  if (options_.web.enabled()) web_ = std::make_unique<DaemonWebView>(scenario_, options_.web);
+  if (options_.web.enabled()) {
+    web_ = std::make_unique<DaemonWebView>(scenario_, options_.web);
+    web_->metrics().update([&](http::DaemonMetrics& m) {
+      m.world = scenario_.name;
+      m.domain = options_.domain;
+      m.lockstep = options_.coordinator.lockstep;
+      m.secured = participant_.secured();
+      m.journal = journal_ != nullptr;
+    });
+  }
 }
 
 CoordinatorNode::~CoordinatorNode() = default;
@@ -385,6 +395,7 @@ void CoordinatorNode::account(const TickTiming& timing, msg::TickDiagnostics& d)
   diagnostics_writer_.write(d);
   mirror(d);
   update_view(d);
+  update_metrics(timing, d);
   const double dt = scenario_.controller.dt;
   if (!timing.overran && timing.skipped == 0 && timing.late_s <= 0.5 * dt) return;
   ++behind_ticks_;
@@ -399,6 +410,28 @@ void CoordinatorNode::account(const TickTiming& timing, msg::TickDiagnostics& d)
   last_behind_log_ = now;
   behind_ticks_ = 0;
   worst_late_ = worst_compute_ = 0.0;
+}
+
+void CoordinatorNode::update_metrics(const TickTiming& timing, const msg::TickDiagnostics& d) {
+  if (!web_) return;
+  const Coordinator::Totals& q = core_.totals();
+  web_->metrics().update([&](http::DaemonMetrics& m) {
+    m.ticks = d.ticks();
+    m.overruns = d.overruns();
+    m.on_time_ratio = d.on_time_ratio();
+    m.agents_served = d.agents_served();
+    m.agents_stale = d.stale_agents();
+    m.qp_fast = q.qp_fast;
+    m.qp_ipopt = q.qp_ipopt;
+    m.ipopt_calls = q.ipopt_calls;
+    m.fallbacks = q.fallbacks;
+    m.refused_samples = gate_.refused_samples();
+    m.journal_writes = journal_ ? journal_->records() : 0;
+    m.safety_violations = d.violations();
+    m.violations_active = d.violations_active();
+    m.compute_seconds.observe(timing.compute_s);
+    m.late_seconds.observe(std::max(0.0, timing.late_s));  // early is on time
+  });
 }
 
 int CoordinatorNode::run(const std::atomic<bool>& stop) {

@@ -66,6 +66,8 @@ class CoordinatorNode {
   /// Runs one tick: the core decides, this sends its commands, statuses and diagnostics.
   void run_tick();
   void account(const TickTiming& timing, msg::TickDiagnostics& d);
+  /// The figures /metrics serves, once a tick (with --http).
+  void update_metrics(const TickTiming& timing, const msg::TickDiagnostics& d);
   /// The same sample on its ROS 2 named topic, with --ros2-names.
   template <typename Msg>
   void mirror(const Msg& m) {
@@ -85,6 +87,7 @@ class CoordinatorNode {
   std::vector<dds::Writer<msg::AgentCommand>> commands_;  ///< by the core's agent index
   std::unique_ptr<dds::Ros2Mirror> ros2_;  ///< with --ros2-names
   std::unique_ptr<DaemonWebView> web_;     ///< with --http
+  SqliteGoalJournal* journal_ = nullptr;   ///< with --journal
   std::uint64_t web_goals_ = 0;            ///< goals from the web view so far
   dds::Reader<msg::AgentInfo> info_reader_;
   dds::Reader<msg::AgentState> state_reader_;  ///< every agent's states (not secured)

@@ -1,6 +1,7 @@
 #pragma once
 // The daemon's live web view (--http): the page's snapshot, the inbox of goals
-// from the page, and the HTTP server, built from the command-line options.
+// from the page, the figures /metrics serves, and the HTTP server, built from the
+// command-line options.
 #include <memory>
 #include <string>
 
@@ -28,10 +29,12 @@ class DaemonWebView {
 
   http::LiveView& view() { return view_; }
   http::GoalInbox& goals() { return goals_; }
+  http::MetricsBoard& metrics() { return metrics_; }
 
  private:
   http::LiveView view_;
   http::GoalInbox goals_;
+  http::MetricsBoard metrics_;
   std::unique_ptr<http::ViewServer> server_;  ///< last: stops before the view and inbox go
 };
 

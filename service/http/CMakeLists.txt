@@ -7,6 +7,7 @@ add_library(fleet_http STATIC
   src/goal_inbox.cpp
   src/run_library.cpp
   src/view_server.cpp
+  src/metrics.cpp
 )
 target_include_directories(fleet_http PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fleet_http PUBLIC fleet_core PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)

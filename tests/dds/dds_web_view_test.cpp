@@ -1,4 +1,5 @@
-// The daemon's web view with a real fleet (domain 115, the page on 127.0.0.1:18115):
+// The daemon's web view with a real fleet (domain 115, the page on 127.0.0.1:18115;
+// /metrics on domain 133, port 18133):
 // bad options refused before anything starts, a taken port named; and while a
 // hundred page clients stream snapshots and bad goals are posted, the daemon keeps
 // serving its agents: the run is still the in-process simulator's, bit for bit.
@@ -11,6 +12,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -112,6 +114,58 @@ TEST_F(DdsTest, AHundredPageClientsAndBadGoalsLeaveTheLockstepRunTheSimulators) 
   run.shutdown();
   Simulator sim(s, SimulatorOptions{});
   EXPECT_TRUE(same_trajectories(r, sim.run()));
+}
+
+/// The value of the sample line `name` (with its labels) in a /metrics text; -1 when absent.
+double metric(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);)
+    if (l.size() > name.size() && l.compare(0, name.size(), name) == 0 && l[name.size()] == ' ')
+      return std::stod(l.substr(name.size() + 1));
+  return -1.0;
+}
+
+// Issue 22, item 5: Prometheus scrapes the daemon's figures during a real-time run.
+TEST_F(DdsTest, PrometheusScrapesTheDaemonsFiguresDuringARun) {
+  const std::string file = scenario_path("doorway_8");
+  const Scenario s = load_scenario(file);
+  const std::string dir = scratch_dir("metrics");
+  const int port = 18133 + domain_offset();
+  FleetRunOptions o = options(file, 133, dir, /*lockstep=*/false);
+  o.daemon_args = {"--http", "127.0.0.1:" + std::to_string(port), "--http-token-file", token_file(dir),
+                   "--journal", dir + "/goals.sqlite"};
+  FleetRun run(s, o);
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 20; }, 60.0)) << "logs in " << dir;
+  httplib::Client c("127.0.0.1", port);
+  auto scrape = [&] {
+    auto r = c.Get("/metrics");
+    EXPECT_TRUE(r && r->status == 200);
+    return r ? r->body : std::string();
+  };
+  const std::string first = scrape();
+  EXPECT_NE(first.find("fleet_daemon_info{role=\"primary\",world=\"doorway_8\",domain=\"" +
+                       std::to_string(test_domain(133)) + "\",mode=\"real-time\",secured=\"false\",journal=\"true\"} 1"),
+            std::string::npos)
+      << first;
+  EXPECT_GT(metric(first, "fleet_ticks_total"), 0.0) << first;
+  EXPECT_EQ(metric(first, "fleet_agents_served"), 8.0) << first;
+  EXPECT_GT(metric(first, "fleet_tick_compute_seconds_count"), 0.0) << first;
+  EXPECT_EQ(metric(first, "fleet_tick_compute_seconds_bucket{le=\"+Inf\"}"),
+            metric(first, "fleet_tick_compute_seconds_count"));
+  EXPECT_EQ(metric(first, "fleet_goal_journal_writes_total"), 0.0) << first;
+  // A goal from the page is journaled: the next scrapes count it.
+  httplib::Headers h{{"Authorization", "Bearer web-view-test-token-0123"}};
+  auto g = c.Post("/api/goal", h, R"({"agent":"a1","x":2.5,"y":1.5})", "application/json");
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->status, 200) << g->body;
+  EXPECT_TRUE(run.poll_until([&] { return metric(scrape(), "fleet_goal_journal_writes_total") == 1.0; }, 5.0));
+  const std::string later = scrape();
+  EXPECT_GT(metric(later, "fleet_ticks_total"), metric(first, "fleet_ticks_total")) << later;
+  EXPECT_GE(metric(later, "fleet_qp_components_total{path=\"fast\"}"),
+            metric(first, "fleet_qp_components_total{path=\"fast\"}"));
+  EXPECT_EQ(metric(later, "fleet_safety_violations_total"), 0.0) << later;
+  run.shutdown();
 }
 
 }  // namespace

@@ -97,8 +97,13 @@ std::string random_token() {
   return t;
 }
 
-ViewServer::ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions options)
-    : view_(view), goals_(goals), o_(std::move(options)), runs_(o_.runs_dir), server_(std::make_unique<httplib::Server>()) {
+ViewServer::ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions options, const MetricsBoard* metrics)
+    : view_(view),
+      goals_(goals),
+      metrics_(metrics),
+      o_(std::move(options)),
+      runs_(o_.runs_dir),
+      server_(std::make_unique<httplib::Server>()) {
   if (o_.token.empty()) throw std::invalid_argument("the web view needs a token");
   const std::size_t workers = static_cast<std::size_t>(o_.max_streams) + 32;
   server_->new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
@@ -152,6 +157,10 @@ void ViewServer::routes() {
   s.Get("/api/diagnostics", [this](const httplib::Request&, httplib::Response& res) {
     res.set_content(view_.latest()->diagnostics(), "application/json");
   });
+  if (metrics_)
+    s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
+      res.set_content(metrics_->text(), "text/plain; version=0.0.4; charset=utf-8");
+    });
   route_events();
   route_goal();
   route_runs();

@@ -1,8 +1,9 @@
 #pragma once
 // The daemon's live web view (docs/operations.md): the page's static files, a JSON
-// API under /api/, server-sent events a few times a second, and goals from the
-// page. Reading is open; sending a goal needs the token ("Authorization: Bearer
-// TOKEN"). Binds to loopback unless told otherwise.
+// API under /api/, server-sent events a few times a second, goals from the page,
+// and, given a MetricsBoard, /metrics for Prometheus. Reading is open; sending a goal
+// needs the token ("Authorization: Bearer TOKEN"). Binds to loopback unless told
+// otherwise.
 #include <atomic>
 #include <memory>
 #include <string>
@@ -10,6 +11,7 @@
 
 #include "fleet/http/goal_inbox.hpp"
 #include "fleet/http/live_view.hpp"
+#include "fleet/http/metrics.hpp"
 #include "fleet/http/run_library.hpp"
 
 namespace httplib {
@@ -39,7 +41,8 @@ std::string random_token();
 class ViewServer {
  public:
   /// Binds and starts serving; throws std::runtime_error naming the address when it cannot.
-  ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions options);
+  /// With `metrics` (it must outlive the server), GET /metrics serves them for Prometheus.
+  ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions options, const MetricsBoard* metrics = nullptr);
   ~ViewServer();
   ViewServer(const ViewServer&) = delete;
   ViewServer& operator=(const ViewServer&) = delete;
@@ -56,6 +59,7 @@ class ViewServer {
 
   LiveView& view_;
   GoalInbox& goals_;
+  const MetricsBoard* metrics_;
   ViewServerOptions o_;
   RunLibrary runs_;
   std::unique_ptr<httplib::Server> server_;
