@@ -43,6 +43,10 @@ int run_agents(const CtlOptions& o, bool json, bool all, const std::atomic<bool>
     if (!found_daemon(view, o)) return kExitNoAnswer;
     view.gather(o.security.enabled() ? kGatherMaxSecured : kGatherMax);
     std::cout << (json ? agents_json(view.agents(), all) + "\n" : agents_table(view.agents(), all));
+    // Which daemon commands them (a standby takes over under its own name).
+    if (!json && view.diagnostics())
+      std::cout << "commanded by " << view.diagnostics()->coordinator() << ", tick " << view.diagnostics()->tick()
+                << "\n";
     return kExitOk;
   });
 }

@@ -91,8 +91,9 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
   const msg::World world = dds::world_to_msg(scenario_.name, scenario_.world, scenario_.controller.dt);
   world_writer_.write(world);
   mirror(world);
-  spdlog::info("daemon up: domain {}, world '{}' ({} walls), {} expected agents, capacity {}, {} mode, controller {}",
-               options_.domain, scenario_.name, scenario_.world.walls.size(), scenario_.agents.size(),
+  spdlog::info("daemon '{}' up: domain {}, world '{}' ({} walls), {} expected agents, capacity {}, {} mode, "
+               "controller {}",
+               options_.name, options_.domain, scenario_.name, scenario_.world.walls.size(), scenario_.agents.size(),
                options_.capacity, options_.coordinator.lockstep ? "lockstep" : "real-time",
                to_string(options_.coordinator.controller.controller));
   journal_ = journal;
@@ -110,6 +111,7 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
   if (options_.web.enabled()) {
     web_ = std::make_unique<DaemonWebView>(scenario_, options_.web);
     web_->metrics().update([&](http::DaemonMetrics& m) {
+      m.name = options_.name;
       m.world = scenario_.name;
       m.domain = options_.domain;
       m.lockstep = options_.coordinator.lockstep;
@@ -368,7 +370,7 @@ void CoordinatorNode::run_tick() {
     mirror(st);
   }
   msg::TickDiagnostics d;
-  d.coordinator("fleet_daemon");
+  d.coordinator(options_.name);
   d.tick(t.tick);
   d.period(scenario_.controller.dt);
   d.agents_served(t.served);

@@ -19,6 +19,8 @@
 namespace fleet {
 
 struct DaemonOptions {
+  std::string name = "fleet_daemon";  ///< which daemon this is: on the diagnostics topic, in
+                                      ///< fleet_ctl agents, the web view and /metrics
   int domain = 0;
   int capacity = dds::kDefaultCapacity;  ///< agents served at most (scenario agents plus joiners);
                                          ///< every DDS resource limit is sized from it

@@ -7,6 +7,8 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <unistd.h>
+
 #include <csignal>
 #include <memory>
 #include <optional>
@@ -19,6 +21,12 @@
 namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
+/// fleet_daemon@HOST: a primary and a standby on two hosts tell themselves apart.
+std::string default_name() {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0 || host[0] == '\0') return "fleet_daemon";
+  return std::string("fleet_daemon@") + host;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -29,6 +37,10 @@ int main(int argc, char** argv) {
   bool no_agents = false;
   app.add_option("scenario", scenario_file, "Scenario YAML (world, and the agents to expect)")->required();
   app.add_flag("--map-only", no_agents, "Use only the scenario's world; agents join over DDS");
+  o.name = default_name();
+  app.add_option("--name", o.name,
+                 "Which daemon this is, on the diagnostics topic, in fleet_ctl agents, the web view and /metrics")
+      ->capture_default_str();
   app.add_option("--domain", o.domain, "DDS domain id (0-232); transports from FASTRTPS_DEFAULT_PROFILES_FILE")
       ->check(CLI::Range(0, 232));
   app.add_option("--capacity", o.capacity,

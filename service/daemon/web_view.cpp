@@ -42,6 +42,7 @@ http::ViewServerOptions server_options(const WebViewOptions& o) {
 
 http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool lockstep, bool secured) {
   http::DiagnosticsView v;
+  v.coordinator = d.coordinator();
   v.tick = d.tick();
   v.period = d.period();
   v.compute_ms = d.compute_ms();

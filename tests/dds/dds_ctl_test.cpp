@@ -233,7 +233,8 @@ TEST_F(CtlTest, AgentsWorldAndWatchShowTheFleet) {
   const CtlResult table = ctl({"agents"});
   EXPECT_EQ(table.code, 0) << describe(table);
   const std::vector<std::string> rows = lines_of(table.out);
-  ASSERT_EQ(rows.size(), 1 + scenario_.agents.size()) << describe(table);
+  ASSERT_EQ(rows.size(), 2 + scenario_.agents.size()) << describe(table);
+  EXPECT_EQ(rows.back().rfind("commanded by fleet_daemon@", 0), 0u) << describe(table);
   EXPECT_EQ(rows[0].rfind("ID  ", 0), 0u) << describe(table);
   for (std::size_t i = 0; i < scenario_.agents.size(); ++i) {
     EXPECT_EQ(rows[i + 1].rfind(scenario_.agents[i].id + " ", 0), 0u) << describe(table);

@@ -288,7 +288,7 @@ TEST_F(DdsTest, AJournalTheDaemonCannotUseStopsItWithTheFileNamed) {
   Exit e = run_program(daemon + text, dir + "/text.log");
   EXPECT_EQ(e.code, 1) << e.output;
   EXPECT_NE(e.output.find("goal journal " + text + ": file is not a database"), std::string::npos) << e.output;
-  EXPECT_EQ(e.output.find("daemon up"), std::string::npos) << "DDS started: " << e.output;
+  EXPECT_EQ(e.output.find(" up: domain "), std::string::npos) << "DDS started: " << e.output;
 
   const std::string hallway = dir + "/hallway.sqlite";
   ASSERT_EQ(run_program("fleet_daemon " + scenario_path("hallway") + " --domain " + std::to_string(test_domain(131)) +

@@ -133,7 +133,7 @@ TEST_F(DdsTest, PrometheusScrapesTheDaemonsFiguresDuringARun) {
   const int port = 18133 + domain_offset();
   FleetRunOptions o = options(file, 133, dir, /*lockstep=*/false);
   o.daemon_args = {"--http", "127.0.0.1:" + std::to_string(port), "--http-token-file", token_file(dir),
-                   "--journal", dir + "/goals.sqlite"};
+                   "--journal", dir + "/goals.sqlite", "--name", "fleet_daemon@metrics-test"};
   FleetRun run(s, o);
   run.start_all();
   ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 20; }, 60.0)) << "logs in " << dir;
@@ -144,7 +144,7 @@ TEST_F(DdsTest, PrometheusScrapesTheDaemonsFiguresDuringARun) {
     return r ? r->body : std::string();
   };
   const std::string first = scrape();
-  EXPECT_NE(first.find("fleet_daemon_info{role=\"primary\",world=\"doorway_8\",domain=\"" +
+  EXPECT_NE(first.find("fleet_daemon_info{daemon=\"fleet_daemon@metrics-test\",role=\"primary\",world=\"doorway_8\",domain=\"" +
                        std::to_string(test_domain(133)) + "\",mode=\"real-time\",secured=\"false\",journal=\"true\"} 1"),
             std::string::npos)
       << first;

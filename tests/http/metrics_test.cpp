@@ -31,6 +31,7 @@ TEST(Histogram, CountsCumulativelyAndIgnoresWhatIsNotANumber) {
 
 TEST(PrometheusText, EveryFigureHasItsHelpTypeAndValue) {
   DaemonMetrics m;
+  m.name = "fleet_daemon@host-a";
   m.world = "door\"way\\1\n";
   m.domain = 14;
   m.journal = true;
@@ -54,7 +55,7 @@ TEST(PrometheusText, EveryFigureHasItsHelpTypeAndValue) {
   EXPECT_TRUE(has_line(t, "fleet_qp_components_total{path=\"ipopt\"} 3")) << t;
   EXPECT_TRUE(has_line(t, "fleet_goal_journal_writes_total 1")) << t;
   // Label values escaped as the format says: \\, \" and \n.
-  EXPECT_TRUE(has_line(t, "fleet_daemon_info{role=\"primary\",world=\"door\\\"way\\\\1\\n\",domain=\"14\","
+  EXPECT_TRUE(has_line(t, "fleet_daemon_info{daemon=\"fleet_daemon@host-a\",role=\"primary\",world=\"door\\\"way\\\\1\\n\",domain=\"14\","
                           "mode=\"real-time\",secured=\"false\",journal=\"true\"} 1"))
       << t;
   EXPECT_TRUE(has_line(t, "# TYPE fleet_tick_compute_seconds histogram")) << t;

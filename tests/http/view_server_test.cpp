@@ -63,6 +63,7 @@ class ViewServerTest : public ::testing::Test {
     a.goal = Vec2(3.0, 0.0);
     a.path = {Vec2(1.0, -2.0), Vec2(3.0, 0.0)};
     DiagnosticsView d;
+    d.coordinator = "fleet_daemon@host-a";
     d.tick = tick;
     d.compute_ms = 0.5;
     view_.publish(tick, 0.05 * static_cast<double>(tick), {a}, d, 1e6 + static_cast<double>(tick));
@@ -113,6 +114,7 @@ TEST_F(ViewServerTest, ServesThePageTheWorldTheAgentsAndTheDiagnostics) {
   EXPECT_EQ(agents["agents"][0]["path"].size(), 2u);
   const json diagnostics = json::parse(c.Get("/api/diagnostics")->body);
   EXPECT_EQ(diagnostics["compute_ms"], 0.5);
+  EXPECT_EQ(diagnostics["coordinator"], "fleet_daemon@host-a");
   EXPECT_EQ(diagnostics["secured"], false) << "the view must say that the fleet is open to anyone on the domain";
   const auto missing = c.Get("/api/nothing");
   EXPECT_EQ(missing->status, 404);

@@ -27,7 +27,8 @@ std::string agents_json(std::uint64_t tick, double time_s, const std::vector<Age
 }
 
 std::string diagnostics_json(const DiagnosticsView& d) {
-  return nlohmann::json{{"tick", d.tick},
+  return nlohmann::json{{"coordinator", d.coordinator},
+                        {"tick", d.tick},
                         {"period", d.period},
                         {"compute_ms", d.compute_ms},
                         {"late_ms", d.late_ms},

@@ -72,8 +72,8 @@ class Text {
 
 std::string prometheus_text(const DaemonMetrics& m) {
   Text t;
-  t.head("fleet_daemon_info", "gauge", "This daemon: its role, world, DDS domain, timing mode, security and journal.");
-  t.raw() << "fleet_daemon_info{role=" << quoted(m.role) << ",world=" << quoted(m.world)
+  t.head("fleet_daemon_info", "gauge", "This daemon: its name, role, world, DDS domain, timing mode, security and journal.");
+  t.raw() << "fleet_daemon_info{daemon=" << quoted(m.name) << ",role=" << quoted(m.role) << ",world=" << quoted(m.world)
           << ",domain=" << quoted(std::to_string(m.domain)) << ",mode=" << quoted(m.lockstep ? "lockstep" : "real-time")
           << ",secured=" << quoted(m.secured ? "true" : "false") << ",journal=" << quoted(m.journal ? "true" : "false")
           << "} 1\n";

@@ -31,6 +31,7 @@ struct AgentView {
 
 /// The daemon's last tick, as on the diagnostics topic (docs/wire-protocol.md).
 struct DiagnosticsView {
+  std::string coordinator;  ///< the daemon commanding (fleet_daemon --name)
   std::uint64_t tick = 0;
   double period = 0.0;      ///< s
   double compute_ms = 0.0;

@@ -31,6 +31,7 @@ class Histogram {
 /// What a scrape shows: who the daemon is, and its totals so far.
 struct DaemonMetrics {
   // Who (fleet_daemon_info's labels).
+  std::string name;              ///< fleet_daemon --name
   std::string role = "primary";  ///< the daemon commanding the fleet (a standby: later)
   std::string world;
   int domain = 0;
