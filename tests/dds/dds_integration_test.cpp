@@ -278,6 +278,44 @@ TEST_F(DdsTest, AnAcceptedGoalSurvivesAKilledDaemon) {
   EXPECT_NE(log.find(" restored from the goal journal: goal (-3, 2)"), std::string::npos) << log;
 }
 
+// A --map-only daemon ticks before anyone joins; restarted, it found its joiner about a
+// hundred ticks ahead of its new numbering, at rest, and held it for good. Now it
+// answers it so that it realigns (docs/math.md, "Restarted before any report"), and the
+// journal gives the joiner back the goal it had been sent.
+TEST_F(DdsTest, ARestartedMapOnlyDaemonPicksItsJoinerUpAndDrivesItToItsJournaledGoal) {
+  const std::string dir = scratch_dir("journal_joiner");
+  const std::string file = write_file(dir + "/solo.yaml", R"(name: solo
+world:
+  bounds: {min: [-4, -3], max: [4, 3]}
+  walls:
+    - {name: wall_lower, from: [0, -3], to: [0, -0.3], thickness: 0.2}
+    - {name: wall_upper, from: [0, 0.3], to: [0, 3], thickness: 0.2}
+agents:
+  - {id: j, start: [-3, 0], goal: [-3, 0]}
+run: {time_limit: 60, seed: 1}
+)");
+  const Scenario s = load_scenario(file);
+  FleetRunOptions o = options(file, 134, dir, /*lockstep=*/false);
+  o.daemon_args = {"--map-only", "--journal", dir + "/goals.sqlite"};
+  FleetRun run(s, o);
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.status("j") && run.samples(0) > 5; }, 60.0)) << "logs in " << dir;
+  const Exit goal = run_program("fleet_ctl goal j 2 1 --domain " + std::to_string(test_domain(134)), dir + "/ctl.log");
+  ASSERT_EQ(goal.code, 0) << goal.output;
+  ASSERT_TRUE(run.poll_until([&] { return run.latest(0).position.x() > -2.5; }, 30.0)) << "logs in " << dir;
+  run.stop_daemon(SIGKILL);
+  ASSERT_TRUE(run.poll_until([&] { return run.latest(0).velocity.norm() < 1e-9; }, 10.0)) << "j never braked";
+  run.start_daemon();
+  EXPECT_TRUE(run.poll_until([&] {
+    const msg::AgentStatus* st = run.status("j");
+    return st && st->mode() == msg::MODE_ARRIVED && (run.latest(0).position - Vec2(2, 1)).norm() < 0.05;
+  }, 90.0)) << "j at (" << run.latest(0).position.x() << ", " << run.latest(0).position.y() << "); logs in " << dir;
+  run.shutdown();
+  const std::string log = read_text(dir + "/daemon.log");
+  EXPECT_NE(log.find("agent 'j': goal request "), std::string::npos) << log;
+  EXPECT_NE(log.find(" restored from the goal journal: goal (2, 1)"), std::string::npos) << log;
+}
+
 // A journal the daemon cannot use stops it before DDS starts, naming the file (exit 1:
 // the systemd unit does not restart it).
 TEST_F(DdsTest, AJournalTheDaemonCannotUseStopsItWithTheFileNamed) {
