@@ -278,19 +278,22 @@ TEST_F(DdsTest, AnAcceptedGoalSurvivesAKilledDaemon) {
   EXPECT_NE(log.find(" restored from the goal journal: goal (-3, 2)"), std::string::npos) << log;
 }
 
+/// An 8 x 6 m world with a doorway in x = 0, for the scenarios the tests write (their
+/// agents follow it).
+const std::string kSmallDoorway = R"(world:
+  bounds: {min: [-4, -3], max: [4, 3]}
+  walls:
+    - {name: wall_lower, from: [0, -3], to: [0, -0.3], thickness: 0.2}
+    - {name: wall_upper, from: [0, 0.3], to: [0, 3], thickness: 0.2}
+)";
+
 // A --map-only daemon ticks before anyone joins; restarted, it found its joiner about a
 // hundred ticks ahead of its new numbering, at rest, and held it for good. Now it
 // answers it so that it realigns (docs/math.md, "Restarted before any report"), and the
 // journal gives the joiner back the goal it had been sent.
 TEST_F(DdsTest, ARestartedMapOnlyDaemonPicksItsJoinerUpAndDrivesItToItsJournaledGoal) {
   const std::string dir = scratch_dir("journal_joiner");
-  const std::string file = write_file(dir + "/solo.yaml", R"(name: solo
-world:
-  bounds: {min: [-4, -3], max: [4, 3]}
-  walls:
-    - {name: wall_lower, from: [0, -3], to: [0, -0.3], thickness: 0.2}
-    - {name: wall_upper, from: [0, 0.3], to: [0, 3], thickness: 0.2}
-agents:
+  const std::string file = write_file(dir + "/solo.yaml", "name: solo\n" + kSmallDoorway + R"(agents:
   - {id: j, start: [-3, 0], goal: [-3, 0]}
 run: {time_limit: 60, seed: 1}
 )");
@@ -347,13 +350,7 @@ TEST_F(DdsTest, AJournalTheDaemonCannotUseStopsItWithTheFileNamed) {
 
 TEST_F(DdsTest, BadInputIsRejectedWithAReasonAndOthersAreServed) {
   const std::string dir = scratch_dir("bad");
-  const std::string file = write_file(dir + "/solo.yaml", R"(name: solo
-world:
-  bounds: {min: [-4, -3], max: [4, 3]}
-  walls:
-    - {name: wall_lower, from: [0, -3], to: [0, -0.3], thickness: 0.2}
-    - {name: wall_upper, from: [0, 0.3], to: [0, 3], thickness: 0.2}
-agents:
+  const std::string file = write_file(dir + "/solo.yaml", "name: solo\n" + kSmallDoorway + R"(agents:
   - {id: good, start: [-2, 0], goal: [2, 0]}
   - {id: late, start: [3, 2.5], goal: [3, -2.5]}
 run: {time_limit: 60, seed: 1}
