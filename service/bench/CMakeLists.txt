@@ -11,3 +11,6 @@ target_include_directories(fleet_bench_qp PRIVATE ${PROJECT_SOURCE_DIR}/tests/co
 
 add_executable(fleet_bench_view fleet_bench_view.cpp)
 target_link_libraries(fleet_bench_view PRIVATE fleet_http benchmark::benchmark)
+
+add_executable(fleet_bench_journal fleet_bench_journal.cpp)
+target_link_libraries(fleet_bench_journal PRIVATE fleet_journal benchmark::benchmark)
