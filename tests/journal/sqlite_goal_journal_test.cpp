@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -87,6 +88,27 @@ TEST_F(Journal, ARecordSurvivesTheProcessDyingWithoutClosingTheFile) {
   ASSERT_EQ(g.size(), 1u);
   EXPECT_EQ(g[0].agent_id, "a");
   EXPECT_EQ(g[0].goal, Vec2(-3, 2));
+}
+
+TEST_F(Journal, AnotherWritersLockFailsARecordQuicklyWithTheReasonAndReadersDoNotBlockIt) {
+  SqliteGoalJournal j(file, "doorway");
+  std::string error;
+  ASSERT_TRUE(j.record({"a", Vec2(-3, 2), "goal request 1"}, &error)) << error;
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(file.c_str(), &other), SQLITE_OK);
+  // A reader in the middle of a read transaction: the write-ahead log lets the record through.
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN; SELECT count(*) FROM goals;", nullptr, nullptr, nullptr), SQLITE_OK);
+  EXPECT_TRUE(j.record({"a", Vec2(3, -2), "goal request 2"}, &error)) << error;
+  ASSERT_EQ(sqlite3_exec(other, "COMMIT; BEGIN IMMEDIATE;", nullptr, nullptr, nullptr), SQLITE_OK);  // a writer
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_FALSE(j.record({"b", Vec2(1, 1), "goal request 3"}, &error));
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_NE(error.find(file + ": database is locked"), std::string::npos) << error;
+  EXPECT_LT(waited, 1.0) << "a record held the daemon's loop for " << waited << " s";
+  sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(other);
+  EXPECT_TRUE(j.record({"b", Vec2(1, 1), "goal request 4"}, &error)) << error;
+  EXPECT_EQ(j.goals().size(), 2u);
 }
 
 TEST_F(Journal, AnotherWorldsJournalIsRefusedByName) {

@@ -11,6 +11,8 @@ namespace {
 /// Marks the file as ours (PRAGMA application_id), and its layout's version.
 constexpr int kApplicationId = 0x464c4754;  // "FLGT"
 constexpr int kFormat = 1;
+/// ms a record waits for another writer's lock before it fails.
+constexpr int kRecordWaitMs = 50;
 
 struct Finalize {
   void operator()(sqlite3_stmt* s) const { sqlite3_finalize(s); }
@@ -60,7 +62,7 @@ SqliteGoalJournal::SqliteGoalJournal(const std::string& path, const std::string&
     throw failure("cannot be opened: " + why);
   }
   try {
-    sqlite3_busy_timeout(db_, 2000);  // an operator's sqlite3 reading it holds a lock for moments
+    sqlite3_busy_timeout(db_, 2000);  // at start, another process's transaction may be finishing
     if (sqlite3_db_readonly(db_, "main") == 1) throw std::runtime_error("cannot be written");
     // A file that is not a database fails at its first read, here.
     const int app = pragma_int(db_, "PRAGMA application_id");
@@ -96,6 +98,9 @@ SqliteGoalJournal::SqliteGoalJournal(const std::string& path, const std::string&
     }
     get.reset();
     exec("COMMIT", "cannot be set up");
+    // On the daemon's loop a record waits at most this long for another process's write
+    // lock (readers never block it in WAL mode): past it the goal is refused, named.
+    sqlite3_busy_timeout(db_, kRecordWaitMs);
   } catch (const std::exception& e) {
     sqlite3_close(db_);
     db_ = nullptr;

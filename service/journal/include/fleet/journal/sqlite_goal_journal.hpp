@@ -24,6 +24,8 @@ class SqliteGoalJournal final : public GoalJournal {
   SqliteGoalJournal(const SqliteGoalJournal&) = delete;
   SqliteGoalJournal& operator=(const SqliteGoalJournal&) = delete;
 
+  /// Waits at most 50 ms for another process's write lock on the file (an operator's
+  /// open transaction): past it, false with SQLite's reason ("database is locked").
   bool record(const JournaledGoal& g, std::string* error) override;
 
   /// The goals recorded, one per agent, in the order they were accepted. A row that is
