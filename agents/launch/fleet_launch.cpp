@@ -96,12 +96,16 @@ int main(int argc, char** argv) try {
   fleet::FleetRunOptions o;
   std::string out_dir = "out";
   bool realtime = false;
+  std::string filter_budget;
   app.add_option("scenario", o.scenario_file, "Scenario YAML")->required();
   app.add_option("--controller", o.controller, "sbc, spgp, orca or nhttc")
       ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc"}));
   app.add_option("--qp-solver", o.qp_solver, "The daemon's safety-filter QP: auto or ipopt")
       ->check(CLI::IsMember({"auto", "ipopt"}));
   app.add_option("--seed", o.seed, "Random seed");
+  app.add_option("--filter-budget", filter_budget,
+                 "Real time: the daemon's --filter-budget (share of the period its safety filter may take per tick; "
+                 "0: none; default the daemon's)");
   app.add_option("--domain", o.domain, "DDS domain id (0-232)")->check(CLI::Range(0, 232));
   app.add_flag("--realtime", realtime, "Real-time mode instead of lockstep");
   app.add_option("--capacity", o.capacity, "Fleet size (agents) every process sizes its DDS resource limits for")
@@ -174,6 +178,7 @@ int main(int argc, char** argv) try {
   }
   std::filesystem::create_directories(out_dir);
   o.log_dir = out_dir;
+  if (!filter_budget.empty()) o.daemon_args.insert(o.daemon_args.end(), {std::string("--filter-budget"), filter_budget});
   if (pace > 0.0) o.daemon_args.insert(o.daemon_args.end(), {"--lockstep-pace", std::to_string(pace)});
   std::string web_url;
   if (!http_listen.empty()) {

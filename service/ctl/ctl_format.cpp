@@ -100,6 +100,12 @@ std::string diagnostics_json(const msg::TickDiagnostics& d) {
   o["agents_served"] = d.agents_served();
   o["stale_agents"] = d.stale_agents();
   o["fallbacks"] = d.fallbacks();
+  o["qp_components"] = d.qp_components();
+  o["qp_fast"] = d.qp_fast();
+  o["qp_ipopt"] = d.qp_ipopt();
+  o["ipopt_ms"] = d.ipopt_ms();
+  o["qp_deferred"] = d.qp_deferred();
+  o["agents_deferred"] = d.agents_deferred();
   o["ticks"] = d.ticks();
   o["overruns"] = d.overruns();
   o["on_time_ratio"] = d.on_time_ratio();

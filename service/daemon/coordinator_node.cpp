@@ -383,6 +383,9 @@ void CoordinatorNode::run_tick() {
   d.max_margin_m(t.max_margin_m);
   d.violations(t.violations);
   d.violations_active(t.violations_active);
+  d.qp_deferred(static_cast<std::uint32_t>(t.stats.qp_deferred));
+  d.agents_deferred(static_cast<std::uint32_t>(t.stats.agents_deferred));
+  d.ipopt_ms(1e3 * t.stats.ipopt_wall_s);
   account(core_.end_tick(wall_clock()), d);
 }
 
@@ -427,6 +430,8 @@ void CoordinatorNode::update_metrics(const TickTiming& timing, const msg::TickDi
     m.qp_ipopt = q.qp_ipopt;
     m.ipopt_calls = q.ipopt_calls;
     m.fallbacks = q.fallbacks;
+    m.qp_deferred = q.qp_deferred;
+    m.agents_deferred = q.agents_deferred;
     m.refused_samples = gate_.refused_samples();
     m.journal_writes = journal_ ? journal_->records() : 0;
     m.safety_violations = d.violations();
@@ -464,8 +469,9 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
   spdlog::info("daemon stopping after {} ticks; {} samples of ids without a slot were filtered out",
                core_.next_tick(), gate_.refused_samples());
   spdlog::info("QP solver {}: {} components solved, {} on the certified fast path, {} by Ipopt in {} calls; "
-               "{} braking fallbacks", to_string(options_.coordinator.controller.qp_solver), q.qp_components, q.qp_fast,
-               q.qp_ipopt, q.ipopt_calls, q.fallbacks);
+               "{} braking fallbacks; {} components ({} robot-ticks) left for a later tick by the time budget",
+               to_string(options_.coordinator.controller.qp_solver), q.qp_components, q.qp_fast, q.qp_ipopt,
+               q.ipopt_calls, q.fallbacks, q.qp_deferred, q.agents_deferred);
   if (!options_.coordinator.lockstep)
     spdlog::info("real-time budget: {} ticks, {} overruns, on-time ratio {:.4f}", schedule.ticks(),
                  schedule.overruns(), schedule.on_time_ratio());

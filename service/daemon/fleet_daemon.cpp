@@ -60,6 +60,12 @@ int main(int argc, char** argv) {
                  "in the web view); 0: as fast as the agents answer")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--startup-timeout", o.coordinator.startup_timeout, "Seconds lockstep waits for the scenario's agents");
+  o.coordinator.filter_budget = 0.5;
+  app.add_option("--filter-budget", o.coordinator.filter_budget,
+                 "Real time: share of the control period the safety filter's solves may take per tick; the robots "
+                 "of a component left unsolved keep the plans they have (docs/math.md, \"Time budget\"); 0: none")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--max-time", o.coordinator.max_time, "Stop after this much simulated time (0: run until signalled)");
   app.add_option("--security", o.security.dir,
                  "DDS Security: the fleet's credentials (deploy/security/make-fleet-pki.sh OUT); off when unset");

@@ -53,6 +53,8 @@ http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool locks
   v.qp_fast = d.qp_fast();
   v.qp_ipopt = d.qp_ipopt();
   v.fallbacks = d.fallbacks();
+  v.qp_deferred = d.qp_deferred();
+  v.ipopt_ms = d.ipopt_ms();
   v.overruns = d.overruns();
   v.on_time_ratio = d.on_time_ratio();
   v.oldest_state_ms = d.oldest_state_ms();

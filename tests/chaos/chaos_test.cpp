@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fleet/chaos/chaos_run.hpp"
+#include "fleet/scenario/crowd_scenarios.hpp"
 #include "fleet/scenario/mini_games.hpp"
 #include "fleet/scenario/scenario_generator.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
@@ -317,6 +318,42 @@ TEST(ChaosRegression, TheLCornerPairsWhoseArcsLeftTheirBoundsNoLongerTouch) {
     EXPECT_EQ(r.pair_violations, 0u) << level << " " << seed << ": " << r.first_pair_violation;
     EXPECT_EQ(r.off_futures, 0u) << level << " " << seed << ": " << r.first_off_future;
   }
+}
+
+/// The filter's budget on a clock that advances 1/1024 s per reading (exact in binary):
+/// which solves the budget cuts is then the same on every run.
+std::uint64_t g_clock_readings = 0;
+double counting_clock() { return static_cast<double>(g_clock_readings++) / 1024.0; }
+
+TEST(ChaosBudget, ACrowdTheFilterBudgetLeavesUnsolvedKeepsItsPlansNeverOverlapsAndArrives) {
+  // A circle swap of 16: its robots meet in one coupled component whose solves take more
+  // clock readings than the budget allows, so on many ticks its robots get no plan and
+  // keep theirs (docs/math.md, "Time budget"). The certificate must hold all the same,
+  // and the solves cut by the deadline must still add up to answers: every robot arrives.
+  const Scenario s = make_crowd(CrowdKind::CircleSwap, 16, AgentSpec{}, 4.0);
+  std::uint64_t deferred = 0;
+  for (const std::string level : {"none", "loss30", "envelope"})
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      ChaosOptions o;
+      o.faults = fault_level(level);
+      o.seed = seed;
+      o.time_limit = 3.0 * s.run.time_limit;
+      o.check_pairs = seed == 1;
+      o.coordinator.filter_budget = 8.0 / 1024.0 / s.controller.dt;  // eight clock readings
+      o.coordinator.controller.filter_clock = counting_clock;
+      const ChaosResult r = run_chaos(s, o);
+      const std::string what = "circle of 16, " + level + ", seed " + std::to_string(seed);
+      deferred += r.qp_deferred;
+      EXPECT_EQ(r.metrics.collisions, 0) << what << ": " << r.worst_pair.what << " " << r.worst_pair.gap;
+      EXPECT_EQ(r.off_futures, 0u) << what << ": " << r.first_off_future;
+      EXPECT_EQ(r.pair_violations, 0u) << what << ": " << r.first_pair_violation;
+      EXPECT_TRUE(r.all_arrived) << what << ": " << r.metrics.arrived << " of 16 arrived, " << r.qp_deferred
+                                 << " components deferred";
+      std::printf("%s: deferred %llu components, %llu robot-ticks; makespan %.2f s\n", what.c_str(),
+                  static_cast<unsigned long long>(r.qp_deferred), static_cast<unsigned long long>(r.agents_deferred),
+                  r.makespan);
+    }
+  EXPECT_GT(deferred, 0u) << "the budget never cut a solve: the test shows nothing";
 }
 
 }  // namespace

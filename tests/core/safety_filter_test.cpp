@@ -295,3 +295,123 @@ TEST(CouplingComponents, GroupsAgentsByPairRowsAndSkipsAgentsThatCannotMove) {
   EXPECT_EQ(c.component_of(7), SIZE_MAX);
   EXPECT_EQ(c.component_of(5), 0u);
 }
+
+namespace {
+
+/// A clock that advances 1/1024 s per reading (exact in binary, so a budget of k
+/// readings is k readings whatever the count so far): what a deadline cuts is the
+/// same on every run.
+std::uint64_t g_readings = 0;
+constexpr double kReading = 1.0 / 1024;
+double counting_clock() { return kReading * static_cast<double>(g_readings++); }
+
+/// A jam: `ring` agents on a 2 m circle driving at its centre, and, 50 m away, two
+/// agents closing head on. Two components, the jam's first (agent indices 0..ring-1).
+void jam_and_pair(int ring, std::vector<BarrierAgent>& agents, std::vector<Vec2>& u_hat) {
+  agents.clear();
+  u_hat.clear();
+  for (int k = 0; k < ring; ++k) {
+    const double th = 2 * M_PI * k / ring;
+    const Vec2 out(std::cos(th), std::sin(th));
+    agents.push_back({{2.0 * out, -0.4 * out}, 0.1, 1.0, 0.5, 0.0, k});
+    u_hat.push_back(-out);
+  }
+  agents.push_back({{Vec2(50, 0), Vec2(0.4, 0)}, 0.2, 1.0, 0.5, 0.0, ring});
+  agents.push_back({{Vec2(50.8, 0), Vec2(-0.4, 0)}, 0.2, 1.0, 0.5, 0.0, ring + 1});
+  u_hat.push_back(Vec2(1, 0));
+  u_hat.push_back(Vec2(-1, 0));
+}
+
+}  // namespace
+
+TEST(SafetyFilterBudget, TheSmallComponentIsAnsweredAndTheCrowdLeftForALaterTick) {
+  const WallMap walls(std::vector<Polygon>{});
+  std::vector<BarrierAgent> agents;
+  std::vector<Vec2> u_hat;
+  jam_and_pair(40, agents, u_hat);
+  SafetyFilter unbudgeted(walls, params());
+  const FilterOutput ref = unbudgeted.filter(agents, u_hat);
+  ASSERT_EQ(ref.stats.qp_solves, 2);
+  ASSERT_EQ(ref.stats.fast_solves, 2);
+  ASSERT_EQ(ref.stats.qp_deferred, 0);
+
+  SafetyFilterParams p = params();
+  p.time_budget_s = 6 * kReading;  // six clock readings: the pair's few iterations, not the jam's
+  p.clock = counting_clock;
+  SafetyFilter filter(walls, p);
+  const FilterOutput out = filter.filter(agents, u_hat);
+  EXPECT_EQ(out.stats.qp_deferred, 1);
+  EXPECT_EQ(out.stats.agents_deferred, 40);
+  EXPECT_EQ(out.stats.fast_solves, 1);
+  EXPECT_EQ(out.stats.ipopt_calls, 0);  // a crowd cut by the deadline does not go to Ipopt
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const bool jam = i < 40;
+    EXPECT_EQ(out.deferred[i], jam) << i;
+    EXPECT_FALSE(out.fallback[i]) << i;  // deferred is not the failed-solve fallback
+    if (jam)
+      EXPECT_TRUE(out.u[i].isApprox(braking_acceleration(agents[i].state.velocity, 1.0, 0.05))) << i;
+    else
+      EXPECT_LE((out.u[i] - ref.u[i]).norm(), 1e-6) << i;  // the pair's optimum, as without a budget
+  }
+}
+
+TEST(SafetyFilterBudget, ADeferredCrowdFinishesOnLaterTicksFromTheMultipliersItReached) {
+  // The same inputs tick after tick: each tick's cut solve hands its multipliers on,
+  // so the crowd is answered within a few ticks, with the optimum it has without a budget.
+  const WallMap walls(std::vector<Polygon>{});
+  std::vector<BarrierAgent> agents;
+  std::vector<Vec2> u_hat;
+  jam_and_pair(40, agents, u_hat);
+  SafetyFilter unbudgeted(walls, params());
+  const FilterOutput ref = unbudgeted.filter(agents, u_hat);
+  SafetyFilterParams p = params();
+  p.time_budget_s = 6 * kReading;
+  p.clock = counting_clock;
+  SafetyFilter filter(walls, p);
+  int ticks = 0;
+  FilterOutput out;
+  do {
+    filter.filter(agents, u_hat, out);
+    ++ticks;
+  } while (out.stats.qp_deferred > 0 && ticks < 30);
+  EXPECT_GT(ticks, 1);
+  ASSERT_EQ(out.stats.qp_deferred, 0) << "still deferred after " << ticks << " ticks";
+  EXPECT_EQ(out.stats.fast_solves, 2);
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    EXPECT_FALSE(out.deferred[i]);
+    EXPECT_LE((out.u[i] - ref.u[i]).norm(), 1e-6) << i;
+  }
+}
+
+TEST(SafetyFilterBudget, WithoutABudgetNoClockIsReadAndTheOrderIsTheComponentsOwn) {
+  const WallMap walls(std::vector<Polygon>{});
+  std::vector<BarrierAgent> agents;
+  std::vector<Vec2> u_hat;
+  jam_and_pair(40, agents, u_hat);
+  SafetyFilterParams p = params();
+  p.clock = counting_clock;  // a clock but no budget: never read
+  SafetyFilter filter(walls, p);
+  const std::uint64_t before = g_readings;
+  const FilterOutput out = filter.filter(agents, u_hat);
+  EXPECT_EQ(g_readings, before);
+  EXPECT_EQ(out.stats.qp_deferred, 0);
+  EXPECT_EQ(out.stats.fast_solves, 2);
+}
+
+TEST(SafetyFilterBudget, IpoptStoppedByItsTimeLimitIsDeferredNotBraked) {
+  const WallMap walls(std::vector<Polygon>{});
+  std::vector<BarrierAgent> agents;
+  std::vector<Vec2> u_hat;
+  jam_and_pair(40, agents, u_hat);
+  IpoptQpSolver ipopt;
+  SafetyFilter extractor(walls, params());
+  (void)extractor.filter(agents, u_hat);
+  QpProblem qp;
+  extractor.extract(agents, u_hat, 0, qp);
+  const QpResult cut = ipopt.solve(qp, 1e-6);  // no solve of 40 agents fits in a microsecond
+  EXPECT_FALSE(cut.success);
+  EXPECT_TRUE(cut.out_of_time) << cut.status;
+  const QpResult whole = ipopt.solve(qp);  // the limit was this solve's only
+  EXPECT_TRUE(whole.success) << whole.status;
+  EXPECT_FALSE(whole.out_of_time);
+}

@@ -38,6 +38,8 @@ std::string diagnostics_json(const DiagnosticsView& d) {
                         {"qp_fast", d.qp_fast},
                         {"qp_ipopt", d.qp_ipopt},
                         {"fallbacks", d.fallbacks},
+                        {"qp_deferred", d.qp_deferred},
+                        {"ipopt_ms", d.ipopt_ms},
                         {"overruns", d.overruns},
                         {"on_time_ratio", d.on_time_ratio},
                         {"oldest_state_ms", d.oldest_state_ms},

@@ -88,6 +88,9 @@ std::string prometheus_text(const DaemonMetrics& m) {
   t.raw() << "fleet_qp_components_total{path=\"fast\"} " << m.qp_fast << '\n'
           << "fleet_qp_components_total{path=\"ipopt\"} " << m.qp_ipopt << '\n';
   t.metric("fleet_ipopt_calls_total", "counter", "Calls to Ipopt (one may solve several components).", m.ipopt_calls);
+  t.metric("fleet_qp_deferred_total", "counter",
+           "Safety-filter components the time budget left unsolved (their agents kept their plans).", m.qp_deferred);
+  t.metric("fleet_agents_deferred_total", "counter", "Agent-ticks in those components.", m.agents_deferred);
   t.metric("fleet_braking_fallbacks_total", "counter", "Agent-ticks commanded the braking fallback.", m.fallbacks);
   t.metric("fleet_refused_samples_total", "counter", "Samples of agent ids without a slot, filtered out.",
            m.refused_samples);

@@ -447,6 +447,8 @@ void ChaosWorld::daemon_wake(double t, std::uint64_t gen) {
   (void)core.statuses();
   check_futures(core);
   result_.fallbacks += static_cast<std::uint64_t>(tick.stats.fallbacks);
+  result_.qp_deferred += static_cast<std::uint64_t>(tick.stats.qp_deferred);
+  result_.agents_deferred += tick.deferred;
   plans_sent_ += tick.commands.size();
   plans_refused_ += tick.refused;
   core.end_tick(end);

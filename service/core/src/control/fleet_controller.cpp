@@ -67,6 +67,8 @@ FleetController::FleetController(const WorldSpec& world, const ControllerParams&
   fp.barrier.gamma = params.barrier_gain;
   fp.barrier.dt = params.dt;
   fp.solver = options_.qp_solver;
+  fp.time_budget_s = options_.filter_budget_s;
+  fp.clock = options_.filter_clock;
   avoidance_ = make_avoidance(options_.controller, walls_, fp);
 }
 
@@ -276,13 +278,16 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
     avoidance_->compute(known_barrier_, known_u_hat_, known_v_pref_, known_out_);
     res.u.assign(n, Vec2::Zero());
     res.fallback.assign(n, true);
+    res.deferred.assign(n, false);
     res.stats = known_out_.stats;
     res.stats.fallbacks += static_cast<int>(n - known_.size());
     for (std::size_t k = 0; k < known_.size(); ++k) {
       res.u[known_[k]] = known_out_.u[k];
       res.fallback[known_[k]] = known_out_.fallback[k];
+      res.deferred[known_[k]] = k < known_out_.deferred.size() && known_out_.deferred[k];
     }
   }
+  res.deferred.resize(n, false);  // methods without a budget leave it empty
   // The methods promise finite commands (AvoidanceOutput), but a speed near 1e308 or
   // agents 1e300 m apart overflow their arithmetic (found by tests/fuzz/fuzz_controller.cpp):
   // such a command becomes the braking fallback, and is counted.
@@ -304,13 +309,15 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
   for (std::size_t i = 0; i < n; ++i) {
     Agent& a = agents_[i];
     if (a.obstacle) res.u[i] = Vec2::Zero();
-    if (!a.obstacle && usable(states[i]) && a.mode != AgentMode::Arrived && a.mode != AgentMode::Idle &&
+    // A deferred agent got no decision: its deadlock timer learns nothing this tick.
+    if (!a.obstacle && !res.deferred[i] && usable(states[i]) && a.mode != AgentMode::Arrived &&
+        a.mode != AgentMode::Idle &&
         a.detector.update(a.detector.stuck(res.u[i], u_hat[i], states[i].velocity), params_.dt)) {
       ++out.deadlocks;
       if (options_.controller == ControllerKind::Spgp) start_perturbation(i, states, now, out);
     }
     out.agents[i] = {res.u[i], u_hat[i], res.fallback[i] ? AgentMode::Braking : a.mode,
-                     static_cast<bool>(res.fallback[i])};
+                     static_cast<bool>(res.fallback[i]), static_cast<bool>(res.deferred[i])};
   }
   return out;
 }

@@ -90,11 +90,23 @@ struct Coordinator::Slot {
   std::uint32_t fallback_run = 0;  ///< ticks in a row it got the braking fallback
 };
 
+namespace {
+
+/// The controller's options with the filter's time budget: a share of the period in
+/// real time, none in lockstep (a lockstep run must not depend on the machine's speed).
+FleetControllerOptions controller_options(const Scenario& scenario, const CoordinatorOptions& options) {
+  FleetControllerOptions c = options.controller;
+  c.filter_budget_s = options.lockstep ? 0.0 : std::max(0.0, options.filter_budget) * scenario.controller.dt;
+  return c;
+}
+
+}  // namespace
+
 Coordinator::Coordinator(const Scenario& scenario, CoordinatorOptions options, LogSink log)
     : scenario_(scenario),
       options_(options),
       log_(std::move(log)),
-      controller_(scenario.world, scenario.controller, options.controller),
+      controller_(scenario.world, scenario.controller, controller_options(scenario, options)),
       schedule_(scenario.controller.dt, options.lockstep ? 0.0 : options.early_window),
       walls_(scenario.world.wall_map()),
       verifier_(walls_, scenario.controller.dt) {
@@ -400,6 +412,26 @@ void Coordinator::raise(const std::vector<SafetyViolation>& seen) {
       slots_[v.b].alarm.clear();
     }
   }
+}
+
+void Coordinator::watch_deferrals(std::uint64_t k, const FleetTick& t) {
+  // Said at once, then at most every 5 s with what the interval added up to: a crowd
+  // whose solves outgrow the budget must not go unnoticed, nor flood the log.
+  deferral_since_log_.first += static_cast<std::uint64_t>(t.stats.qp_deferred);
+  deferral_since_log_.second += static_cast<std::uint64_t>(t.stats.agents_deferred);
+  if (deferral_since_log_.first == 0) return;
+  const double dt = scenario_.controller.dt;
+  const auto every = static_cast<std::uint64_t>(std::ceil(5.0 / dt));
+  if (deferral_logged_ && k < last_deferral_log_ + every) return;
+  std::ostringstream os;
+  os << "safety filter: " << deferral_since_log_.first << " component(s), " << deferral_since_log_.second
+     << " robot-tick(s), not solved within the budget of " << 1e3 * options_.filter_budget * dt << " ms "
+     << (deferral_logged_ ? "since tick " + std::to_string(last_deferral_log_) : "at tick " + std::to_string(k))
+     << " (this tick: " << t.stats.agents_deferred << " robots); their robots kept the plans they had";
+  log(LogLevel::Warn, os.str());
+  deferral_logged_ = true;
+  last_deferral_log_ = k;
+  deferral_since_log_ = {0, 0};
 }
 
 void Coordinator::watch_fallbacks(const FleetTick& t) {
@@ -724,6 +756,10 @@ void Coordinator::certify(std::uint64_t k, double due_at, const FleetTick& t) {
       if (s.answer_only) answer_only(i, k, due_at, t.agents[i].mode);
       continue;
     }
+    if (t.agents[i].deferred) {  // no answer within the budget: it keeps the plan it has
+      ++out_.deferred;
+      continue;
+    }
     const AgentSpec& spec = controller_.spec(i);
     const RobotLimits limits{spec.max_accel, spec.max_speed, dt};
     // The longest drive the certificate admits, down to one step: the longer, the more
@@ -797,7 +833,7 @@ void Coordinator::compute(std::uint64_t k, double tick_start, double due_at) {
   const FleetTick& t = controller_.tick(static_cast<double>(k) * dt, states);
   out_.tick = k;
   out_.commands.clear();
-  out_.held = out_.refused = 0;
+  out_.held = out_.refused = out_.deferred = 0;
   out_.new_pseudo_goals = t.new_pseudo_goals;
   for (const auto& [i, e] : t.new_pseudo_goals)
     log(LogLevel::Info, "agent '" + controller_.spec(i).id + "' deadlocked at " + fmt_point(e.from) +
@@ -838,7 +874,10 @@ void Coordinator::compute(std::uint64_t k, double tick_start, double due_at) {
   totals_.qp_ipopt += static_cast<std::uint64_t>(t.stats.ipopt_components);
   totals_.ipopt_calls += static_cast<std::uint64_t>(t.stats.ipopt_calls);
   totals_.fallbacks += static_cast<std::uint64_t>(t.stats.fallbacks);
+  totals_.qp_deferred += static_cast<std::uint64_t>(t.stats.qp_deferred);
+  totals_.agents_deferred += static_cast<std::uint64_t>(t.stats.agents_deferred);
   watch_fallbacks(t);
+  watch_deferrals(k, t);
   out_.violations = watch_.count();
   out_.violations_active = static_cast<std::uint32_t>(watch_.active());
   totals_.plans_sent += options_.lockstep ? 0 : out_.served;

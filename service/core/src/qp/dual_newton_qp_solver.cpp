@@ -22,6 +22,7 @@ const char* to_string(DualNewtonStatus s) {
     case DualNewtonStatus::Unbounded: return "dual unbounded (rows infeasible)";
     case DualNewtonStatus::Singular: return "singular Newton system";
     case DualNewtonStatus::Invalid: return "invalid problem";
+    case DualNewtonStatus::OutOfTime: return "out of time";
   }
   return "unknown";
 }
@@ -362,8 +363,8 @@ double DualNewtonQpSolver::infeasibility_certificate(const QpProblem& p, const s
   return value;
 }
 
-DualNewtonStatus DualNewtonQpSolver::solve(const QpProblem& p, std::vector<Vec2>& u,
-                                           std::vector<double>& lambda) {
+DualNewtonStatus DualNewtonQpSolver::solve(const QpProblem& p, std::vector<Vec2>& u, std::vector<double>& lambda,
+                                           const SolveDeadline& deadline) {
   const std::size_t n = p.u_hat.size(), m = p.rows.size();
   iterations_ = 0;
   factorisations_ = 0;
@@ -393,6 +394,7 @@ DualNewtonStatus DualNewtonQpSolver::solve(const QpProblem& p, std::vector<Vec2>
   for (; iterations_ < o_.max_iterations; ++iterations_) {
     const auto [worst, band, largest] = projected_gradient(p, lambda, slack_);
     if (worst <= o_.tolerance) return DualNewtonStatus::Converged;
+    if (deadline.passed()) return DualNewtonStatus::OutOfTime;
     if (!(largest <= o_.max_multiplier) || !std::isfinite(phi)) {
       // A diverging dual points along a ray that proves the rows infeasible; check it.
       return infeasibility_certificate(p, lambda) > kInfeasibleMargin ? DualNewtonStatus::Infeasible

@@ -351,7 +351,7 @@ IpoptQpSolver::~IpoptQpSolver() {
   impl_->app = nullptr;
 }
 
-QpResult IpoptQpSolver::solve(const QpProblem& problem) {
+QpResult IpoptQpSolver::solve(const QpProblem& problem, double max_cpu_s) {
   QpResult result;
   std::vector<Row> rows;
   const std::string defect = validate(problem, rows);
@@ -377,6 +377,9 @@ QpResult IpoptQpSolver::solve(const QpProblem& problem) {
     std::lock_guard<std::mutex> lock(ipopt_mutex());
     try {
       Ipopt::SmartPtr<Ipopt::TNLP> as_tnlp = Ipopt::GetRawPtr(tnlp);
+      // Read again by every OptimizeTNLP; 1e20 is Ipopt's own default (no limit).
+      impl_->app->Options()->SetNumericValue("max_cpu_time",
+                                             std::isfinite(max_cpu_s) ? std::max(max_cpu_s, 1e-6) : 1e20);
       status = impl_->app->OptimizeTNLP(as_tnlp);
       Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = impl_->app->Statistics();
       if (Ipopt::IsValid(stats)) result.iterations = stats->IterationCount();
@@ -391,6 +394,7 @@ QpResult IpoptQpSolver::solve(const QpProblem& problem) {
     }
   }
   result.status = status_name(status);
+  result.out_of_time = status == Ipopt::Maximum_CpuTime_Exceeded;
 
   const std::size_t agents = problem.u_hat.size();
   const std::vector<double>& x = tnlp->x();

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "fleet/control/nominal_controller.hpp"
+#include "fleet/metrics/stopwatch.hpp"
 
 namespace fleet {
 
@@ -59,6 +60,7 @@ void SafetyFilter::solve_components(const std::vector<BarrierAgent>& agents, con
   const std::size_t n = agents.size();
   out.u.resize(n);
   out.fallback.assign(n, false);
+  out.deferred.assign(n, false);
   out.stats = {};
   if (rows_.capacity() < 16 * n) {  // grown once, not tick by tick
     rows_.reserve(16 * n);
@@ -81,13 +83,28 @@ void SafetyFilter::solve_components(const std::vector<BarrierAgent>& agents, con
     return;
 
   components_.build(n, rows_, movable_);
-  to_ipopt_.clear();
+  to_solve_.clear();
   for (std::size_t c = 0; c < components_.size(); ++c) {
     bool violated = false;
     for (std::size_t k = components_.row_begin(c); k < components_.row_end(c) && !violated; ++k)
       violated = rows_[components_.row(k)].slack(out.u) < 0.0;
-    if (!violated) continue;  // u_hat is this component's optimum
+    if (violated) to_solve_.push_back(c);  // otherwise u_hat is this component's optimum
+  }
+  // With a budget the small components go first: a crowd's solve must not cost the
+  // rest of the fleet its answers. Without one the order is the components' own (the
+  // in-process runs' rounding stays as it was).
+  deadline_ = SolveDeadline::after(params_.time_budget_s, params_.clock);
+  if (deadline_.set())
+    std::stable_sort(to_solve_.begin(), to_solve_.end(), [&](std::size_t a, std::size_t b) {
+      return components_.agent_count(a) < components_.agent_count(b);
+    });
+  to_ipopt_.clear();
+  for (const std::size_t c : to_solve_) {
     const auto size = static_cast<int>(components_.agent_count(c));
+    if (deadline_.passed()) {
+      defer_component(agents, c, out);
+      continue;
+    }
     ++out.stats.qp_solves;
     out.stats.agents_in_qp += size;
     out.stats.largest_component = std::max(out.stats.largest_component, size);
@@ -99,12 +116,21 @@ void SafetyFilter::solve_components(const std::vector<BarrierAgent>& agents, con
       // Proven infeasible: Ipopt could only fail too (after its iteration limit).
       ++out.stats.fast_infeasible;
       brake_component(agents, c, out);
+    } else if (f == FastOutcome::OutOfTime) {
+      defer_component(agents, c, out);  // Ipopt, slower still, would not finish either
     } else {
       ++out.stats.fast_rejected;
       to_ipopt_.push_back(c);
     }
   }
-  if (!to_ipopt_.empty()) solve_with_ipopt(agents, u_hat, out);
+  if (to_ipopt_.empty()) return;
+  if (deadline_.passed()) {
+    for (const std::size_t c : to_ipopt_) defer_component(agents, c, out);
+    return;
+  }
+  const Stopwatch watch;
+  solve_with_ipopt(agents, u_hat, out);
+  out.stats.ipopt_wall_s += watch.wall_s();
 }
 
 void SafetyFilter::extract(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
@@ -149,13 +175,16 @@ SafetyFilter::FastOutcome SafetyFilter::solve_fast(const std::vector<BarrierAgen
   fast_lambda_.clear();
   for (std::size_t k = components_.row_begin(c); k < components_.row_end(c); ++k)
     fast_lambda_.push_back(warm ? warm_multiplier(row_keys_[components_.row(k)]) : 0.0);
-  const DualNewtonStatus status = fast_.solve(component_qp_, fast_u_, fast_lambda_);
+  const DualNewtonStatus status = fast_.solve(component_qp_, fast_u_, fast_lambda_, deadline_);
   const bool certified = status == DualNewtonStatus::Converged && certify(out);
   // The next tick starts from these multipliers, certified or not: an iteration cut
-  // by its limit hands its progress on (Ipopt answers this tick meanwhile).
-  if (warm && (status == DualNewtonStatus::Converged || status == DualNewtonStatus::IterationLimit))
+  // by its limit hands its progress on (Ipopt answers this tick meanwhile), and so
+  // does a solve cut by the deadline (its component waits for a later tick).
+  if (warm && (status == DualNewtonStatus::Converged || status == DualNewtonStatus::IterationLimit ||
+               status == DualNewtonStatus::OutOfTime))
     remember_multipliers(c);
   if (status == DualNewtonStatus::Infeasible) return FastOutcome::Infeasible;
+  if (status == DualNewtonStatus::OutOfTime) return FastOutcome::OutOfTime;
   if (!certified) return FastOutcome::Uncertified;
   write_back(c, fast_u_, 0, out);
   return FastOutcome::Certified;
@@ -218,9 +247,14 @@ void SafetyFilter::solve_with_ipopt(const std::vector<BarrierAgent>& agents, con
   }
   out.stats.ipopt_components += static_cast<int>(to_ipopt_.size());
   ++out.stats.ipopt_calls;
-  const QpResult all = ipopt_.solve(batch_qp_);
+  const QpResult all = ipopt_.solve(batch_qp_, deadline_.remaining());
   if (all.success) {
     for (std::size_t k = 0; k < to_ipopt_.size(); ++k) write_back(to_ipopt_[k], all.u, batch_offset_[k], out);
+    return;
+  }
+  if (all.out_of_time) {  // not infeasible: unanswered this tick
+    out.stats.ipopt_components -= static_cast<int>(to_ipopt_.size());
+    for (const std::size_t c : to_ipopt_) defer_component(agents, c, out);
     return;
   }
   // One infeasible component fails the union: solve them one by one, so that
@@ -229,9 +263,13 @@ void SafetyFilter::solve_with_ipopt(const std::vector<BarrierAgent>& agents, con
     if (to_ipopt_.size() > 1) {
       extract(agents, u_hat, c, component_qp_);
       ++out.stats.ipopt_calls;
-      const QpResult one = ipopt_.solve(component_qp_);
+      const QpResult one = ipopt_.solve(component_qp_, deadline_.remaining());
       if (one.success) {
         write_back(c, one.u, 0, out);
+        continue;
+      }
+      if (one.out_of_time || deadline_.passed()) {
+        defer_component(agents, c, out);
         continue;
       }
     }
@@ -255,10 +293,21 @@ void SafetyFilter::brake_component(const std::vector<BarrierAgent>& agents, std:
   }
 }
 
+void SafetyFilter::defer_component(const std::vector<BarrierAgent>& agents, std::size_t c,
+                                   FilterOutput& out) const {
+  ++out.stats.qp_deferred;
+  for (std::size_t k = components_.agent_begin(c); k < components_.agent_end(c); ++k) {
+    const std::size_t i = components_.agent(k);
+    out.u[i] = braking_acceleration(agents[i].state.velocity, agents[i].max_accel, params_.barrier.dt);
+    out.deferred[i] = true;
+    ++out.stats.agents_deferred;
+  }
+}
+
 FilterOutput SafetyFilter::filter_monolithic(const std::vector<BarrierAgent>& agents,
                                              const std::vector<Vec2>& u_hat, bool all_pairs) {
   const std::size_t n = agents.size();
-  FilterOutput out{u_hat, std::vector<bool>(n, false), {}};
+  FilterOutput out{u_hat, std::vector<bool>(n, false), {}, std::vector<bool>(n, false)};
   if (all_pairs)
     builder_.build_all_pairs(agents, rows_);
   else

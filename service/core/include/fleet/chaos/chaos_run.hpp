@@ -51,6 +51,9 @@ struct ChaosResult {
   std::uint64_t states_sent = 0, states_lost = 0, commands_sent = 0, commands_lost = 0;
   std::uint64_t ticks = 0, overruns = 0, fallbacks = 0;
   std::uint64_t plans_sent = 0, plans_refused = 0;  ///< by the certificate
+  /// Components the filter's time budget left unsolved, and robot-ticks without a plan
+  /// for it (coordinator.filter_budget with coordinator.controller.filter_clock).
+  std::uint64_t qp_deferred = 0, agents_deferred = 0;
   std::uint64_t plans_missed = 0;   ///< received but not taken (late, or computed for another state)
   std::uint64_t plans_refused_by_robots = 0;  ///< by the robots' own wall checks
   /// The protocol's own invariant, checked at every daemon tick: each robot's true state

@@ -13,6 +13,10 @@ struct AvoidanceOutput {
   std::vector<Vec2> u;         ///< accelerations to apply, m/s^2, within alpha, never NaN
   std::vector<bool> fallback;  ///< true where a safe braking fallback was used
   TickStats stats;
+  /// True where no answer was found within the tick's time budget (the safety filter
+  /// with SafetyFilterParams::time_budget_s; u is then the braking fallback). Empty or
+  /// all false for methods without a budget.
+  std::vector<bool> deferred;
 };
 
 class CollisionAvoidance {

@@ -14,6 +14,7 @@
 #include "fleet/control/nominal_controller.hpp"
 #include "fleet/planning/nominal_planner.hpp"
 #include "fleet/qp/qp_solver_kind.hpp"
+#include "fleet/qp/solve_deadline.hpp"
 #include "fleet/scenario/scenario.hpp"
 #include "fleet/spgp/deadlock_detector.hpp"
 #include "fleet/spgp/pseudo_goal.hpp"
@@ -36,6 +37,10 @@ struct FleetControllerOptions {
   /// Barrier radii grow by this many control periods of travel at v_max (0 in
   /// lockstep and in-process; the real-time daemon covers its latency with it).
   double barrier_margin_ticks = 0.0;
+  /// SBC and SPGP: wall-clock s the safety filter's solves may take per tick (0: no
+  /// budget; the real-time daemon sets one, SafetyFilterParams::time_budget_s).
+  double filter_budget_s = 0.0;
+  SolveClock filter_clock = nullptr;  ///< the budget's clock (steady clock when null)
 };
 
 /// What the controller decided for one agent this tick.
@@ -44,6 +49,9 @@ struct AgentDecision {
   Vec2 u_hat{0.0, 0.0};   ///< nominal acceleration, m/s^2
   AgentMode mode = AgentMode::Idle;
   bool fallback = false;  ///< braking fallback after a failed solve
+  /// Its component was not solved within the filter's time budget: no decision this
+  /// tick (u is the braking fallback; the real-time coordinator sends nothing).
+  bool deferred = false;
 };
 
 struct FleetTick {

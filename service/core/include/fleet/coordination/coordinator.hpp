@@ -48,6 +48,10 @@ struct CoordinatorOptions {
   /// a new plan call for).
   CommandValidityParams validity{2, 8, 1, 40};
   int max_lead = 6;  ///< real time: steps a plan may be anchored ahead of the tick, at most
+  /// Real time: the share of the control period the safety filter's solves may take
+  /// per tick; the robots of a component it leaves unsolved get no plan that tick and
+  /// keep theirs (docs/math.md, "Time budget"). 0: none (lockstep never has one).
+  double filter_budget = 0.0;
   FleetControllerOptions controller;
 };
 
@@ -111,6 +115,9 @@ struct CoordinatorTick {
   /// Real time: robots held (no plan can reach them in time, or they are stale), and
   /// robots whose new plan the certificate refused (they keep the plan they follow).
   std::uint32_t held = 0, refused = 0;
+  /// Real time: robots of components the filter's time budget left unsolved (no plan
+  /// this tick; they keep the plan they follow).
+  std::uint32_t deferred = 0;
   TickStats stats;
   double oldest_state_s = 0.0, max_margin_m = 0.0;
   /// Overlaps seen in the states received, so far, and of them going on now (SafetyWatch).
@@ -229,6 +236,7 @@ class Coordinator {
   struct Totals {
     std::uint64_t qp_components = 0, qp_fast = 0, qp_ipopt = 0, ipopt_calls = 0, fallbacks = 0;
     std::uint64_t plans_sent = 0, plans_refused = 0;  ///< real time
+    std::uint64_t qp_deferred = 0, agents_deferred = 0;  ///< real time, the filter's budget
   };
   const Totals& totals() const { return totals_; }
 
@@ -267,6 +275,8 @@ class Coordinator {
   void status_of(std::size_t i, std::uint64_t k, AgentMode mode);
   /// Alarms: what the safety watch saw in a state, and runs of braking fallbacks.
   void raise(const std::vector<SafetyViolation>& seen);
+  /// Logs, rate-limited, the components the filter's time budget left unsolved.
+  void watch_deferrals(std::uint64_t k, const FleetTick& t);
   void watch_fallbacks(const FleetTick& t);
   std::vector<AgentStatusReport> statuses_;
   std::vector<AgentMode> modes_;  ///< this tick's decided mode per agent
@@ -289,6 +299,9 @@ class Coordinator {
   CoordinatorTick out_;
   Totals totals_;
   std::uint64_t latest_tick_ = 0;  ///< the last tick computed
+  std::pair<std::uint64_t, std::uint64_t> deferral_since_log_{0, 0};  ///< components, robot-ticks
+  std::uint64_t last_deferral_log_ = 0;
+  bool deferral_logged_ = false;
   // The loop.
   bool started_ = false;
   std::uint64_t k_ = 0;            ///< lockstep: the next tick

@@ -13,6 +13,7 @@
 
 #include "fleet/qp/kkt_certificate.hpp"
 #include "fleet/qp/qp_problem.hpp"
+#include "fleet/qp/solve_deadline.hpp"
 
 namespace fleet {
 
@@ -35,8 +36,18 @@ struct DualNewtonOptions {
 
 /// Converged: the dual stopped (the answer still needs check_kkt). Infeasible: the rows
 /// cannot all hold within the discs, certified (infeasibility_certificate). The others
-/// certify nothing.
-enum class DualNewtonStatus { Converged, Infeasible, IterationLimit, LineSearchFailed, Unbounded, Singular, Invalid };
+/// certify nothing. OutOfTime: the deadline passed before the dual stopped; lambda holds
+/// the progress so far (a warm start for the next tick's solve).
+enum class DualNewtonStatus {
+  Converged,
+  Infeasible,
+  IterationLimit,
+  LineSearchFailed,
+  Unbounded,
+  Singular,
+  Invalid,
+  OutOfTime
+};
 const char* to_string(DualNewtonStatus s);
 
 class DualNewtonQpSolver {
@@ -48,7 +59,9 @@ class DualNewtonQpSolver {
   /// holds the multipliers and `u` the minimiser u(lambda). Converged only says the
   /// dual stopped; whether u is the optimum is for check_kkt (kkt_certificate.hpp).
   /// Invalid (u empty) for mismatched sizes, indices out of range or non-finite data.
-  DualNewtonStatus solve(const QpProblem& p, std::vector<Vec2>& u, std::vector<double>& lambda);
+  /// `deadline` is read before each Newton iteration (none by default).
+  DualNewtonStatus solve(const QpProblem& p, std::vector<Vec2>& u, std::vector<double>& lambda,
+                         const SolveDeadline& deadline = {});
   int iterations() const { return iterations_; }
   /// Newton systems factorised by the last solve (iterations plus re-solves).
   int factorisations() const { return factorisations_; }

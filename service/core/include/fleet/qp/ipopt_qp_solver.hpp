@@ -2,6 +2,7 @@
 // Solves a QpProblem with Ipopt (interior point, MUMPS) through a TNLP with a
 // sparse Jacobian and a diagonal Hessian. Not thread-safe: MUMPS under Ipopt
 // 3.11 allows one solve at a time per process, so solve() serialises callers.
+#include <limits>
 #include <memory>
 
 #include "fleet/qp/qp_problem.hpp"
@@ -23,7 +24,9 @@ class IpoptQpSolver {
   IpoptQpSolver& operator=(const IpoptQpSolver&) = delete;
 
   /// Never returns NaN in u: on any failure success is false and u is empty.
-  QpResult solve(const QpProblem& problem);
+  /// `max_cpu_s`: Ipopt's max_cpu_time for this solve (the process's CPU time, so other
+  /// busy threads cut it sooner); out_of_time says it stopped there.
+  QpResult solve(const QpProblem& problem, double max_cpu_s = std::numeric_limits<double>::infinity());
 
  private:
   struct Impl;

@@ -40,6 +40,7 @@ struct QpResult {
   std::string status;          ///< Ipopt's return status, for logs
   int iterations = 0;
   double max_violation = 0.0;  ///< largest row or bound violation of u, >= 0
+  bool out_of_time = false;    ///< stopped by its CPU-time limit (IpoptQpSolver::solve)
 };
 
 }  // namespace fleet

@@ -7,6 +7,9 @@
 // than max_fast_agents or the certificate fails; a component the fast path proves
 // infeasible brakes at once. With Ipopt every component goes to Ipopt.
 // The Ipopt-bound components of a tick share one Ipopt call. docs/math.md.
+// With a time budget (real time), components are solved smallest first and those
+// the budget does not reach are deferred: no answer this tick (docs/math.md, "Time
+// budget"); a fast solve the deadline cuts hands its multipliers to the next tick.
 #include <vector>
 
 #include "fleet/barrier/barrier_constraints.hpp"
@@ -16,6 +19,7 @@
 #include "fleet/qp/ipopt_qp_solver.hpp"
 #include "fleet/qp/kkt_certificate.hpp"
 #include "fleet/qp/qp_solver_kind.hpp"
+#include "fleet/qp/solve_deadline.hpp"
 #include "fleet/sim/run_record.hpp"
 
 namespace fleet {
@@ -30,6 +34,11 @@ struct SafetyFilterParams {
   DualNewtonOptions fast;
   /// The fast path's answer is used only within these (|u - u*| <= 1e-6 m/s^2).
   KktTolerances certificate{1e-9, 1e-12, 1e-6};
+  /// Wall-clock seconds a tick's solves may take, from the start of filter(); 0: no
+  /// budget, every component is solved however long it takes (in process, lockstep).
+  double time_budget_s = 0.0;
+  /// The clock the budget runs on (steady clock when null; tests count calls).
+  SolveClock clock = nullptr;
 };
 
 using FilterOutput = AvoidanceOutput;
@@ -73,7 +82,7 @@ class SafetyFilter : public CollisionAvoidance {
                std::size_t c, QpProblem& qp);
 
  private:
-  enum class FastOutcome { Certified, Infeasible, Uncertified };
+  enum class FastOutcome { Certified, Infeasible, Uncertified, OutOfTime };
   void solve_components(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, FilterOutput& out);
   void drop_implied_rows(const std::vector<BarrierAgent>& agents);
   /// The certificate of the fast path's answer in component_qp_, refined in extended
@@ -88,6 +97,8 @@ class SafetyFilter : public CollisionAvoidance {
   void solve_with_ipopt(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
                         FilterOutput& out);
   void brake_component(const std::vector<BarrierAgent>& agents, std::size_t c, FilterOutput& out) const;
+  /// No answer for component c this tick: braking in u, and marked deferred.
+  void defer_component(const std::vector<BarrierAgent>& agents, std::size_t c, FilterOutput& out) const;
   void write_back(std::size_t c, const std::vector<Vec2>& u, std::size_t offset, FilterOutput& out) const;
 
   BarrierBuilder builder_;
@@ -101,8 +112,10 @@ class SafetyFilter : public CollisionAvoidance {
   std::vector<std::pair<std::uint64_t, double>> warm_, warm_next_;
   std::vector<char> movable_, violated_;
   std::vector<std::int32_t> local_;          ///< agent -> index in its component's problem
+  std::vector<std::size_t> to_solve_;        ///< components with a violated row, in solving order
   std::vector<std::size_t> to_ipopt_;        ///< components for this tick's Ipopt call
   std::vector<std::size_t> batch_offset_;    ///< their first agent in batch_qp_
+  SolveDeadline deadline_;                   ///< this tick's (none without a budget)
   QpProblem component_qp_, batch_qp_;
   std::vector<Vec2> fast_u_;
   std::vector<double> fast_lambda_;

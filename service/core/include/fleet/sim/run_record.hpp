@@ -47,6 +47,11 @@ struct TickStats {
   double filter_wall_s = 0.0; ///< wall-clock time of the collision-avoidance step, s
   double filter_cpu_s = 0.0;  ///< CPU time of the calling thread in that step, s
   int fallbacks = 0;          ///< agents given the braking fallback
+  /// Components left unsolved when the tick's time budget ran out (real time only:
+  /// SafetyFilterParams::time_budget_s); their agents keep the plans they have.
+  int qp_deferred = 0;
+  int agents_deferred = 0;    ///< agents in them
+  double ipopt_wall_s = 0.0;  ///< wall-clock time of this tick's Ipopt calls, s
   /// Of those: commands the avoidance method returned non-finite (its arithmetic
   /// overflowed on states at the far end of the doubles), replaced by braking.
   int non_finite_commands = 0;

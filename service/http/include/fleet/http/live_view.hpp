@@ -38,6 +38,8 @@ struct DiagnosticsView {
   double late_ms = 0.0;
   std::uint32_t agents_served = 0, stale_agents = 0;
   std::uint32_t qp_components = 0, qp_fast = 0, qp_ipopt = 0, fallbacks = 0;
+  std::uint32_t qp_deferred = 0;  ///< components the filter's time budget left for a later tick
+  double ipopt_ms = 0.0;          ///< this tick's Ipopt calls, wall-clock ms
   std::uint64_t overruns = 0;
   double on_time_ratio = 1.0;
   double oldest_state_ms = 0.0;

@@ -44,6 +44,9 @@ struct DaemonMetrics {
   double on_time_ratio = 1.0;
   std::uint32_t agents_served = 0, agents_stale = 0;
   std::uint64_t qp_fast = 0, qp_ipopt = 0, ipopt_calls = 0, fallbacks = 0;
+  /// Real time: components the filter's time budget left for a later tick, and the
+  /// agent-ticks in them (no plan those ticks).
+  std::uint64_t qp_deferred = 0, agents_deferred = 0;
   std::uint64_t refused_samples = 0;   ///< samples of ids without a slot, filtered out
   std::uint64_t journal_writes = 0;    ///< accepted goals recorded
   std::uint64_t safety_violations = 0; ///< overlaps seen in received states
