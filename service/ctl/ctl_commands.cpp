@@ -43,9 +43,14 @@ int run_agents(const CtlOptions& o, bool json, bool all, const std::atomic<bool>
     if (!found_daemon(view, o)) return kExitNoAnswer;
     view.gather(o.security.enabled() ? kGatherMaxSecured : kGatherMax);
     std::cout << (json ? agents_json(view.agents(), all) + "\n" : agents_table(view.agents(), all));
-    // Which daemon commands them (a standby takes over under its own name).
+    // Which daemon commands them (a standby takes over under its own name), and whether
+    // anyone else could: a secured fleet admits only participants with its credentials,
+    // so this tool, which heard the daemon, is secured exactly when the fleet is.
     if (!json && view.diagnostics())
       std::cout << "commanded by " << view.diagnostics()->coordinator() << ", tick " << view.diagnostics()->tick()
+                << (o.security.enabled() ? "; DDS Security on"
+                                         : "; DDS Security off: anyone on domain " + std::to_string(o.domain) +
+                                               " can command this fleet")
                 << "\n";
     return kExitOk;
   });

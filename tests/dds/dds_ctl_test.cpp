@@ -235,6 +235,8 @@ TEST_F(CtlTest, AgentsWorldAndWatchShowTheFleet) {
   const std::vector<std::string> rows = lines_of(table.out);
   ASSERT_EQ(rows.size(), 2 + scenario_.agents.size()) << describe(table);
   EXPECT_EQ(rows.back().rfind("commanded by fleet_daemon@", 0), 0u) << describe(table);
+  EXPECT_TRUE(contains(rows.back(), "; DDS Security off: anyone on domain 128 can command this fleet"))
+      << describe(table);
   EXPECT_EQ(rows[0].rfind("ID  ", 0), 0u) << describe(table);
   for (std::size_t i = 0; i < scenario_.agents.size(); ++i) {
     EXPECT_EQ(rows[i + 1].rfind(scenario_.agents[i].id + " ", 0), 0u) << describe(table);
