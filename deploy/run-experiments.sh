@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates every table and plot of docs/results.md: Table I (SBC, ORCA,
-# NH-TTC, SPGP on the four mini-games), the perturbation-radius sweep and the
-# scalability search, 10 seeds each. Builds first. About 70 min on 2 cores.
+# NH-TTC, SPGP and the SPGP that gives way on the four mini-games), the
+# perturbation-radius sweep and the scalability search, 10 seeds each. Builds
+# first. About a minute on 2 cores.
 # Extra options go to fleet_experiments (see --help), e.g. --only table1.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"

@@ -29,6 +29,7 @@ add_executable(core_tests
   core/crowd_scenarios_test.cpp
   core/coordinator_join_test.cpp
   core/coordinator_budget_test.cpp
+  core/pseudo_goal_test.cpp
   core/coordinator_goal_journal_test.cpp
 )
 target_link_libraries(core_tests PRIVATE fleet_core GTest::gtest_main)

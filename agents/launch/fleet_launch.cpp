@@ -98,8 +98,8 @@ int main(int argc, char** argv) try {
   bool realtime = false;
   std::string filter_budget;
   app.add_option("scenario", o.scenario_file, "Scenario YAML")->required();
-  app.add_option("--controller", o.controller, "sbc, spgp, orca or nhttc")
-      ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc"}));
+  app.add_option("--controller", o.controller, "sbc, spgp, orca, nhttc or spgp_yield (SPGP that gives way)")
+      ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc", "spgp_yield"}));
   app.add_option("--qp-solver", o.qp_solver, "The daemon's safety-filter QP: auto or ipopt")
       ->check(CLI::IsMember({"auto", "ipopt"}));
   app.add_option("--seed", o.seed, "Random seed");

@@ -48,8 +48,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, fleet::dds::kMaxCapacity))
       ->capture_default_str();
   app.add_flag("--lockstep", o.coordinator.lockstep, "Tick k waits for every agent's state of tick k (reproducible)");
-  app.add_option("--controller", controller, "sbc, spgp, orca or nhttc")
-      ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc"}));
+  app.add_option("--controller", controller, "sbc, spgp, orca, nhttc or spgp_yield (SPGP that gives way)")
+      ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc", "spgp_yield"}));
   app.add_option("--qp-solver", qp_solver, "SBC/SPGP safety-filter QP: auto (certified fast path) or ipopt")
       ->check(CLI::IsMember({"auto", "ipopt"}));
   app.add_option("--seed", o.coordinator.controller.seed, "Random seed (pseudo-goals, planning)");

@@ -276,8 +276,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   RunSettings rs;
   auto add_common = [&](CLI::App* c) {
-    c->add_option("--controller", rs.controller, "sbc, spgp, orca or nhttc")
-        ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc"}));
+    c->add_option("--controller", rs.controller, "sbc, spgp, orca, nhttc or spgp_yield (SPGP that gives way)")
+        ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc", "spgp_yield"}));
     c->add_option("--controller-seed", rs.controller_seed, "The controller's own seed (pseudo-goals, planning)");
     c->add_option("--per-process", rs.per_process, "Agents per agent process (> 1: swarm processes)")
         ->check(CLI::PositiveNumber);

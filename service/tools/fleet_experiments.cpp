@@ -37,7 +37,8 @@ using nlohmann::json;
 struct Settings {
   std::string scenarios_dir = "service/scenarios";
   std::vector<std::string> games{"doorway", "intersection", "hallway", "l_corner"};
-  std::vector<std::string> controllers{"sbc", "orca", "nhttc", "spgp"};
+  std::vector<std::string> controllers{"sbc", "orca", "nhttc", "spgp", "spgp_yield"};
+  std::string scale_controller = "spgp";  ///< the method of the scalability search
   std::vector<double> deltas{0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5};
   std::vector<int> grid{2, 4, 8, 12, 16, 20, 24, 32, 48, 64};
   int max_agents = 20;
@@ -251,8 +252,8 @@ std::string scalability(const Settings& st, const std::string& figures, json& ra
     for (const std::string& g : st.games)
       if (auto n = search.at(g).next()) {
         asked.emplace_back(g, *n);
-        add_seeds(runs, make_mini_game(parse_mini_game(g), *n), "spgp", false, {{"scenario", g}, {"agents", *n}},
-                  st.seeds);
+        add_seeds(runs, make_mini_game(parse_mini_game(g), *n), st.scale_controller, false,
+                  {{"scenario", g}, {"agents", *n}}, st.seeds);
       }
     if (asked.empty()) break;
     std::string what = "scalability round " + std::to_string(round) + " (";
@@ -267,7 +268,8 @@ std::string scalability(const Settings& st, const std::string& figures, json& ra
     }
   }
   std::ostringstream o;
-  o << "SPGP on generated games (`fleet_scenario generate --kind GAME --agents N`), " << settings_line(st)
+  o << (st.scale_controller == "spgp" ? "SPGP" : st.scale_controller)
+    << " on generated games (`fleet_scenario generate --kind GAME --agents N`), " << settings_line(st)
     << " Grid searched: ";
   for (std::size_t i = 0; i < grid.size(); ++i) o << (i ? ", " : "") << grid[i];
   o << ", then bisection after the first failure.\n\n"
@@ -323,7 +325,10 @@ int main(int argc, char** argv) try {
   app.add_option("--games", st.games, "Mini-games")->delimiter(',')
       ->check(CLI::IsMember({"doorway", "intersection", "hallway", "l_corner"}));
   app.add_option("--controllers", st.controllers, "Methods of Table I")->delimiter(',')
-      ->check(CLI::IsMember({"sbc", "orca", "nhttc", "spgp"}));
+      ->check(CLI::IsMember({"sbc", "orca", "nhttc", "spgp", "spgp_yield"}));
+  app.add_option("--scale-controller", st.scale_controller, "The method of the scalability search")
+      ->check(CLI::IsMember({"spgp", "spgp_yield"}))
+      ->capture_default_str();
   app.add_option("--deltas", st.deltas, "Perturbation radii of the sweep, m")->delimiter(',')
       ->check(CLI::PositiveNumber);
   app.add_option("--max-agents", st.max_agents, "Largest N the scalability search tries")

@@ -181,7 +181,7 @@ int main(int argc, char** argv) try {
   std::uint64_t seed = 1;
   auto* run_cmd = app.add_subcommand("run", "Run one scenario; write CSV, JSON metrics and SVG");
   run_cmd->add_option("scenario", file, "Scenario YAML")->required();
-  run_cmd->add_option("--controller", controller, "sbc, spgp, orca or nhttc")->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc"}));
+  run_cmd->add_option("--controller", controller, "sbc, spgp, orca, nhttc or spgp_yield (SPGP that gives way)")->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc", "spgp_yield"}));
   run_cmd->add_option("--seed", seed, "Random seed");
   run_cmd->add_option("--out-dir", out_dir, "Directory for the CSV, JSON and SVG files");
   qp_solver_option(run_cmd);
@@ -194,7 +194,7 @@ int main(int argc, char** argv) try {
   auto* batch_cmd = app.add_subcommand("batch", "Many scenarios x controllers x seeds; summary table");
   batch_cmd->add_option("scenarios", files, "Scenario YAML files")->required();
   batch_cmd->add_option("--controllers", controllers, "Controllers")->delimiter(',')
-      ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc"}));
+      ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc", "spgp_yield"}));
   batch_cmd->add_option("--seeds", seeds, "Seeds per scenario and controller")->check(CLI::Range(1, 10000));
   batch_cmd->add_option("--first-seed", first_seed, "First seed");
   batch_cmd->add_flag("--markdown", markdown, "Print the summary as a Markdown table");

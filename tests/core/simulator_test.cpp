@@ -74,7 +74,7 @@ TEST_P(ControllerLimits, AccelerationAndSpeedStayWithinLimitsEveryTick) {
 INSTANTIATE_TEST_SUITE_P(
     AllControllersAllGames, ControllerLimits,
     ::testing::Combine(::testing::Values(ControllerKind::Sbc, ControllerKind::Spgp, ControllerKind::Orca,
-                                         ControllerKind::NhTtc),
+                                         ControllerKind::NhTtc, ControllerKind::SpgpYield),
                        ::testing::Values("doorway", "intersection", "hallway", "l_corner")),
     [](const auto& info) {
       return std::string(to_string(std::get<0>(info.param))) + "_" + std::get<1>(info.param);
@@ -180,4 +180,24 @@ TEST(Metrics, CompleteRecordingHasNoGap) {
   const RunMetrics m = compute_metrics(s, r, {});
   EXPECT_EQ(m.aligned_samples, r.ticks + 1);
   EXPECT_EQ(m.missing_samples, 0);
+}
+
+TEST(Simulator, SpgpThatGivesWayPerturbsOneAgentOfADeadlockedPairAndArrives) {
+  // ControllerKind::SpgpYield: of the two agents deadlocked in each game, one gives way
+  // and the other waits; the paper's SPGP perturbs both at the same tick.
+  for (const std::string game : {"doorway", "intersection", "hallway", "l_corner"})
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      const Scenario s = load_scenario(scenario_path(game));
+      Simulator sim(s, options(ControllerKind::SpgpYield, seed));
+      const RunRecord& r = sim.run();
+      const RunMetrics m = compute_metrics(s, r, {});
+      const std::string what = game + " seed " + std::to_string(seed);
+      EXPECT_TRUE(m.success) << what;
+      EXPECT_EQ(m.collisions, 0) << what;
+      EXPECT_GT(m.perturbations, 0) << what;
+      ASSERT_EQ(r.agents.size(), 2u);
+      for (const PseudoGoalEvent& e : r.agents[0].pseudo_goals)
+        for (const PseudoGoalEvent& f : r.agents[1].pseudo_goals)
+          EXPECT_NE(e.time, f.time) << what << ": both agents perturbed at " << e.time << " s";
+    }
 }

@@ -16,14 +16,16 @@ const char* to_string(ControllerKind k) {
     case ControllerKind::Spgp: return "spgp";
     case ControllerKind::Orca: return "orca";
     case ControllerKind::NhTtc: return "nhttc";
+    case ControllerKind::SpgpYield: return "spgp_yield";
   }
   return "unknown";
 }
 
 ControllerKind parse_controller(const std::string& name) {
-  for (const auto k : {ControllerKind::Sbc, ControllerKind::Spgp, ControllerKind::Orca, ControllerKind::NhTtc})
+  for (const auto k : {ControllerKind::Sbc, ControllerKind::Spgp, ControllerKind::Orca, ControllerKind::NhTtc,
+                       ControllerKind::SpgpYield})
     if (name == to_string(k)) return k;
-  throw std::invalid_argument("unknown controller '" + name + "' (expected sbc, spgp, orca or nhttc)");
+  throw std::invalid_argument("unknown controller '" + name + "' (expected sbc, spgp, orca, nhttc or spgp_yield)");
 }
 
 namespace {
@@ -37,6 +39,14 @@ constexpr std::uint64_t kReplanStream = 1ULL << 33;
 /// a NaN command, nor let it into the avoidance methods' arithmetic (found by
 /// tests/fuzz/fuzz_controller.cpp; inputs in tests/fuzz/regressions/controller/).
 bool usable(const AgentState& s) { return is_finite(s.position) && is_finite(s.velocity); }
+
+constexpr std::size_t kNobody = static_cast<std::size_t>(-1);
+/// SpgpYield: agents this near (gap between discs, m) deadlock together.
+constexpr double kPartnerGap = 0.5;
+/// SpgpYield: a yield goal clears the other's path by the two radii plus this, m.
+constexpr double kYieldMargin = 0.1;
+/// SpgpYield: an agent that waited out this many deadlocks in a row perturbs itself.
+constexpr int kMaxWaits = 2;
 }  // namespace
 
 struct FleetController::Agent {
@@ -54,6 +64,11 @@ struct FleetController::Agent {
   std::uint64_t replans = 0;
   double delay = 0.0;  ///< s, set_command_delay
   double reach = 0.0;  ///< m, set_obstacle_reach
+  // SpgpYield: whom it gives way to (kNobody: a paper pseudo-goal), the path it left
+  // (from where it gave way), and how many deadlocks in a row it waited out.
+  std::size_t yield_to = kNobody;
+  std::vector<Vec2> resume_path;
+  int waited = 0;
 };
 
 FleetController::FleetController(const WorldSpec& world, const ControllerParams& params,
@@ -193,6 +208,65 @@ void FleetController::replan_around_obstacles(const std::vector<AgentState>& sta
       plan_to_goal(a, states[a.index].position);
 }
 
+bool FleetController::goes_first(std::size_t i, std::size_t j, const std::vector<AgentState>& states) const {
+  // Nearer its goal goes first (it clears the meeting sooner); a tie, the lower index.
+  const double di = (states[i].position - agents_[i].spec.goal).norm();
+  const double dj = (states[j].position - agents_[j].spec.goal).norm();
+  if (std::abs(di - dj) > 1e-9) return di < dj;
+  return i < j;
+}
+
+bool FleetController::way_clear(const Agent& a, const std::vector<AgentState>& states) const {
+  const Agent& k = agents_[a.yield_to];
+  if (k.mode == AgentMode::Arrived || k.obstacle) return true;
+  const std::vector<Vec2> theirs = k.tracker.remaining(states[k.index].position);
+  return polylines_distance(theirs, a.resume_path) >= a.spec.radius + k.spec.radius + kYieldMargin;
+}
+
+void FleetController::give_way_or_wait(std::size_t i, const std::vector<AgentState>& states, double now,
+                                       FleetTick& out) {
+  // The deadlocked group: stuck agents whose discs nearly touch agent i's. The one that
+  // goes first waits (the others clear its way); it perturbs itself only when there is
+  // nobody to give way to it, or it has waited kMaxWaits deadlocks in vain.
+  Agent& a = agents_[i];
+  const Vec2 p = states[i].position;
+  std::size_t first = i;
+  bool partners = false;
+  for (std::size_t j = 0; j < agents_.size(); ++j) {
+    if (j == i || !stuck_[j]) continue;
+    if ((states[j].position - p).norm() > a.spec.radius + agents_[j].spec.radius + kPartnerGap) continue;
+    partners = true;
+    if (goes_first(j, first, states)) first = j;
+  }
+  if (partners && first == i && a.waited < kMaxWaits) {
+    ++a.waited;
+    return;
+  }
+  a.waited = 0;
+  if (first == i) return start_perturbation(i, states, now, out);
+  const Agent& k = agents_[first];
+  std::vector<Neighbour> around;
+  const double delta = params_.perturbation_radius;
+  for (std::size_t j = 0; j < agents_.size(); ++j)
+    if (j != i && (states[j].position - p).norm() <= 3.0 * delta + 1.0)
+      around.push_back({states[j].position, agents_[j].spec.radius});
+  PseudoGoalParams pp;
+  pp.delta = delta;
+  pp.candidates = options_.pseudo_goal_candidates;
+  pp.margin = params_.planner_margin;
+  const std::vector<Vec2> their_path = k.tracker.remaining(states[first].position);
+  const auto pg = choose_yield_goal(p, a.spec.radius, around, walls_, world_.bounds, pp, their_path,
+                                    a.spec.radius + k.spec.radius + kYieldMargin, a.rng);
+  if (!pg) return start_perturbation(i, states, now, out);  // no way clear of theirs: the paper's
+  a.resume_path = a.tracker.remaining(p);
+  a.yield_to = first;
+  a.pseudo_goal = *pg;
+  a.tracker.set_path({p, *pg});
+  a.mode = AgentMode::Perturbing;
+  a.perturb_started = now;
+  out.new_pseudo_goals.push_back({i, {now, p, *pg}});
+}
+
 void FleetController::start_perturbation(std::size_t i, const std::vector<AgentState>& states,
                                          double now, FleetTick& out) {
   Agent& a = agents_[i];
@@ -208,6 +282,7 @@ void FleetController::start_perturbation(std::size_t i, const std::vector<AgentS
   pp.margin = params_.planner_margin;
   const auto pg = choose_pseudo_goal(p, a.spec.radius, around, walls_, world_.bounds, pp, a.rng);
   if (!pg) return;  // nothing admissible now; the detector fires again later
+  a.yield_to = kNobody;
   a.pseudo_goal = *pg;
   a.tracker.set_path({p, *pg});
   a.mode = AgentMode::Perturbing;
@@ -237,9 +312,10 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
                     static_cast<std::int32_t>(i)};
       continue;
     }
-    if (a.mode == AgentMode::Perturbing &&
-        ((s.position - a.pseudo_goal).norm() <= params_.goal_tolerance ||
-         now - a.perturb_started >= params_.pseudo_goal_timeout))
+    if (a.mode == AgentMode::Perturbing && (now - a.perturb_started >= params_.pseudo_goal_timeout ||
+                                            (a.yield_to == kNobody ? (s.position - a.pseudo_goal).norm() <=
+                                                                         params_.goal_tolerance
+                                                                   : way_clear(a, states))))
       plan_to_goal(a, s.position);
     const double to_goal = (s.position - a.spec.goal).norm();
     if (a.mode == AgentMode::Navigating && arrived(i, s)) a.mode = AgentMode::Arrived;
@@ -306,16 +382,26 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
   out.agents.resize(n);
   out.new_pseudo_goals.clear();
   out.deadlocks = 0;
+  stuck_.assign(n, false);
+  fired_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     Agent& a = agents_[i];
     if (a.obstacle) res.u[i] = Vec2::Zero();
     // A deferred agent got no decision: its deadlock timer learns nothing this tick.
-    if (!a.obstacle && !res.deferred[i] && usable(states[i]) && a.mode != AgentMode::Arrived &&
-        a.mode != AgentMode::Idle &&
-        a.detector.update(a.detector.stuck(res.u[i], u_hat[i], states[i].velocity), params_.dt)) {
+    if (a.obstacle || res.deferred[i] || !usable(states[i]) || a.mode == AgentMode::Arrived ||
+        a.mode == AgentMode::Idle)
+      continue;
+    stuck_[i] = a.detector.stuck(res.u[i], u_hat[i], states[i].velocity);
+    if (!stuck_[i]) a.waited = 0;
+    if (a.detector.update(stuck_[i], params_.dt)) {
       ++out.deadlocks;
       if (options_.controller == ControllerKind::Spgp) start_perturbation(i, states, now, out);
+      if (options_.controller == ControllerKind::SpgpYield) fired_.push_back(i);
     }
+  }
+  for (const std::size_t i : fired_) give_way_or_wait(i, states, now, out);
+  for (std::size_t i = 0; i < n; ++i) {
+    Agent& a = agents_[i];
     out.agents[i] = {res.u[i], u_hat[i], res.fallback[i] ? AgentMode::Braking : a.mode,
                      static_cast<bool>(res.fallback[i]), static_cast<bool>(res.deferred[i])};
   }

@@ -13,6 +13,7 @@ std::unique_ptr<CollisionAvoidance> make_avoidance(ControllerKind kind, const Wa
   switch (kind) {
     case ControllerKind::Sbc:
     case ControllerKind::Spgp:
+    case ControllerKind::SpgpYield:
       return std::make_unique<SafetyFilter>(walls, params);
     case ControllerKind::Orca:
       return std::make_unique<OrcaAvoidance>(walls, params.barrier.dt);

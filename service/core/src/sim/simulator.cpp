@@ -9,7 +9,8 @@ Simulator::Simulator(const Scenario& scenario, SimulatorOptions options)
       controller_(std::make_unique<FleetController>(scenario.world, scenario.controller, options)) {
   record_.scenario = scenario_.name;
   record_.controller = to_string(options.controller);
-  if (options.controller == ControllerKind::Sbc || options.controller == ControllerKind::Spgp)
+  if (options.controller == ControllerKind::Sbc || options.controller == ControllerKind::Spgp ||
+      options.controller == ControllerKind::SpgpYield)
     record_.qp_solver = to_string(options.qp_solver);
   record_.seed = options.seed;
   record_.dt = scenario_.controller.dt;

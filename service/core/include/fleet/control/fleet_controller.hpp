@@ -21,10 +21,13 @@
 
 namespace fleet {
 
-enum class ControllerKind { Sbc, Spgp, Orca, NhTtc };
+/// SpgpYield: SPGP in which only one agent of a deadlocked group gives way, to the
+/// smallest detour clear of the other's path, and returns once that path is clear
+/// (fleet_controller.cpp, docs/math.md "SPGP that gives way"); the paper's is Spgp.
+enum class ControllerKind { Sbc, Spgp, Orca, NhTtc, SpgpYield };
 
 const char* to_string(ControllerKind k);
-/// "sbc", "spgp", "orca" or "nhttc"; throws std::invalid_argument naming the bad value otherwise.
+/// "sbc", "spgp", "orca", "nhttc" or "spgp_yield"; throws std::invalid_argument naming the bad value otherwise.
 ControllerKind parse_controller(const std::string& name);
 
 struct FleetControllerOptions {
@@ -117,6 +120,11 @@ class FleetController {
   struct Agent;
   void plan_to_goal(Agent& a, const Vec2& from);
   void replan_around_obstacles(const std::vector<AgentState>& states);
+  /// SpgpYield, agent i's deadlock fired: it gives way to the group's first, or waits.
+  void give_way_or_wait(std::size_t i, const std::vector<AgentState>& states, double now, FleetTick& out);
+  bool goes_first(std::size_t i, std::size_t j, const std::vector<AgentState>& states) const;
+  /// SpgpYield: the path agent a gave way to no longer comes near the one it left.
+  bool way_clear(const Agent& a, const std::vector<AgentState>& states) const;
   void start_perturbation(std::size_t i, const std::vector<AgentState>& states, double now,
                           FleetTick& out);
 
@@ -131,6 +139,8 @@ class FleetController {
   std::vector<Agent> agents_;
   // Per-tick buffers, reused: the filter's inputs of the last tick and its output.
   std::vector<BarrierAgent> last_barrier_;
+  std::vector<char> stuck_;        ///< this tick: the deadlock condition, per agent
+  std::vector<std::size_t> fired_; ///< this tick: agents whose deadlock detector fired
   std::vector<Vec2> last_u_hat_, v_pref_;
   AvoidanceOutput avoidance_out_;
   FleetTick tick_;

@@ -31,6 +31,13 @@ class WaypointTracker {
   const Vec2& target() const { return path_[index_]; }
   bool at_last() const { return index_ + 1 >= path_.size(); }
   const Vec2& end() const { return path_.back(); }
+  /// The path still to drive from `position`: it, then the current target and the
+  /// waypoints after it.
+  std::vector<Vec2> remaining(const Vec2& position) const {
+    std::vector<Vec2> r{position};
+    if (!path_.empty()) r.insert(r.end(), path_.begin() + static_cast<std::ptrdiff_t>(index_), path_.end());
+    return r;
+  }
 
  private:
   std::vector<Vec2> path_;
