@@ -22,10 +22,11 @@ done > "$work/doc.md"
 fail() { echo "experiments_smoke: $*"; cat "$work/doc.md"; exit 1; }
 grep -q stale "$work/doc.md" && fail "a generated region was not replaced"
 [ "$(grep -c '^prose$' "$work/doc.md")" = 3 ] || fail "prose outside the regions was lost"
-for method in sbc orca nhttc spgp; do
+for method in sbc orca nhttc spgp spgp_yield; do
   grep -q "^| doorway | $method | " "$work/doc.md" || fail "Table I lacks doorway/$method"
 done
 grep -q '^| doorway | spgp | 100 ± 0 | 100 |' "$work/doc.md" || fail "SPGP did not solve the doorway"
+grep -q '^| doorway | spgp_yield | 100 ± 0 | - |' "$work/doc.md" || fail "the SPGP that gives way did not solve the doorway"
 grep -q '^| 1.00 | ' "$work/doc.md" || fail "delta sweep row missing"
 grep -q '^| doorway | 8 | 2 (the whole grid) |' "$work/doc.md" || fail "scalability summary missing"
 for svg in delta_sweep scalability; do
@@ -34,5 +35,5 @@ for svg in delta_sweep scalability; do
     || fail "$svg.svg missing or not a complete SVG"
   grep -q 'class="series"' "$f" || fail "$svg.svg has no data series"
 done
-[ "$(grep -o '"seed":' "$work/raw.json" | wc -l)" = 6 ] || fail "raw JSON does not hold the 6 runs"
+[ "$(grep -o '"seed":' "$work/raw.json" | wc -l)" = 7 ] || fail "raw JSON does not hold the 7 runs"
 echo "experiments_smoke: ok"
