@@ -83,6 +83,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   params.deadlock.hold_time = 0.2;   // SPGP's perturbations within a short input
   fleet::FleetControllerOptions options;
   options.controller = kinds[setup % 4];
+  // Bit 3 turns SPGP into the variant that gives way (the older inputs all have it clear).
+  if (options.controller == fleet::ControllerKind::Spgp && (setup & 8)) options.controller = fleet::ControllerKind::SpgpYield;
   fleet::FleetController c(make_world(setup & 4), params, options);
 
   std::vector<fleet::AgentState> states;
