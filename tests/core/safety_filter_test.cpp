@@ -305,6 +305,15 @@ std::uint64_t g_readings = 0;
 constexpr double kReading = 1.0 / 1024;
 double counting_clock() { return kReading * static_cast<double>(g_readings++); }
 
+/// The filter's parameters with a budget of six readings of counting_clock: the pair's
+/// few iterations fit in it, the jam's do not.
+SafetyFilterParams six_readings() {
+  SafetyFilterParams p = params();
+  p.time_budget_s = 6 * kReading;
+  p.clock = counting_clock;
+  return p;
+}
+
 /// A jam: `ring` agents on a 2 m circle driving at its centre, and, 50 m away, two
 /// agents closing head on. Two components, the jam's first (agent indices 0..ring-1).
 void jam_and_pair(int ring, std::vector<BarrierAgent>& agents, std::vector<Vec2>& u_hat) {
@@ -335,10 +344,7 @@ TEST(SafetyFilterBudget, TheSmallComponentIsAnsweredAndTheCrowdLeftForALaterTick
   ASSERT_EQ(ref.stats.fast_solves, 2);
   ASSERT_EQ(ref.stats.qp_deferred, 0);
 
-  SafetyFilterParams p = params();
-  p.time_budget_s = 6 * kReading;  // six clock readings: the pair's few iterations, not the jam's
-  p.clock = counting_clock;
-  SafetyFilter filter(walls, p);
+  SafetyFilter filter(walls, six_readings());
   const FilterOutput out = filter.filter(agents, u_hat);
   EXPECT_EQ(out.stats.qp_deferred, 1);
   EXPECT_EQ(out.stats.agents_deferred, 40);
@@ -364,10 +370,7 @@ TEST(SafetyFilterBudget, ADeferredCrowdFinishesOnLaterTicksFromTheMultipliersItR
   jam_and_pair(40, agents, u_hat);
   SafetyFilter unbudgeted(walls, params());
   const FilterOutput ref = unbudgeted.filter(agents, u_hat);
-  SafetyFilterParams p = params();
-  p.time_budget_s = 6 * kReading;
-  p.clock = counting_clock;
-  SafetyFilter filter(walls, p);
+  SafetyFilter filter(walls, six_readings());
   int ticks = 0;
   FilterOutput out;
   do {

@@ -245,49 +245,51 @@ void FleetController::give_way_or_wait(std::size_t i, const std::vector<AgentSta
   a.waited = 0;
   if (first == i) return start_perturbation(i, states, now, out);
   const Agent& k = agents_[first];
-  std::vector<Neighbour> around;
-  const double delta = params_.perturbation_radius;
-  for (std::size_t j = 0; j < agents_.size(); ++j)
-    if (j != i && (states[j].position - p).norm() <= 3.0 * delta + 1.0)
-      around.push_back({states[j].position, agents_[j].spec.radius});
-  PseudoGoalParams pp;
-  pp.delta = delta;
-  pp.candidates = options_.pseudo_goal_candidates;
-  pp.margin = params_.planner_margin;
   const std::vector<Vec2> their_path = k.tracker.remaining(states[first].position);
-  const auto pg = choose_yield_goal(p, a.spec.radius, around, walls_, world_.bounds, pp, their_path,
-                                    a.spec.radius + k.spec.radius + kYieldMargin, a.rng);
+  const auto pg = choose_yield_goal(p, a.spec.radius, neighbours_of(i, states), walls_, world_.bounds,
+                                    pseudo_goal_params(), their_path, a.spec.radius + k.spec.radius + kYieldMargin,
+                                    a.rng);
   if (!pg) return start_perturbation(i, states, now, out);  // no way clear of theirs: the paper's
   a.resume_path = a.tracker.remaining(p);
-  a.yield_to = first;
-  a.pseudo_goal = *pg;
-  a.tracker.set_path({p, *pg});
-  a.mode = AgentMode::Perturbing;
-  a.perturb_started = now;
-  out.new_pseudo_goals.push_back({i, {now, p, *pg}});
+  perturb(i, p, *pg, first, now, out);
 }
 
 void FleetController::start_perturbation(std::size_t i, const std::vector<AgentState>& states,
                                          double now, FleetTick& out) {
   Agent& a = agents_[i];
   const Vec2 p = states[i].position;
-  const double delta = params_.perturbation_radius;
+  const auto pg =
+      choose_pseudo_goal(p, a.spec.radius, neighbours_of(i, states), walls_, world_.bounds, pseudo_goal_params(), a.rng);
+  if (!pg) return;  // nothing admissible now; the detector fires again later
+  perturb(i, p, *pg, kNobody, now, out);
+}
+
+std::vector<Neighbour> FleetController::neighbours_of(std::size_t i, const std::vector<AgentState>& states) const {
+  const Vec2& p = states[i].position;
   std::vector<Neighbour> around;
   for (std::size_t j = 0; j < agents_.size(); ++j)
-    if (j != i && (states[j].position - p).norm() <= 3.0 * delta + 1.0)
+    if (j != i && (states[j].position - p).norm() <= 3.0 * params_.perturbation_radius + 1.0)
       around.push_back({states[j].position, agents_[j].spec.radius});
+  return around;
+}
+
+PseudoGoalParams FleetController::pseudo_goal_params() const {
   PseudoGoalParams pp;
-  pp.delta = delta;
+  pp.delta = params_.perturbation_radius;
   pp.candidates = options_.pseudo_goal_candidates;
   pp.margin = params_.planner_margin;
-  const auto pg = choose_pseudo_goal(p, a.spec.radius, around, walls_, world_.bounds, pp, a.rng);
-  if (!pg) return;  // nothing admissible now; the detector fires again later
-  a.yield_to = kNobody;
-  a.pseudo_goal = *pg;
-  a.tracker.set_path({p, *pg});
+  return pp;
+}
+
+void FleetController::perturb(std::size_t i, const Vec2& from, const Vec2& pseudo_goal, std::size_t yield_to,
+                              double now, FleetTick& out) {
+  Agent& a = agents_[i];
+  a.yield_to = yield_to;
+  a.pseudo_goal = pseudo_goal;
+  a.tracker.set_path({from, pseudo_goal});
   a.mode = AgentMode::Perturbing;
   a.perturb_started = now;
-  out.new_pseudo_goals.push_back({i, {now, p, *pg}});
+  out.new_pseudo_goals.push_back({i, {now, from, pseudo_goal}});
 }
 
 const FleetTick& FleetController::tick(double now, const std::vector<AgentState>& states) {

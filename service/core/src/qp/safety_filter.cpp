@@ -245,16 +245,15 @@ void SafetyFilter::solve_with_ipopt(const std::vector<BarrierAgent>& agents, con
       batch_qp_.rows.push_back(r);
     }
   }
-  out.stats.ipopt_components += static_cast<int>(to_ipopt_.size());
   ++out.stats.ipopt_calls;
   const QpResult all = ipopt_.solve(batch_qp_, deadline_.remaining());
-  if (all.success) {
-    for (std::size_t k = 0; k < to_ipopt_.size(); ++k) write_back(to_ipopt_[k], all.u, batch_offset_[k], out);
+  if (all.out_of_time) {  // not infeasible: unanswered this tick
+    for (const std::size_t c : to_ipopt_) defer_component(agents, c, out);
     return;
   }
-  if (all.out_of_time) {  // not infeasible: unanswered this tick
-    out.stats.ipopt_components -= static_cast<int>(to_ipopt_.size());
-    for (const std::size_t c : to_ipopt_) defer_component(agents, c, out);
+  out.stats.ipopt_components += static_cast<int>(to_ipopt_.size());
+  if (all.success) {
+    for (std::size_t k = 0; k < to_ipopt_.size(); ++k) write_back(to_ipopt_[k], all.u, batch_offset_[k], out);
     return;
   }
   // One infeasible component fails the union: solve them one by one, so that

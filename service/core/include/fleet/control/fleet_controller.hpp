@@ -125,6 +125,13 @@ class FleetController {
   bool goes_first(std::size_t i, std::size_t j, const std::vector<AgentState>& states) const;
   /// SpgpYield: the path agent a gave way to no longer comes near the one it left.
   bool way_clear(const Agent& a, const std::vector<AgentState>& states) const;
+  /// The agents around agent i a pseudo-goal must not overlap (within 3 delta + 1 m).
+  std::vector<Neighbour> neighbours_of(std::size_t i, const std::vector<AgentState>& states) const;
+  PseudoGoalParams pseudo_goal_params() const;
+  /// Agent i drives from `from` to `pseudo_goal` (mode perturbing), giving way to
+  /// `yield_to` (SpgpYield) or to nobody (the paper's SPGP).
+  void perturb(std::size_t i, const Vec2& from, const Vec2& pseudo_goal, std::size_t yield_to, double now,
+               FleetTick& out);
   void start_perturbation(std::size_t i, const std::vector<AgentState>& states, double now,
                           FleetTick& out);
 
