@@ -42,6 +42,7 @@ void AgentNode::publish_state(std::uint32_t command_lag) {
   st.tick = sim_.tick();
   st.state = sim_.state();
   st.command_lag = command_lag;
+  st.term = sim_.term();
   publish(st);
   if (!o_.latency_out.empty()) {
     sent_at_[sim_.tick()] = wall_clock();
@@ -64,6 +65,7 @@ void AgentNode::publish(const StateOut& st) {
   m.heard_tick(st.heard_tick);
   m.heard_at_tick(st.heard_at);
   m.numbering(st.numbering);
+  m.term(st.term);
   const double t0 = wall_clock();
   state_writer_.write(m);
   // A write is a copy into a transport; one that takes half a watchdog period held
@@ -83,6 +85,7 @@ void AgentNode::take_commands(double now) {
       }
       continue;
     }
+    if (!sim_.admit_term(cmd.term())) continue;  // a replaced daemon's
     const Vec2 u = dds::from_msg(cmd.acceleration());
     // The command of this very step; a restarted coordinator may be ahead of us.
     if (!is_finite(u) || u.norm() > o_.max_accel * (1.0 + 1e-6) || cmd.tick() < sim_.tick()) {

@@ -145,6 +145,7 @@ int main(int argc, char** argv) {
       m.heard_tick(st.heard_tick);
       m.heard_at_tick(st.heard_at);
       m.numbering(st.numbering);
+      m.term(st.term);
       state.write(m);
     }
     out.clear();

@@ -200,6 +200,7 @@ typedef struct {
   plan p;
   agent_state expected;
   uint32_t numbering; /* of our ticks it was computed in */
+  uint32_t term;      /* of the daemon that sent it */
 } plan_command;
 
 typedef struct {
@@ -212,11 +213,26 @@ typedef struct {
   uint64_t heard_tick, heard_at;
   bool aligned;
   uint32_t numbering; /* renumberings so far */
+  uint32_t term;      /* the highest daemon term received */
   int64_t offset;
   int same_offset;
 } sim_agent;
 
-typedef enum { RECEIPT_TAKEN, RECEIPT_INVALID, RECEIPT_LATE } receipt;
+typedef enum { RECEIPT_TAKEN, RECEIPT_INVALID, RECEIPT_LATE, RECEIPT_FENCED } receipt;
+
+/* No command of a term lower than the highest received; a higher one drops the buffered
+   plans of lower terms (SimulatedAgent::admit_term). */
+static bool sim_admit_term(sim_agent* a, uint32_t term) {
+  if (term < a->term) return false;
+  if (term > a->term) {
+    a->term = term;
+    int kept = 0;
+    for (int i = 0; i < a->n_buffered; ++i)
+      if (a->buffered[i].term >= term) a->buffered[kept++] = a->buffered[i];
+    a->n_buffered = kept;
+  }
+  return true;
+}
 
 static bool plan_drives(const plan* p, uint64_t t) { return p->last >= p->anchor && t >= p->anchor && t <= p->last; }
 
@@ -278,6 +294,7 @@ static receipt sim_receive(sim_agent* a, const plan_command* c, uint64_t state_t
   if (!finite2(p->u) || norm(p->u) > a->max_accel * (1.0 + 1e-6) || p->last < p->anchor ||
       !finite2(c->expected.position) || !finite2(c->expected.velocity))
     return RECEIPT_INVALID;
+  if (!sim_admit_term(a, c->term)) return RECEIPT_FENCED;
   /* Align only by answers to states of the numbering we are in (SimulatedAgent::receive). */
   if (c->numbering == a->numbering) sim_answered(a, state_tick, tick_of_state(a, p->id, state_wait));
   if (p->id > a->heard_tick) a->heard_tick = p->id;
@@ -543,6 +560,7 @@ static void publish_state(agent* a, uint32_t command_lag) {
   m.heard_tick = a->sim.heard_tick;
   m.heard_at_tick = a->sim.heard_at;
   m.numbering = a->sim.numbering;
+  m.term = a->sim.term;
   const dds_return_t rc = dds_write(a->state_writer, &m);
   if (rc != DDS_RETCODE_OK) log_at(3, "fleet/agent_state: write failed (%s)", dds_strretcode(rc));
   if (a->o.latency_out) {
@@ -574,6 +592,7 @@ static void handle_command(agent* a, const fleet_msg_AgentCommand* cmd, double n
   const vec2 u = v2(cmd->acceleration.x, cmd->acceleration.y);
   if (a->o.lockstep) {
     /* The command of this very step; a restarted coordinator may be ahead of us. */
+    if (!sim_admit_term(&a->sim, cmd->term)) return;
     if (!finite2(u) || norm(u) > a->o.max_accel * (1.0 + 1e-6) || cmd->tick < a->sim.tick) {
       if (cmd->tick >= a->sim.tick)
         log_at(3, "agent '%s': command of tick %" PRIu64 " ignored (non-finite or beyond alpha)", a->o.id, cmd->tick);
@@ -592,8 +611,11 @@ static void handle_command(agent* a, const fleet_msg_AgentCommand* cmd, double n
     c.expected.position = v2(cmd->expected_position.x, cmd->expected_position.y);
     c.expected.velocity = v2(cmd->expected_velocity.x, cmd->expected_velocity.y);
     c.numbering = cmd->numbering;
+    c.term = cmd->term;
     const uint64_t newest = a->sim.tick; /* the state published last */
-    if (sim_receive(&a->sim, &c, cmd->state_tick, cmd->state_wait) == RECEIPT_INVALID) {
+    const receipt r = sim_receive(&a->sim, &c, cmd->state_tick, cmd->state_wait);
+    if (r == RECEIPT_FENCED) return; /* a replaced daemon's: not a command at all */
+    if (r == RECEIPT_INVALID) {
       if (now - a->last_invalid_note > 1.0) {
         log_at(3,
                "agent '%s': command of tick %" PRIu64 " (anchor %" PRIu64 ", through %" PRIu64
@@ -711,6 +733,8 @@ static int create_entities(agent* a) {
   const bool newest_wins = !a->o.lockstep && !(forced && strcmp(forced, "reliable") == 0);
   q = fleet_qos(false, 1);
   if (newest_wins) dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  /* Owned: only the strongest live daemon's commands (a standby's are dropped). */
+  dds_qset_ownership(q, DDS_OWNERSHIP_EXCLUSIVE);
   a->command_reader = dds_create_reader(a->participant, t_command, q, NULL);
   dds_delete_qos(q);
 

@@ -134,6 +134,9 @@ int main(int argc, char** argv) try {
                  "The daemon serves its live web view on HOST:PORT (e.g. 127.0.0.1:8080); the page's URL, with "
                  "the token for goals, is printed (token in OUT/web-token)");
   app.add_flag("--hold", hold, "Keep the fleet running once every agent has arrived, until Ctrl-C");
+  app.add_flag("--standby", o.standby,
+               "Real time: also a standby daemon (fleet_daemon --role standby --name fleet_standby; its log "
+               "standby.log), which takes over if the daemon dies (docs/operations.md, \"A standby daemon\")");
   double pace = 0.0;
   app.add_option("--pace", pace, "Lockstep: at most this many ticks per second (20: the scenario's own pace)")
       ->check(CLI::NonNegativeNumber);
@@ -157,6 +160,11 @@ int main(int argc, char** argv) try {
   }
   if (o.swarm > 0 && o.lockstep) {
     std::cerr << "fleet_launch: --swarm runs real time (swarm processes do not step in lockstep): add --realtime\n";
+    return 1;
+  }
+  if (o.standby && (o.lockstep || !o.security_dir.empty())) {
+    std::cerr << "fleet_launch: --standby runs real time and without --security (a standby daemon does not yet): "
+                 "add --realtime, drop --security\n";
     return 1;
   }
 

@@ -56,6 +56,7 @@ FleetRun::FleetRun(const Scenario& scenario, FleetRunOptions options)
   join_domain();
   for (std::size_t i = 0; i < scenario_.agents.size(); ++i) index_[scenario_.agents[i].id] = i;
   tracks_.resize(scenario_.agents.size());
+  command_gap_.resize(scenario_.agents.size());
   filled_.resize(scenario_.agents.size());
   agents_.assign(scenario_.agents.size(), -1);
 }
@@ -82,16 +83,32 @@ void FleetRun::join_domain() {
 
 FleetRun::~FleetRun() { shutdown(); }
 
-void FleetRun::start_daemon() {
+std::vector<std::string> FleetRun::daemon_argv(bool standby) const {
   std::vector<std::string> argv{o_.bin_dir + "/fleet_daemon", o_.scenario_file,
                                 "--domain", std::to_string(o_.domain), "--controller", o_.controller,
                                 "--qp-solver", o_.qp_solver, "--seed", std::to_string(o_.seed),
                                 "--capacity", std::to_string(o_.capacity)};
   if (o_.lockstep) argv.push_back("--lockstep");
   if (!o_.security_dir.empty()) argv.insert(argv.end(), {"--security", o_.security_dir});
-  argv.insert(argv.end(), o_.daemon_args.begin(), o_.daemon_args.end());
+  if (o_.standby)
+    argv.insert(argv.end(), {"--role", standby ? "standby" : "primary", "--name", standby ? "fleet_standby" : "fleet_daemon"});
+  const std::vector<std::string>& extra = standby && !o_.standby_args.empty() ? o_.standby_args : o_.daemon_args;
+  argv.insert(argv.end(), extra.begin(), extra.end());
   argv.insert(argv.begin(), o_.daemon_prefix.begin(), o_.daemon_prefix.end());
-  daemon_ = procs_.spawn(argv, o_.log_dir.empty() ? "" : o_.log_dir + "/daemon.log");
+  return argv;
+}
+
+void FleetRun::start_daemon() {
+  daemon_ = procs_.spawn(daemon_argv(false), o_.log_dir.empty() ? "" : o_.log_dir + "/daemon.log");
+}
+
+void FleetRun::start_standby() {
+  if (!o_.standby) throw std::logic_error("start_standby: FleetRunOptions::standby is not set");
+  standby_ = procs_.spawn(daemon_argv(true), o_.log_dir.empty() ? "" : o_.log_dir + "/standby.log");
+}
+
+void FleetRun::signal_standby(int sig) {
+  if (standby_ >= 0) procs_.signal(standby_, sig);
 }
 
 void FleetRun::stop_daemon(int sig) {
@@ -160,6 +177,7 @@ void FleetRun::start_all() {
   // longer than the recorder fills in.)
   const bool secured = !o_.security_dir.empty() && o_.lockstep;
   if (!secured) start_daemon();
+  if (o_.standby) start_standby();
   std::size_t writers = 0;
   if (o_.swarm > 0) {
     for (int j = 0; j < o_.swarm; ++j) start_swarm(j);
@@ -213,6 +231,15 @@ void FleetRun::poll(double seconds) {
     const AgentState now{dds::from_msg(s.position()), dds::from_msg(s.velocity())};
     if (!track.empty() && s.tick() > track.rbegin()->first + 1) fill_gap(track, s.tick(), now);
     track[s.tick()] = now;
+    // A newer command heard: the steps since the one before it (states arrive in order
+    // from each agent's writer, and a recorder that lost one would only see a larger gap).
+    CommandGap& g = command_gap_[i];
+    g.term = std::max(g.term, s.term());
+    if (s.heard_tick() > g.heard_tick) {
+      if (g.heard_tick > 0 && s.heard_at_tick() > g.heard_at) g.largest = std::max(g.largest, s.heard_at_tick() - g.heard_at);
+      g.heard_tick = s.heard_tick();
+      g.heard_at = s.heard_at_tick();
+    }
     filled_[i].erase(s.tick());  // a late state replaces what was filled in
   };
   // Secured: a sample whose writer is not yet discovered waits (up to 5 s) until it is.
@@ -235,6 +262,9 @@ void FleetRun::poll(double seconds) {
   while (statuses_.take(st)) status_[st.agent_id()] = st;
   msg::TickDiagnostics d;
   while (diagnostics_.take(d)) {
+    if (!d.commanding()) continue;  // a standby's: it commands nobody
+    commander_ = d.coordinator();
+    commander_term_ = d.term();
     ++budget_.diagnostics;
     budget_.ticks = d.ticks();
     budget_.overruns = d.overruns();

@@ -32,6 +32,13 @@ struct FleetRunOptions {
   std::string log_dir;         ///< per-process logs (empty: inherit stdout)
   double watchdog = 0.5;       ///< agents' command watchdog, s
   std::vector<std::string> daemon_args;  ///< extra daemon arguments
+  /// Also a standby daemon (real time): the daemon runs as `--role primary --name
+  /// fleet_daemon`, the standby as `--role standby --name fleet_standby` with the same
+  /// arguments (its log: standby.log); docs/operations.md, "A standby daemon".
+  bool standby = false;
+  /// The standby's extra arguments instead of daemon_args (e.g. its own --journal);
+  /// empty: daemon_args.
+  std::vector<std::string> standby_args;
   /// Words run before the daemon's command line (e.g. `ip netns exec NS` to put it in
   /// another network namespace); the prefix must exec the daemon, so that signals
   /// reach it.
@@ -79,6 +86,18 @@ class FleetRun {
   /// Sends `sig` to the daemon without waiting (SIGSTOP/SIGCONT: a daemon that is
   /// alive but does not answer for a while).
   void signal_daemon(int sig);
+  /// The standby daemon (FleetRunOptions::standby): start it, send it a signal.
+  void start_standby();
+  void signal_standby(int sig);
+  pid_t standby_pid() const { return standby_; }
+  /// The daemon that commands, from the newest diagnostics that said so (its name and
+  /// term; empty before any).
+  const std::string& commander() const { return commander_; }
+  std::uint32_t commander_term() const { return commander_term_; }
+  /// Per agent: the largest gap between two commands it received, in its steps, from
+  /// its states' heard_at_tick (0 before two), and the highest term it reported.
+  std::uint64_t largest_command_gap(std::size_t i) const { return command_gap_[i].largest; }
+  std::uint32_t agent_term(std::size_t i) const { return command_gap_[i].term; }
   /// Starts agent i's own fleet_agent process (not with `swarm`).
   void start_agent(std::size_t i);
   void kill_agent(std::size_t i, int sig = 9);
@@ -178,7 +197,15 @@ class FleetRun {
   dds::Reader<msg::TickDiagnostics> diagnostics_;
   RunTiming budget_;
   std::vector<double> compute_ms_;  ///< of the diagnostics received
-  pid_t daemon_ = -1;
+  pid_t daemon_ = -1, standby_ = -1;
+  std::string commander_;
+  std::uint32_t commander_term_ = 0;
+  struct CommandGap {
+    std::uint64_t heard_tick = 0, heard_at = 0, largest = 0;
+    std::uint32_t term = 0;
+  };
+  std::vector<CommandGap> command_gap_;
+  std::vector<std::string> daemon_argv(bool standby) const;
   std::vector<pid_t> agents_;
   std::vector<pid_t> swarms_;
   std::map<std::string, std::size_t> index_;

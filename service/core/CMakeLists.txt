@@ -22,6 +22,7 @@ add_library(fleet_core STATIC
   src/qp/coupling_components.cpp
   src/runtime/allocator_setup.cpp
   src/coordination/coordinator.cpp
+  src/coordination/failover_role.cpp
   src/coordination/safety_watch.cpp
   src/chaos/fault_profile.cpp
   src/chaos/chaos_run.cpp

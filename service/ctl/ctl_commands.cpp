@@ -46,12 +46,19 @@ int run_agents(const CtlOptions& o, bool json, bool all, const std::atomic<bool>
     // Which daemon commands them (a standby takes over under its own name), and whether
     // anyone else could: a secured fleet admits only participants with its credentials,
     // so this tool, which heard the daemon, is secured exactly when the fleet is.
-    if (!json && view.diagnostics())
-      std::cout << "commanded by " << view.diagnostics()->coordinator() << ", tick " << view.diagnostics()->tick()
+    if (!json && view.diagnostics()) {
+      std::string standing_by;
+      for (const std::string& s : view.standbys())
+        if (s != view.diagnostics()->coordinator()) standing_by += (standing_by.empty() ? "" : ", ") + s;
+      std::cout << (view.diagnostics()->commanding() ? "commanded by " : "no daemon commands; heard ")
+                << view.diagnostics()->coordinator() << ", tick " << view.diagnostics()->tick()
+                << (view.diagnostics()->term() > 1 ? ", term " + std::to_string(view.diagnostics()->term()) : "")
+                << (standing_by.empty() ? "" : "; standing by: " + standing_by)
                 << (o.security.enabled() ? "; DDS Security on"
                                          : "; DDS Security off: anyone on domain " + std::to_string(o.domain) +
                                                " can command this fleet")
                 << "\n";
+    }
     return kExitOk;
   });
 }

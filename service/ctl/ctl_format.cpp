@@ -94,6 +94,8 @@ std::string status_json(const msg::AgentStatus& s) {
 
 std::string diagnostics_json(const msg::TickDiagnostics& d) {
   Json o = {{"type", "diagnostics"}, {"coordinator", d.coordinator()}, {"tick", d.tick()}};
+  o["commanding"] = d.commanding();
+  o["term"] = d.term();
   o["period"] = d.period();
   o["compute_ms"] = d.compute_ms();
   o["late_ms"] = d.late_ms();

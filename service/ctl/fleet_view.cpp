@@ -69,6 +69,13 @@ bool FleetView::take_diagnostics() {
   msg::TickDiagnostics d;
   bool any = false;
   while (diagnostics_reader_.take(d)) {
+    if (d.commanding()) {
+      standbys_.erase(d.coordinator());
+    } else {
+      standbys_.insert(d.coordinator());
+      // A standby's count only until a commander is heard.
+      if (diagnostics_ && diagnostics_->commanding() && diagnostics_->coordinator() != d.coordinator()) continue;
+    }
     diagnostics_ = d;
     any = true;
   }

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -50,7 +51,10 @@ class FleetView {
   std::optional<msg::World> world(double timeout_s);
 
   const std::map<std::string, AgentRow>& agents() const { return agents_; }
+  /// The commanding daemon's newest diagnostics (a standby's only while none commands).
   const std::optional<msg::TickDiagnostics>& diagnostics() const { return diagnostics_; }
+  /// Daemons heard standing by (--role standby, or a replaced primary), by name.
+  const std::set<std::string>& standbys() const { return standbys_; }
   dds::FleetParticipant& participant() { return participant_; }
   bool stopped() const { return stop_.load(); }
 
@@ -65,6 +69,7 @@ class FleetView {
   dds::Reader<msg::TickDiagnostics> diagnostics_reader_;
   std::map<std::string, AgentRow> agents_;
   std::optional<msg::TickDiagnostics> diagnostics_;
+  std::set<std::string> standbys_;
 };
 
 /// Whether a status is a rejection of an id the daemon does not serve (no agent).

@@ -66,7 +66,13 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
         dds::Security s = options.security;
         s.role = dds::Role::Daemon;
         return s;
-      }()) {
+      }()),
+      role_(options.name, !options.failover.enabled || options.failover.primary, options.failover.params) {
+  if (options_.failover.enabled && options_.coordinator.lockstep)
+    throw std::runtime_error("--role: a standby daemon is real time only (a lockstep fleet waits for one daemon)");
+  if (options_.failover.enabled && participant_.secured())
+    throw std::runtime_error("--role: a standby daemon does not run with --security yet (docs/operations.md)");
+  if (options_.failover.enabled) participant_.set_command_strength(role_.strength());
   if (scenario_.agents.size() > gate_.capacity())
     throw std::runtime_error("the scenario has " + std::to_string(scenario_.agents.size()) +
                              " agents, more than --capacity " + std::to_string(options.capacity));
@@ -79,11 +85,15 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
   status_writer_ = participant_.status_writer();
   diagnostics_writer_ = participant_.diagnostics_writer();
   info_reader_ = participant_.info_reader(gate_, dds::GateMode::AdmitNew);
+  // Failover: every command of the strongest daemon, reliably (a plan the robot may take
+  // that this daemon missed would be no future of its certificate).
+  if (options_.failover.enabled) commanded_ = participant_.command_reader();
   // Real time plans on the newest state of each agent: a lost one is not waited for.
   if (!options_.coordinator.lockstep) participant_.set_stream_delivery(dds::StreamDelivery::NewestWins);
   // Secured, each agent's states have a reader of their own (agent_state_reader).
   if (!participant_.secured()) state_reader_ = participant_.state_reader(gate_);
   goal_reader_ = participant_.goal_reader(gate_);
+  if (options_.failover.enabled) peers_ = participant_.diagnostics_reader();  // the newest of each daemon
   add_command_writers();
   for (const AgentSpec& a : scenario_.agents) listen_to_states_of(a.id);
   if (options_.ros2_names)
@@ -96,6 +106,11 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
                options_.name, options_.domain, scenario_.name, scenario_.world.walls.size(), scenario_.agents.size(),
                options_.capacity, options_.coordinator.lockstep ? "lockstep" : "real-time",
                to_string(options_.coordinator.controller.controller));
+  if (options_.failover.enabled)
+    spdlog::info("failover: {} (term {}, ownership strength {}); a standby takes over after {:.0f} ms without the "
+                 "commander's diagnostics",
+                 options_.failover.primary ? "primary, commanding" : "standby", role_.term(), role_.strength(),
+                 1e3 * options_.failover.params.takeover_after);
   journal_ = journal;
   if (journal) {
     std::vector<std::string> skipped;
@@ -169,6 +184,7 @@ void CoordinatorNode::reject_unknown(const std::string& id, const std::string& r
                    rejections_unpublished_, rejections_.size());
     return;
   }
+  if (!publishes_statuses()) return;
   if (status_writer_.write(st)) rejections_.push_back({st, false});
   mirror(st);
 }
@@ -220,6 +236,7 @@ void CoordinatorNode::handle_info(const msg::AgentInfo& m, const eprosima::fastd
   if (r.refused) return reject_unknown(id, r.reason);
   if (!announced) return;
   listen_to_states_of(id);
+  if (!publishes_statuses()) return;
   const msg::AgentStatus st = to_msg(status);
   status_writer_.write(st);
   mirror(st);
@@ -243,6 +260,7 @@ void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fas
   r.heard_tick = m.heard_tick();
   r.heard_at = m.heard_at_tick();
   r.numbering = m.numbering();
+  r.term = m.term();
   std::string why;
   switch (core_.receive_state(r, wall_now, &why)) {
     case Coordinator::Intake::Accepted: mirror(m); break;
@@ -336,6 +354,7 @@ void CoordinatorNode::drain_inputs(double wall_now) {
     }
   }
   while (goal_reader_.take(goal)) handle_goal(goal);
+  if (options_.failover.enabled) hear_peers(wall_now);
   if (web_)
     web_->goals().drain([this](const std::string& id, const Vec2& g) {
       return decide_goal(id, "web goal " + std::to_string(++web_goals_), g);
@@ -343,10 +362,67 @@ void CoordinatorNode::drain_inputs(double wall_now) {
   report_refused();
 }
 
+void CoordinatorNode::hear_peers(double wall_now) {
+  msg::TickDiagnostics d;
+  eprosima::fastdds::dds::SampleInfo si;
+  while (peers_.take(d, &si)) {
+    if (d.coordinator() != options_.name) {
+      role_.heard(d.coordinator(), d.commanding(), d.term(), d.tick(), wall_now);
+      // Its tick k was due when it started, late_ms after T_k, compute_ms before this.
+      if (d.commanding() && !role_.commanding() && d.term() >= role_.term())
+        core_.follow_grid(d.tick(), wall_now - 1e-3 * (d.compute_ms() + std::max(0.0, d.late_ms())));
+    } else if (si.publication_handle != diagnostics_writer_.handle() && wall_now - impostor_logged_ > 5.0) {
+      spdlog::error("another daemon calls itself '{}' (term {}, {}): give each daemon its own --name", d.coordinator(),
+                    d.term(), d.commanding() ? "commanding" : "standing by");
+      impostor_logged_ = wall_now;
+    }
+  }
+  msg::AgentCommand c;
+  while (commanded_.take(c, &si)) {
+    if (si.publication_handle == command_writer_.handle()) continue;  // ours
+    core_.observe_plan(c.agent_id(), {c.tick(), c.anchor_tick(), dds::from_msg(c.acceleration()), c.valid_through_tick()},
+                       {dds::from_msg(c.expected_position()), dds::from_msg(c.expected_velocity())}, c.numbering());
+  }
+}
+
+void CoordinatorNode::decide_role(double wall_now) {
+  if (!options_.failover.enabled) {  // alone: in the robots' newest term, so that they take its commands
+    core_.set_term(std::max<std::uint32_t>(1, core_.robots_term()));
+    return;
+  }
+  role_.robots_at(core_.robots_term());
+  // On the grid (an early start is decided at T_k): may_send relies on it.
+  const FailoverEvent e = role_.update(std::max(wall_now, core_.schedule().scheduled()));
+  core_.set_term(role_.term());
+  core_.set_sending(role_.commanding());
+  if (e == FailoverEvent::None) return;
+  const bool moved = command_writer_.set_strength(role_.strength());
+  if (e == FailoverEvent::TookOver)
+    spdlog::warn("failover: took over command in term {} (ownership strength {}): {}", role_.term(), role_.strength(),
+                 role_.why());
+  else
+    spdlog::warn("failover: stepped down to standby in term {} (ownership strength {}): {}", role_.term(),
+                 role_.strength(), role_.why());
+  if (!moved) spdlog::error("failover: the command writer refused ownership strength {}", role_.strength());
+}
+
 void CoordinatorNode::run_tick() {
   const double start = wall_clock();
+  decide_role(start);
+  const double due = core_.schedule().scheduled();
   const CoordinatorTick& t = core_.begin_tick(start);
+  // A standby computes and sends nothing; a commander whose tick overran its period may
+  // have been replaced meanwhile (FailoverRole::may_send).
+  const bool send = !options_.failover.enabled ||
+                    role_.may_send(t.tick, due, scenario_.controller.dt, wall_clock());
+  if (!send && role_.commanding() && wall_clock() - fence_logged_ > 5.0) {
+    spdlog::warn("failover: the commands of tick {} are not sent: the tick ran past its period, and a standby may "
+                 "have taken over meanwhile ({} ticks withheld so far)",
+                 t.tick, role_.fenced_ticks());
+    fence_logged_ = wall_clock();
+  }
   for (const AgentCommandOut& c : t.commands) {
+    if (!send) break;
     msg::AgentCommand m;
     m.agent_id(c.agent_id);
     m.acceleration(dds::to_msg(c.acceleration));
@@ -359,12 +435,14 @@ void CoordinatorNode::run_tick() {
     m.expected_position(dds::to_msg(c.expected.position));
     m.expected_velocity(dds::to_msg(c.expected.velocity));
     m.numbering(c.numbering);
+    m.term(c.term);
     if (commands_[c.agent].write(m))
       mirror(m);
     else  // logged by the writer; the agent must hear why
       core_.command_not_sent(c.agent);
   }
   for (const AgentStatusReport& r : core_.statuses()) {
+    if (!publishes_statuses()) break;
     const msg::AgentStatus st = to_msg(r);
     status_writer_.write(st);
     mirror(st);
@@ -386,6 +464,8 @@ void CoordinatorNode::run_tick() {
   d.qp_deferred(static_cast<std::uint32_t>(t.stats.qp_deferred));
   d.agents_deferred(static_cast<std::uint32_t>(t.stats.agents_deferred));
   d.ipopt_ms(1e3 * t.stats.ipopt_wall_s);
+  d.commanding(role_.commanding());
+  d.term(core_.term());
   account(core_.end_tick(wall_clock()), d);
 }
 
@@ -421,6 +501,9 @@ void CoordinatorNode::update_metrics(const TickTiming& timing, const msg::TickDi
   if (!web_) return;
   const Coordinator::Totals& q = core_.totals();
   web_->metrics().update([&](http::DaemonMetrics& m) {
+    m.commanding = role_.commanding();
+    m.role = m.commanding ? "primary" : "standby";
+    m.term = role_.term();
     m.ticks = d.ticks();
     m.overruns = d.overruns();
     m.on_time_ratio = d.on_time_ratio();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fleet/coordination/coordinator.hpp"
+#include "fleet/coordination/failover_role.hpp"
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dds/ros2_mirror.hpp"
 #include "fleet/journal/sqlite_goal_journal.hpp"
@@ -30,6 +31,13 @@ struct DaemonOptions {
   bool ros2_names = false;         ///< also write states, commands, statuses, diagnostics and the
                                    ///< map on ROS 2 named topics (dds/ros2_mirror.hpp)
   WebViewOptions web;              ///< the live web view (--http); off unless web.listen is set
+  /// Failover (--role): a primary and standbys, one commanding at a time (failover_role.hpp;
+  /// docs/operations.md, "A standby daemon"). Off: this daemon commands alone.
+  struct Failover {
+    bool enabled = false;
+    bool primary = true;
+    FailoverParams params;
+  } failover;
 };
 
 class CoordinatorNode {
@@ -70,6 +78,13 @@ class CoordinatorNode {
   void account(const TickTiming& timing, msg::TickDiagnostics& d);
   /// The figures /metrics serves, once a tick (with --http).
   void update_metrics(const TickTiming& timing, const msg::TickDiagnostics& d);
+  /// Failover: what the other daemons' diagnostics and commands say (a standby certifies
+  /// against the commander's plans, which the robots may take).
+  void hear_peers(double wall_now);
+  /// Failover: decides who commands this tick; a change moves the writers' strength.
+  void decide_role(double wall_now);
+  /// Statuses are the commander's to publish: a standby's would contradict them.
+  bool publishes_statuses() const { return !options_.failover.enabled || role_.commanding(); }
   /// The same sample on its ROS 2 named topic, with --ros2-names.
   template <typename Msg>
   void mirror(const Msg& m) {
@@ -103,6 +118,11 @@ class CoordinatorNode {
   };
   std::vector<UnverifiedInfo> unverified_infos_;  ///< secured: announcements whose writer is not yet discovered
   dds::Reader<msg::GoalRequest> goal_reader_;
+  FailoverRole role_;
+  dds::Reader<msg::TickDiagnostics> peers_;     ///< failover: every daemon's diagnostics
+  dds::Reader<msg::AgentCommand> commanded_;   ///< failover: the strongest daemon's commands
+  double impostor_logged_ = -1e9;              ///< s of the last "another daemon calls itself" line
+  double fence_logged_ = -1e9;                 ///< s of the last "commands ... not sent" line
   std::map<std::string, std::string> rejected_unknown_;
   struct Rejection {
     msg::AgentStatus status;

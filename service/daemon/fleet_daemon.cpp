@@ -21,11 +21,13 @@
 namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
-/// fleet_daemon@HOST: a primary and a standby on two hosts tell themselves apart.
-std::string default_name() {
+/// fleet_daemon@HOST (fleet_standby@HOST for a standby): a primary and a standby tell
+/// themselves apart, on one host or two.
+std::string default_name(bool standby) {
+  const std::string base = standby ? "fleet_standby" : "fleet_daemon";
   char host[256] = {};
-  if (gethostname(host, sizeof host - 1) != 0 || host[0] == '\0') return "fleet_daemon";
-  return std::string("fleet_daemon@") + host;
+  if (gethostname(host, sizeof host - 1) != 0 || host[0] == '\0') return base;
+  return base + "@" + host;
 }
 }  // namespace
 
@@ -37,10 +39,22 @@ int main(int argc, char** argv) {
   bool no_agents = false;
   app.add_option("scenario", scenario_file, "Scenario YAML (world, and the agents to expect)")->required();
   app.add_flag("--map-only", no_agents, "Use only the scenario's world; agents join over DDS");
-  o.name = default_name();
+  o.name.clear();  // the default depends on --role (below)
   app.add_option("--name", o.name,
-                 "Which daemon this is, on the diagnostics topic, in fleet_ctl agents, the web view and /metrics")
+                 "Which daemon this is, on the diagnostics topic, in fleet_ctl agents, the web view and /metrics "
+                 "(default: fleet_daemon@HOST, fleet_standby@HOST with --role standby)");
+  std::string role;
+  app.add_option("--role", role,
+                 "Failover: primary (commands from the start) or standby (computes every tick and sends nothing "
+                 "until the commander falls silent, then commands in a new term); each daemon its own --name; real "
+                 "time, not with --security yet "
+                 "(docs/operations.md, \"A standby daemon\")")
+      ->check(CLI::IsMember({"primary", "standby"}));
+  app.add_option("--takeover-after", o.failover.params.takeover_after,
+                 "Failover: seconds without the commander's diagnostics before a standby takes over")
+      ->check(CLI::Range(0.02, 10.0))
       ->capture_default_str();
+
   app.add_option("--domain", o.domain, "DDS domain id (0-232); transports from FASTRTPS_DEFAULT_PROFILES_FILE")
       ->check(CLI::Range(0, 232));
   app.add_option("--capacity", o.capacity,
@@ -90,6 +104,9 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   CLI11_PARSE(app, argc, argv);
+  o.failover.enabled = !role.empty();
+  o.failover.primary = role != "standby";
+  if (o.name.empty()) o.name = default_name(role == "standby");
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e [daemon] %l %v");
 

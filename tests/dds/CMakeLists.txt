@@ -17,6 +17,15 @@ target_compile_definitions(dds_realtime_tests PRIVATE FLEET_SCENARIO_DIR="${FLEE
 add_dependencies(dds_realtime_tests fleet_daemon fleet_agent)
 gtest_discover_tests(dds_realtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds RUN_SERIAL TRUE)
 
+# A primary and a standby daemon (docs/operations.md, "A standby daemon"): the primary
+# killed or stopped mid-run (domains 175-180). Real time: alone.
+add_executable(dds_failover_tests dds_failover_test.cpp)
+target_link_libraries(dds_failover_tests PRIVATE fleet_launch_lib GTest::gtest_main)
+target_compile_definitions(dds_failover_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}"
+  FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(dds_failover_tests fleet_daemon fleet_agent fleet_ctl)
+gtest_discover_tests(dds_failover_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS "dds;failover" RUN_SERIAL TRUE)
+
 # More agents than Fast DDS's default limits served (14 processes, 120 in swarms):
 # real time, so alone as well.
 add_executable(dds_scale_tests dds_scale_test.cpp)

@@ -16,6 +16,7 @@ CommandIn command_in(const msg::AgentCommand& c) {
   in.anchor = c.anchor_tick();
   in.expected = {from_msg(c.expected_position()), from_msg(c.expected_velocity())};
   in.numbering = c.numbering();
+  in.term = c.term();
   return in;
 }
 

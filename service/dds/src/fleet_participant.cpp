@@ -363,7 +363,9 @@ edds::Subscriber* FleetParticipant::subscriber_in(const std::vector<std::string>
 }
 
 edds::DataWriter* FleetParticipant::make_writer(TopicId t, EndpointHealth*) {
-  auto* w = publisher_in(partitions(t, true))->create_datawriter(topics_.at(t), writer_qos(t, capacity_));
+  edds::DataWriterQos qos = writer_qos(t, capacity_);
+  if (t == TopicId::AgentCommand) qos.ownership_strength().value = command_strength_;
+  auto* w = publisher_in(partitions(t, true))->create_datawriter(topics_.at(t), qos);
   if (!w && security_.enabled())
     throw std::runtime_error(std::string("DDS Security: identity '") + security_.identity + "' may not publish " +
                              topic_name(t) + " here (its permissions)");
@@ -377,8 +379,9 @@ Writer<msg::AgentCommand> FleetParticipant::command_writer_for(const std::string
   if (!securable_id(id)) return {};  // no partition can name it; such an agent was refused
   EndpointHealth* h = new_health();
   // One instance: this writer only ever carries agent `id`'s commands.
-  auto* w = publisher_in({agent_partition(id)})
-                ->create_datawriter(topics_.at(TopicId::AgentCommand), writer_qos(TopicId::AgentCommand, 1));
+  edds::DataWriterQos qos = writer_qos(TopicId::AgentCommand, 1);
+  qos.ownership_strength().value = command_strength_;
+  auto* w = publisher_in({agent_partition(id)})->create_datawriter(topics_.at(TopicId::AgentCommand), qos);
   if (!w)
     throw std::runtime_error("DDS Security: identity '" + security_.identity + "' may not publish commands for '" +
                              id + "' (its permissions)");

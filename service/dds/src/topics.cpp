@@ -70,6 +70,10 @@ void apply(Qos& q, TopicId t) {
     q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease);
     q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kDaemonLivelinessLease / 8);
   }
+  // Commands are owned: each agent's reader takes them only from the strongest daemon
+  // alive, so a standby's (weaker) commands reach no robot until the commander is gone
+  // (docs/wire-protocol.md, "Standby"). Strength 0 unless the daemon sets one.
+  if (t == TopicId::AgentCommand) q.ownership().kind = edds::EXCLUSIVE_OWNERSHIP_QOS;
 }
 
 }  // namespace
@@ -106,7 +110,8 @@ edds::DataWriterQos writer_qos(TopicId t, int capacity) {
     // 300-byte bound: a swarm process keeps 400 states of each of its agents.
     q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   }
-  if (t == TopicId::AgentState || t == TopicId::AgentCommand)
+  // Diagnostics too: a standby judges the commander alive by them (failover_role.hpp).
+  if (t == TopicId::AgentState || t == TopicId::AgentCommand || t == TopicId::Diagnostics)
     q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(kStreamHeartbeatPeriod);
   size_history(q.resource_limits(), t, capacity, q.history().depth);
   q.writer_resource_limits().matched_subscriber_allocation = matched_allocation(capacity);
@@ -117,10 +122,12 @@ edds::DataWriterQos writer_qos(TopicId t, int capacity) {
   return q;
 }
 
+
 edds::DataReaderQos reader_qos(TopicId t, int capacity, StreamDelivery streams) {
   edds::DataReaderQos q = edds::DATAREADER_QOS_DEFAULT;
   apply(q, t);
-  if (streams == StreamDelivery::NewestWins && (t == TopicId::AgentState || t == TopicId::AgentCommand))
+  if (streams == StreamDelivery::NewestWins &&
+      (t == TopicId::AgentState || t == TopicId::AgentCommand || t == TopicId::Diagnostics))
     q.reliability().kind = edds::BEST_EFFORT_RELIABILITY_QOS;
   size_history(q.resource_limits(), t, capacity, q.history().depth);
   // A reliable reader refuses a sample while the samples it holds plus those it

@@ -77,6 +77,10 @@ std::string prometheus_text(const DaemonMetrics& m) {
           << ",domain=" << quoted(std::to_string(m.domain)) << ",mode=" << quoted(m.lockstep ? "lockstep" : "real-time")
           << ",secured=" << quoted(m.secured ? "true" : "false") << ",journal=" << quoted(m.journal ? "true" : "false")
           << "} 1\n";
+  t.metric("fleet_commanding", "gauge", "1 while this daemon commands the fleet, 0 while it stands by (--role).",
+           m.commanding ? 1 : 0);
+  t.metric("fleet_term", "gauge", "The term this daemon commands or stands by in (a takeover starts the next).",
+           m.term);
   t.metric("fleet_ticks_total", "counter", "Control ticks run.", m.ticks);
   t.metric("fleet_overruns_total", "counter", "Ticks that overran their period, and periods skipped.", m.overruns);
   t.metric("fleet_on_time_ratio", "gauge", "1 - overruns / (ticks + skipped periods) so far (1 in lockstep).",

@@ -136,6 +136,32 @@ const AgentState& Coordinator::state(std::size_t i) const { return slots_.at(i).
 const std::string& Coordinator::reason(std::size_t i) const { return slots_.at(i).reason; }
 const PossibleFutures& Coordinator::futures(std::size_t i) const { return slots_.at(i).futures; }
 
+void Coordinator::follow_grid(std::uint64_t tick, double due_at) {
+  if (options_.lockstep || !started_) return;
+  constexpr double kTolerance = 0.003;  // s: the diagnostics' own delivery jitter
+  const double dt = scenario_.controller.dt;
+  const double ours = schedule_.scheduled();
+  const double theirs = due_at + (static_cast<double>(schedule_.next_tick()) - static_cast<double>(tick)) * dt;
+  if (std::abs(ours - theirs) <= kTolerance) return;
+  schedule_.follow(tick + 1, due_at + dt);
+}
+
+bool Coordinator::observe_plan(const std::string& id, const Plan& plan, const AgentState& expected,
+                               std::uint32_t numbering) {
+  auto it = index_.find(id);
+  if (options_.lockstep || it == index_.end()) return false;
+  Slot& s = slots_[it->second];
+  const AgentSpec& spec = controller_.spec(it->second);
+  // What SimulatedAgent::receive would drop is no future of the robot's; a horizon past
+  // the longest the certificate admits is no plan of a daemon of this fleet.
+  const bool takeable = is_finite(plan.u) && plan.u.norm() <= spec.max_accel * (1.0 + 1e-6) &&
+                        plan.last >= plan.anchor && is_finite(expected.position) && is_finite(expected.velocity) &&
+                        plan.last - plan.anchor < static_cast<std::uint64_t>(options_.validity.max_steps) + 1;
+  if (!takeable || !s.futures.known() || plan.anchor < s.futures.report_tick()) return false;
+  s.futures.add(plan, expected, numbering);
+  return true;
+}
+
 Refusal Coordinator::announce(const Announcement& m, double now, bool* announced, AgentStatusReport* status) {
   (void)now;
   if (announced) *announced = false;
@@ -346,6 +372,7 @@ Coordinator::Intake Coordinator::receive_state(const StateReport& m, double now,
   s.state = {p, v};
   s.tick = m.tick;
   s.numbering = m.numbering;
+  robots_term_ = std::max(robots_term_, m.term);
   s.have_state = true;
   s.last_seen = now;
   s.received_at = now;
@@ -612,8 +639,10 @@ LoopStep Coordinator::poll(double now, bool ready_to_start) {
   }
   // Due at T_k; the agents' phase locks put their states just before it, and the
   // tick starts as soon as the last of them is in.
+  // A standby (not sending) never starts early: it decides on the grid itself
+  // (FailoverRole::may_send relies on it), and an early start buys it nothing.
   const bool all_in = tick_ready(schedule_.next_tick());
-  if (!schedule_.due(now, all_in)) {
+  if (!schedule_.due(now, all_in && sending_)) {
     step.wait_s = std::clamp(schedule_.scheduled() - now, 0.0002, 0.002);  // or a state arrives
     return step;
   }
@@ -771,7 +800,7 @@ void Coordinator::certify(std::uint64_t k, double due_at, const FleetTick& t) {
       const Future f(s.anchor, s.expected, plan, limits, spec.radius);
       if (!verifier_.admissible(i, f, current)) continue;
       verifier_.accept(i, f);
-      s.sent.push_back({k, s.anchor});
+      if (sending_) s.sent.push_back({k, s.anchor});
       if (s.sent.size() > 64) s.sent.pop_front();
       AgentCommandOut c;
       c.agent = i;
@@ -785,15 +814,17 @@ void Coordinator::certify(std::uint64_t k, double due_at, const FleetTick& t) {
       c.anchor = s.anchor;
       c.expected = s.expected;
       c.numbering = s.numbering;
+      c.term = term_;
       out_.commands.push_back(std::move(c));
       s.commanded = true;
       sent = true;
     }
     if (!sent) ++out_.refused;
   }
-  // Added once every check is done: the verifier holds pointers to the futures.
+  // Added once every check is done: the verifier holds pointers to the futures. A
+  // standby's are not sent: no robot can take them.
   for (const AgentCommandOut& c : out_.commands)
-    if (!slots_[c.agent].answer_only)
+    if (sending_ && !slots_[c.agent].answer_only)
       slots_[c.agent].futures.add({c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected, c.numbering);
 }
 
@@ -813,6 +844,7 @@ void Coordinator::answer_only(std::size_t i, std::uint64_t k, double due_at, Age
   c.state_wait = due_at - s.received_at;
   c.expected = s.futures.reported_state();
   c.numbering = s.numbering;
+  c.term = term_;
   out_.commands.push_back(std::move(c));
 }
 
@@ -857,6 +889,7 @@ void Coordinator::compute(std::uint64_t k, double tick_start, double due_at) {
       c.valid_through = s.tick;  // the agent waits for exactly this command
       c.anchor = s.tick;
       c.expected = s.state;
+      c.term = term_;
       out_.commands.push_back(std::move(c));
       s.commanded = true;
       s.rejoining = false;

@@ -26,7 +26,7 @@ std::uint64_t AgentLoop::refused_plans() const {
 void AgentLoop::publish(std::size_t i, std::uint32_t lag, double now, std::vector<StateOut>& out) {
   Robot& r = robots_[i];
   out.push_back({i, r.agent.tick(), r.agent.state(), lag, r.agent.plan(), r.agent.heard_tick(), r.agent.heard_at(),
-                 r.agent.numbering()});
+                 r.agent.numbering(), r.agent.term()});
   if (!o_.record_latency) return;
   r.sent.emplace_back(r.agent.tick(), now);
   if (r.sent.size() > 8) r.sent.pop_front();
@@ -46,8 +46,20 @@ void AgentLoop::receive(const CommandIn& c, double now) {
   Robot& r = robots_[it->second];
   const std::uint64_t newest = r.agent.tick();  // the state it published last
   const PlanCommand plan{{c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected, c.state_tick, c.state_wait,
-                         c.numbering};
-  if (r.agent.receive(plan) == SimulatedAgent::Receipt::Invalid) {
+                         c.numbering, c.term};
+  const SimulatedAgent::Receipt receipt = r.agent.receive(plan);
+  if (receipt == SimulatedAgent::Receipt::Fenced) {
+    ++fenced_;
+    if (log_ && now - last_fenced_note_ > 1.0) {
+      std::ostringstream os;
+      os << "agent '" << r.id << "': command of tick " << c.tick << " from a daemon of term " << c.term
+         << " ignored: it has taken commands of term " << r.agent.term() << " (a daemon that was replaced)";
+      log_(true, os.str());
+      last_fenced_note_ = now;
+    }
+    return;
+  }
+  if (receipt == SimulatedAgent::Receipt::Invalid) {
     ++invalid_;
     if (log_ && now - last_invalid_note_ > 1.0) {
       std::ostringstream os;

@@ -19,6 +19,7 @@ SimulatedAgent::Receipt SimulatedAgent::receive(const PlanCommand& c) {
   if (!is_finite(p.u) || p.u.norm() > limits_.max_accel * (1.0 + 1e-6) || p.last < p.anchor ||
       !is_finite(c.expected.position) || !is_finite(c.expected.velocity))
     return Receipt::Invalid;
+  if (!admit_term(c.term)) return Receipt::Fenced;
   // The plan's ticks are the coordinator's: align first. Only by an answer to a state of
   // the numbering it is in: an answer to an older state, sent before the coordinator
   // heard of our renumbering, would shift us a second time by the same offset.
@@ -40,6 +41,20 @@ SimulatedAgent::Receipt SimulatedAgent::receive(const PlanCommand& c) {
     buffered_.erase(oldest);
   }
   return Receipt::Taken;
+}
+
+bool SimulatedAgent::admit_term(std::uint32_t term) {
+  if (term < term_) {
+    ++fenced_;
+    return false;
+  }
+  if (term > term_) {  // a new commander: its predecessor's plans are not taken any more
+    term_ = term;
+    buffered_.erase(std::remove_if(buffered_.begin(), buffered_.end(),
+                                   [&](const PlanCommand& b) { return b.term < term_; }),
+                    buffered_.end());
+  }
+  return true;
 }
 
 bool SimulatedAgent::clear_of_walls(const Plan& p) const {

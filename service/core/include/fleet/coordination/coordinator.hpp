@@ -87,6 +87,7 @@ struct StateReport {
   std::uint64_t heard_tick = 0;  ///< the newest plan it had received (its id), and
   std::uint64_t heard_at = 0;    ///< its tick when that plan arrived
   std::uint32_t numbering = 0;   ///< which numbering its ticks are in: an older one is old news
+  std::uint32_t term = 0;        ///< the highest daemon term whose commands it has received
 };
 
 /// A command for one agent (AgentCommand).
@@ -103,6 +104,7 @@ struct AgentCommandOut {
   std::uint64_t anchor = 0;
   AgentState expected;
   std::uint32_t numbering = 0;  ///< of the robot's ticks it was computed in
+  std::uint32_t term = 0;       ///< this coordinator's term when it was computed (set_term)
 };
 
 /// What one tick decided; its storage is reused by the next tick.
@@ -188,6 +190,22 @@ class Coordinator {
   /// one that cannot be planned any more is dropped with a warning (the agent keeps the
   /// scenario's goal). A goal decided here before then supersedes it.
   void restore_goals(const std::vector<JournaledGoal>& goals);
+  /// Real time: a plan another daemon sent agent `id` (a standby watches the commanding
+  /// daemon's commands): the robot may take it, so it joins the robot's futures, and this
+  /// coordinator's plans are certified against it too (docs/math.md, "Standby"). False
+  /// when `id` is not served, in lockstep, or the plan is not one a robot could take.
+  bool observe_plan(const std::string& id, const Plan& plan, const AgentState& expected, std::uint32_t numbering);
+  /// Real time: whether the caller sends this coordinator's commands (false: a standby,
+  /// which computes every tick but sends nothing, so its plans are no robot's future).
+  void set_sending(bool sending) { sending_ = sending; }
+  /// Real time, a standby: the commander ran tick `tick`, due at `due_at` on our clock
+  /// (its diagnostics); our grid follows its numbering and phase (within 3 ms).
+  void follow_grid(std::uint64_t tick, double due_at);
+  /// The term stamped on this coordinator's commands from now on (FailoverRole).
+  void set_term(std::uint32_t term) { term_ = term; }
+  std::uint32_t term() const { return term_; }
+  /// The highest term the robots' accepted states say they have received commands of.
+  std::uint32_t robots_term() const { return robots_term_; }
   /// A sample for agent `id` refused by the caller (e.g. a writer outside its partition):
   /// kept as its status reason, logged at most once a second. False when `id` is not served.
   bool refuse(const std::string& id, const std::string& why, double now);
@@ -299,6 +317,8 @@ class Coordinator {
   CoordinatorTick out_;
   Totals totals_;
   std::uint64_t latest_tick_ = 0;  ///< the last tick computed
+  std::uint32_t term_ = 0, robots_term_ = 0;
+  bool sending_ = true;
   std::pair<std::uint64_t, std::uint64_t> deferral_since_log_{0, 0};  ///< components, robot-ticks
   std::uint64_t last_deferral_log_ = 0;
   bool deferral_logged_ = false;

@@ -52,6 +52,7 @@ struct CommandIn {
   std::uint64_t anchor = 0;
   AgentState expected;
   std::uint32_t numbering = 0;  ///< of the robot's ticks it was computed in
+  std::uint32_t term = 0;       ///< of the daemon that sent it (SimulatedAgent::receive)
 };
 
 /// A state to publish (AgentState), with the plan that drove the step that ended in it.
@@ -63,6 +64,7 @@ struct StateOut {
   Plan plan;
   std::uint64_t heard_tick = 0, heard_at = 0;  ///< the newest plan received, and the robot's tick then
   std::uint32_t numbering = 0;  ///< which numbering its ticks are in (SimulatedAgent::numbering)
+  std::uint32_t term = 0;       ///< the highest term of the commands it received (SimulatedAgent::term)
 };
 
 class AgentLoop {
@@ -91,6 +93,8 @@ class AgentLoop {
   const std::vector<LatencySample>& latencies() const { return latencies_; }
   /// Commands dropped as invalid (non-finite, beyond alpha, for a state not yet sent).
   std::uint64_t invalid_commands() const { return invalid_; }
+  /// Commands dropped for a term lower than one their robot had received.
+  std::uint64_t fenced_commands() const { return fenced_; }
 
  private:
   struct Robot {
@@ -113,8 +117,8 @@ class AgentLoop {
   double shortest_wait_ = 1e9;  ///< over the commands answering our newest states
   std::size_t braking_ = 0;
   std::vector<LatencySample> latencies_;
-  std::uint64_t invalid_ = 0;
-  double last_invalid_note_ = -1e9;
+  std::uint64_t invalid_ = 0, fenced_ = 0;
+  double last_invalid_note_ = -1e9, last_fenced_note_ = -1e9;
 };
 
 }  // namespace fleet

@@ -31,6 +31,10 @@ struct PlanCommand {
   /// The numbering of the robot's ticks it was computed in (numbering()): a plan of
   /// another numbering is not taken, since its anchor tick means another step.
   std::uint32_t numbering = 0;
+  /// The term of the daemon that sent it: a robot takes no plan of a term lower than the
+  /// highest it has received (a daemon that was replaced and came back: docs/math.md,
+  /// "Standby").
+  std::uint32_t term = 0;
 };
 
 class SimulatedAgent {
@@ -47,11 +51,12 @@ class SimulatedAgent {
     radius_ = radius;
   }
 
-  enum class Receipt { Taken, Invalid, Late };
+  enum class Receipt { Taken, Invalid, Late, Fenced };
   /// Real time: a plan to take at its anchor (its id is the coordinator's tick, which the
   /// robot aligns its numbering to first: answered()). Non-finite ones, ones beyond alpha
   /// and ones whose last step is before their anchor are Invalid; ones whose anchor has
-  /// passed are Late. Both are dropped.
+  /// passed are Late; ones of a term lower than the highest received are Fenced. All are
+  /// dropped. A plan of a higher term drops the buffered plans of lower ones.
   Receipt receive(const PlanCommand& c);
 
   /// Real time: step tick() -> tick() + 1 under the current plan, after taking the plan
@@ -95,6 +100,11 @@ class SimulatedAgent {
   std::uint64_t refused() const { return refused_; }
   /// Plans received but not taken: late, or computed for another state.
   std::uint64_t missed() const { return missed_; }
+  /// The highest term of the plans received, and how many plans of lower terms came since.
+  std::uint32_t term() const { return term_; }
+  std::uint64_t fenced() const { return fenced_; }
+  /// Lockstep: whether a command of `term` may be applied (it raises the highest term).
+  bool admit_term(std::uint32_t term);
   bool at_rest() const { return state_.velocity.isZero() || state_.velocity.norm() <= 1e-9; }
 
  private:
@@ -105,7 +115,8 @@ class SimulatedAgent {
   std::uint64_t tick_ = 0;
   Plan plan_;
   std::vector<PlanCommand> buffered_;  ///< anchors >= tick_
-  std::uint64_t heard_tick_ = 0, heard_at_ = 0, refused_ = 0, missed_ = 0;
+  std::uint64_t heard_tick_ = 0, heard_at_ = 0, refused_ = 0, missed_ = 0, fenced_ = 0;
+  std::uint32_t term_ = 0;
   const WallMap* walls_ = nullptr;
   double radius_ = 0.0;
   bool aligned_ = false;

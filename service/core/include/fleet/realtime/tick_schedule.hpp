@@ -37,6 +37,12 @@ class TickSchedule {
     return now >= next_ || (all_states_in && now >= next_ - early_);
   }
   double scheduled() const { return next_; }
+  /// Moves the grid so that tick `tick` is due at `due_at` (a standby keeps the
+  /// commander's numbering and phase, so that the robots' locks hold when it takes over).
+  void follow(std::uint64_t tick, double due_at) {
+    tick_ = tick;
+    next_ = due_at;
+  }
   std::uint64_t next_tick() const { return tick_; }
   /// Accounts the tick that started at `start` and ended at `end`; schedules the next.
   TickTiming finish(double start, double end);

@@ -92,6 +92,18 @@ class Writer {
     return true;
   }
   std::uint64_t write_failures() const { return health_ ? health_->write_failed.load() : 0; }
+  /// Changes the writer's ownership strength (announced to the readers by discovery).
+  bool set_strength(std::uint32_t strength) {
+    if (!w_) return false;
+    eprosima::fastdds::dds::DataWriterQos q;
+    w_->get_qos(q);
+    q.ownership_strength().value = strength;
+    return w_->set_qos(q) == ReturnCode_t::RETCODE_OK;
+  }
+  /// The writer's handle, as a reader's SampleInfo::publication_handle names it.
+  eprosima::fastrtps::rtps::InstanceHandle_t handle() const {
+    return w_ ? w_->get_instance_handle() : eprosima::fastrtps::rtps::InstanceHandle_t{};
+  }
   eprosima::fastdds::dds::DataWriter* get() const { return w_; }
 
  private:
@@ -171,6 +183,10 @@ class FleetParticipant {
   /// measure the difference, docs/performance.md).
   void set_stream_delivery(StreamDelivery d);
   StreamDelivery stream_delivery() const { return streams_; }
+  /// Failover: command writers created from now on have this ownership strength (every
+  /// command reader is EXCLUSIVE: an agent takes the strongest writer's commands only;
+  /// docs/wire-protocol.md, "Standby").
+  void set_command_strength(std::uint32_t strength) { command_strength_ = strength; }
 
   Writer<msg::World> world_writer() { return writer<msg::World>(TopicId::World); }
   Writer<msg::AgentInfo> info_writer() { return writer<msg::AgentInfo>(TopicId::AgentInfo); }
@@ -263,6 +279,7 @@ class FleetParticipant {
   int capacity_;
   Security security_;
   StreamDelivery streams_ = StreamDelivery::Reliable;
+  std::uint32_t command_strength_ = 0;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   std::map<std::vector<std::string>, eprosima::fastdds::dds::Publisher*> publishers_;  ///< by partitions
   std::map<std::vector<std::string>, eprosima::fastdds::dds::Subscriber*> subscribers_;

@@ -9,6 +9,8 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include <cstdint>
+
 namespace fleet::dds {
 
 enum class TopicId { World, AgentInfo, AgentState, AgentCommand, GoalRequest, AgentStatus, Diagnostics };
@@ -28,7 +30,7 @@ inline constexpr int kRejectedStatusSlots = 64;
 /// Coordinators whose tick diagnostics a reader keeps apart (one instance each).
 inline constexpr int kDiagnosticsInstances = 8;
 
-/// How a reader of the streams (AgentState, AgentCommand) receives them.
+/// How a reader of the streams (AgentState, AgentCommand, and TickDiagnostics) receives them.
 /// Reliable: every sample, in order; a lost one is repaired after the writer's next
 /// heartbeat (kStreamHeartbeatPeriod), and the samples behind it wait for it. That is
 /// what lockstep needs (every tick's state and command). NewestWins: best effort,

@@ -32,12 +32,14 @@ class Histogram {
 struct DaemonMetrics {
   // Who (fleet_daemon_info's labels).
   std::string name;              ///< fleet_daemon --name
-  std::string role = "primary";  ///< the daemon commanding the fleet (a standby: later)
+  std::string role = "primary";  ///< "primary" while it commands the fleet, "standby" otherwise (--role)
   std::string world;
   int domain = 0;
   bool lockstep = false;
   bool secured = false;
   bool journal = false;  ///< --journal: accepted goals survive the daemon
+  bool commanding = true;     ///< failover: it commands now (fleet_commanding)
+  std::uint32_t term = 1;     ///< failover: its term (fleet_term)
   // Totals and the newest tick.
   std::uint64_t ticks = 0;
   std::uint64_t overruns = 0;     ///< ticks over their period, and periods skipped

@@ -1,0 +1,105 @@
+#pragma once
+// Which of a fleet's daemons commands it, decided alike by each from what it hears
+// (docs/wire-protocol.md, "Standby"): the others' tick diagnostics (who commands, in
+// which term) and the robots' states (the highest term whose commands they received).
+//
+// One daemon commands at a time, in a term. A standby that hears no commander for
+// `takeover_after` starts the next term and commands. A commander steps down when it
+// hears one of a higher term (an equal one: the name that sorts first keeps it), and
+// when robots have received commands of a higher term than its own. A SIGSTOPped or
+// starved primary that was replaced reads its successor's diagnostics before its next
+// tick and steps down then; what it sends before that is weaker than its successor's
+// (below), so no robot takes it.
+//
+// The DDS ownership strength follows the term: 2 term + 1 commanding, 2 term standing
+// by. The agents' readers take only the strongest live writer's commands, so they take
+// none of a standby's, and a replaced commander that comes back is weaker than its
+// successor; the robots also refuse commands of a term below the highest they received.
+// Times are seconds of one monotonic clock.
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <string>
+
+namespace fleet {
+
+struct FailoverParams {
+  /// s without the commander's diagnostics before a standby takes over. Diagnostics come
+  /// every period (50 ms); 1.4 periods: the standby takes over at the second of its ticks
+  /// (on the commander's grid) that hears nothing, so the robots go at most 3 periods
+  /// between commands; a commander only misses it by overrunning a whole period.
+  double takeover_after = 0.07;
+  /// s a daemon listens after its start before it may take over (as a standby, or a
+  /// primary that met its successor): discovery must have found the commander, and the
+  /// robots' reports must have settled every plan sent before it started (docs/math.md, A3).
+  double startup_grace = 3.0;
+  /// s before the end of its period after which a commander sends nothing more for that
+  /// tick (may_send): the daemons' clocks and their link's delay, within this.
+  double send_margin = 0.005;
+};
+
+enum class FailoverEvent { None, TookOver, SteppedDown };
+
+class FailoverRole {
+ public:
+  /// `name`: this daemon's (unique in the fleet); `primary`: it commands from the start,
+  /// in term 1, unless it hears otherwise.
+  FailoverRole(std::string name, bool primary, FailoverParams params = {});
+
+  /// Another daemon's diagnostics of its tick `tick`, heard at `now`.
+  void heard(const std::string& name, bool commanding, std::uint32_t term, std::uint64_t tick, double now);
+  /// The highest term the robots' states say they received (Coordinator::robots_term).
+  void robots_at(std::uint32_t term) { robots_term_ = std::max(robots_term_, term); }
+  /// Decides, once a tick before its commands are sent: takes over, steps down or neither.
+  /// `now`: the tick's scheduled time T_k, or later (never an early start: a standby
+  /// decides on the grid both daemons share, which may_send relies on).
+  FailoverEvent update(double now);
+  /// Whether a commander may still send the commands of the tick due at `due` (period
+  /// `period`) at `now`. A standby decides at the grid's ticks, so it cannot have taken
+  /// over before the next tick, due + period, if it heard this one's predecessor: commands
+  /// sent before then (less send_margin) are ones it will have seen when it certifies its
+  /// first plans. A tick that overran (a stall, SIGSTOP) sends nothing (fenced: its robots
+  /// keep their plans, and a successor may already command them), and neither does any
+  /// later one until every live peer has been heard from a tick after it: the peer says
+  /// whether it took over meanwhile. Alone (no peer ever heard): always.
+  bool may_send(std::uint64_t tick, double due, double period, double now);
+  /// Ticks whose commands may_send withheld, so far.
+  std::uint64_t fenced_ticks() const { return fenced_ticks_; }
+
+  bool commanding() const { return commanding_; }
+  std::uint32_t term() const { return term_; }
+  /// The ownership strength of this daemon's command writers.
+  std::uint32_t strength() const { return 2 * term_ + (commanding_ ? 1 : 0); }
+  /// Why the last event happened ("no diagnostics from 'a' for 0.21 s", ...).
+  const std::string& why() const { return why_; }
+  /// Who commands as far as this daemon knows: itself, a peer heard commanding within
+  /// takeover_after, or "" (nobody heard).
+  std::string commander(double now) const;
+
+ private:
+  struct Peer {
+    bool commanding = false;
+    std::uint32_t term = 0;
+    std::uint64_t tick = 0;
+    double at = 0.0;
+  };
+  bool live(const Peer& p, double now) const { return now - p.at <= params_.takeover_after; }
+  /// A live peer that commands with a better claim than ours (nullptr: none).
+  const std::pair<const std::string, Peer>* stronger_commander(double now) const;
+  std::uint32_t highest_term() const;
+
+  std::string name_;
+  FailoverParams params_;
+  bool commanding_;
+  std::uint32_t term_;
+  std::uint32_t robots_term_ = 0;
+  std::map<std::string, Peer> peers_;
+  double started_ = -1.0;
+  double commander_heard_ = -1e18;  ///< s a commander was last heard (or this one stepped down)
+  bool fenced_ = false;             ///< a tick of ours overran: wait for the peers' word
+  std::uint64_t fenced_tick_ = 0, fenced_ticks_ = 0;
+  double fenced_at_ = 0.0;
+  std::string why_;
+};
+
+}  // namespace fleet

@@ -1,0 +1,175 @@
+// A primary and a standby daemon over DDS, real time (docs/operations.md, "A standby
+// daemon"): the primary killed (kill -9) or stopped (SIGSTOP for 2 s) mid-run, and the
+// standby takes over without a robot braking. Verdicts from the measured states; the
+// gaps between commands from what each agent reports hearing. Domains 175-180; alone
+// (RUN_SERIAL): wall-clock timing.
+#include "dds_test_support.hpp"
+#include "fleet/metrics/measured_safety.hpp"
+
+#include <csignal>
+#include <cstdio>
+
+using namespace fleet;
+using namespace fleet::test;
+
+namespace {
+
+struct FailoverRun {
+  bool arrived = false;
+  double makespan = -1.0;
+  MeasuredSafety measured;
+  std::uint64_t largest_gap = 0;  ///< steps, over every agent
+  std::string gap_agent, commander;
+  std::uint32_t term = 0, lowest_agent_term = 0;
+  std::string logs;
+};
+
+enum class Fault { None, Kill, Stop };
+
+std::string describe(const MeasuredSafety& m) {
+  return "min separation " + std::to_string(m.min_separation) + " m (" + m.closest_pair + "), min wall clearance " +
+         std::to_string(m.min_wall_clearance) + " m (" + m.closest_wall + ")";
+}
+
+/// `file` in real time with a standby; the fault hits the primary `at_s` seconds in.
+FailoverRun run_with_standby(const std::string& file, int domain, const std::string& logs, Fault fault, double at_s) {
+  const Scenario s = load_scenario(file);
+  FleetRunOptions o = options(file, domain, logs, /*lockstep=*/false);
+  o.standby = true;
+  FleetRun run(s, o);
+  run.start_all();
+  FailoverRun out;
+  out.logs = logs;
+  // The fleet's first commands start the clock of the fault.
+  run.poll_until([&] { return !run.commander().empty() && run.timing().ticks > 0; }, 60.0);
+  // Recording meanwhile (a poll returns at the first sample; this waits out the clock).
+  auto record_for = [&](double seconds) { run.poll_until([] { return false; }, seconds); };
+  if (fault != Fault::None) {
+    record_for(at_s);
+    if (fault == Fault::Kill) {
+      run.signal_daemon(SIGKILL);
+    } else {
+      run.signal_daemon(SIGSTOP);
+      record_for(2.0);
+      run.signal_daemon(SIGCONT);
+    }
+  }
+  out.arrived = run.poll_until([&] { return run.all_arrived(); }, s.run.time_limit + 20.0);
+  // A while more: a primary that came back would show itself now.
+  record_for(1.0);
+  run.settle();
+  out.measured = run.measured();
+  out.makespan = out.measured.makespan;
+  out.commander = run.commander();
+  out.term = run.commander_term();
+  out.lowest_agent_term = UINT32_MAX;
+  for (std::size_t i = 0; i < s.agents.size(); ++i) {
+    if (run.largest_command_gap(i) > out.largest_gap) {
+      out.largest_gap = run.largest_command_gap(i);
+      out.gap_agent = s.agents[i].id;
+    }
+    out.lowest_agent_term = std::min(out.lowest_agent_term, run.agent_term(i));
+  }
+  run.shutdown();
+  return out;
+}
+
+/// The agents' logs (one file each, agent_ID.log), concatenated.
+std::string agent_logs(const Scenario& s, const std::string& logs) {
+  std::string all;
+  for (const AgentSpec& a : s.agents) all += read_text(logs + "/agent_" + a.id + ".log");
+  return all;
+}
+
+void expect_taken_over_safely(const Scenario& s, const FailoverRun& r) {
+  EXPECT_TRUE(r.arrived) << "logs in " << r.logs;
+  EXPECT_EQ(r.measured.collisions, 0) << describe(r.measured) << "; logs in " << r.logs;
+  EXPECT_EQ(r.commander, "fleet_standby") << "logs in " << r.logs;
+  EXPECT_EQ(r.term, 2u);
+  EXPECT_EQ(r.lowest_agent_term, 2u) << "an agent never took the new commander's commands";
+  const std::string agents = agent_logs(s, r.logs);
+  EXPECT_EQ(agents.find("no command for"), std::string::npos) << "an agent braked for want of commands; logs in "
+                                                              << r.logs;
+  EXPECT_LE(r.largest_gap, 3u) << r.gap_agent << " went " << r.largest_gap << " steps between commands; logs in "
+                               << r.logs;
+  EXPECT_NE(read_text(r.logs + "/standby.log").find("took over command in term 2"), std::string::npos);
+}
+
+/// `name` undisturbed, then with the primary killed (SIGKILL) 40 % into the run.
+void expect_kill_mid_run_is_seamless(const std::string& name, int calm_domain, int kill_domain) {
+  const std::string file = scenario_path(name);
+  const Scenario s = load_scenario(file);
+  const FailoverRun calm = run_with_standby(file, calm_domain, scratch_dir("failover_calm_" + name), Fault::None, 0.0);
+  ASSERT_TRUE(calm.arrived) << "logs in " << calm.logs;
+  EXPECT_EQ(calm.commander, "fleet_daemon") << "the standby took over an undisturbed run";
+  EXPECT_EQ(calm.measured.collisions, 0) << describe(calm.measured);
+  const double at = 0.4 * calm.makespan;
+  const FailoverRun killed = run_with_standby(file, kill_domain, scratch_dir("failover_kill_" + name), Fault::Kill, at);
+  expect_taken_over_safely(s, killed);
+  EXPECT_LE(killed.makespan, 1.05 * calm.makespan) << "undisturbed " << calm.makespan << " s";
+  std::printf("%s: makespan %.2f s undisturbed, %.2f s with the primary killed at %.1f s; largest command gap "
+              "%llu steps (%s)\n",
+              name.c_str(), calm.makespan, killed.makespan, at, static_cast<unsigned long long>(killed.largest_gap),
+              killed.gap_agent.c_str());
+}
+
+}  // namespace
+
+TEST_F(DdsTest, KillingThePrimaryMidRunLetsTheStandbyTakeOverWithoutARobotBraking) {
+  expect_kill_mid_run_is_seamless("doorway_8", 175, 176);
+}
+
+TEST_F(DdsTest, KillingThePrimaryOfAHallwayMidRunLetsTheStandbyTakeOverWithoutARobotBraking) {
+  expect_kill_mid_run_is_seamless("hallway_10", 179, 180);
+}
+
+TEST_F(DdsTest, AStoppedPrimaryThatComesBackStepsDownAndCommandsNobody) {
+  const std::string file = scenario_path("doorway_8");
+  const Scenario s = load_scenario(file);
+  const FailoverRun stopped = run_with_standby(file, 177, scratch_dir("failover_stop"), Fault::Stop, 5.0);
+  expect_taken_over_safely(s, stopped);
+  const std::string primary = read_text(stopped.logs + "/daemon.log");
+  EXPECT_NE(primary.find("stepped down to standby"), std::string::npos) << "logs in " << stopped.logs;
+  // Its commands after it came back reached no agent: ownership kept them away, and an
+  // agent that had received one would have refused it (its term) and said so.
+  EXPECT_EQ(agent_logs(s, stopped.logs).find("(a daemon that was replaced)"), std::string::npos)
+      << "logs in " << stopped.logs;
+}
+
+// "Accepted means kept", with a standby: both daemons decide the goal request (each
+// journals it in its own file); the primary is killed, and the standby, without any
+// restart, drives the agent to the goal the primary had accepted.
+TEST_F(DdsTest, TheStandbyDrivesAnAgentToTheGoalThePrimaryAccepted) {
+  const std::string dir = scratch_dir("failover_goal");
+  const std::string file = scenario_path("doorway");
+  const Scenario s = load_scenario(file);
+  FleetRunOptions o = options(file, 178, dir, /*lockstep=*/false);
+  o.standby = true;
+  o.daemon_args = {"--journal", dir + "/primary.sqlite"};
+  o.standby_args = {"--journal", dir + "/standby.sqlite"};
+  FleetRun run(s, o);
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 10 && run.latest_tick(1) >= 10; }, 60.0))
+      << "logs in " << dir;
+  const Exit goal =
+      run_program("fleet_ctl goal a -3 2 --domain " + std::to_string(test_domain(178)), dir + "/ctl_goal.log");
+  ASSERT_EQ(goal.code, 0) << goal.output;
+  EXPECT_NE(goal.output.find(" accepted: goal (-3, 2)"), std::string::npos) << goal.output;
+  run.signal_daemon(SIGKILL);
+  const Vec2 accepted(-3, 2);
+  auto there = [&](std::size_t i, const Vec2& g) {
+    const msg::AgentStatus* st = run.status(s.agents[i].id);
+    return st && st->mode() == msg::MODE_ARRIVED && (run.latest(i).position - g).norm() < 0.05;
+  };
+  EXPECT_TRUE(run.poll_until([&] { return there(0, accepted) && there(1, s.agents[1].goal); }, 90.0))
+      << "a at (" << run.latest(0).position.x() << ", " << run.latest(0).position.y() << "); logs in " << dir;
+  run.settle();
+  const MeasuredSafety m = run.measured();
+  const std::string commander = run.commander();
+  run.shutdown();
+  EXPECT_EQ(m.collisions, 0) << describe(m);
+  EXPECT_EQ(commander, "fleet_standby");
+  const std::string standby = read_text(dir + "/standby.log");
+  EXPECT_NE(standby.find(" accepted: goal (-3, 2)"), std::string::npos) << "logs in " << dir;
+  EXPECT_EQ(standby.find("restored from the goal journal"), std::string::npos) << "it was never restarted";
+}
