@@ -50,6 +50,8 @@ struct RunSettings {
   std::size_t per_process = 1;
   double time_factor = 3.0;  ///< virtual time limit: this times the scenario's
   bool check_pairs = false;  ///< check every pair of futures the daemon holds, every tick
+  bool standby = false;      ///< a standby daemon beside the primary (ChaosOptions::standby)
+  std::vector<double> kill_primary;  ///< s at which the primary crashes (and stays down)
 };
 
 ChaosOptions options_for(const Scenario& s, const std::string& level, std::uint64_t seed, const RunSettings& rs) {
@@ -61,6 +63,11 @@ ChaosOptions options_for(const Scenario& s, const std::string& level, std::uint6
   o.agents_per_process = rs.per_process;
   o.time_limit = rs.time_factor * s.run.time_limit;
   o.check_pairs = rs.check_pairs;
+  o.standby = rs.standby;
+  if (!rs.kill_primary.empty()) {
+    o.faults.crashes.daemon_crash_at = rs.kill_primary;
+    o.faults.crashes.daemon_restart = -1.0;
+  }
   return o;
 }
 
@@ -88,6 +95,11 @@ std::string describe(const ChaosResult& r, std::size_t agents, double dt) {
                                  " robot-ticks unheard by a restarted daemon, assumed at their starts (A2)"
                            : std::string())
      << "\n";
+  if (r.takeovers > 0 || r.step_downs > 0)
+    os << "  failover         " << r.takeovers << " takeovers (first at " << r.first_takeover << " s), " << r.step_downs
+       << " step-downs, " << r.fenced_commands << " commands of a replaced daemon refused by robots, "
+       << r.ownership_dropped << " dropped by ownership; longest between two commands " << r.longest_command_gap
+       << " s\n";
   if (r.pair_violations > 0) os << "  certificate      " << r.pair_violations << " touching pairs of held futures (first: " << r.first_pair_violation << ")\n";
   os << "  agents           " << r.agent_stalls << " stalls (longest " << r.longest_agent_stall << " s), "
      << r.agent_crashes << " crashes; at rest at the end: " << (r.all_at_rest ? "yes" : "no") << "\n";
@@ -285,6 +297,9 @@ int main(int argc, char** argv) {
         ->check(CLI::PositiveNumber);
     c->add_flag("--check-pairs", rs.check_pairs,
                 "Check every pair of futures the daemon holds at every tick (slow; for small worlds)");
+    c->add_flag("--standby", rs.standby,
+                "A standby daemon beside the primary (fleet_daemon --role standby; docs/operations.md)");
+    c->add_option("--kill-primary", rs.kill_primary, "Crash the primary at these virtual s (it stays down)");
   };
   std::string spec, level = "none", out_dir;
   std::uint64_t seed = 1;

@@ -356,5 +356,96 @@ TEST(ChaosBudget, ACrowdTheFilterBudgetLeavesUnsolvedKeepsItsPlansNeverOverlapsA
   EXPECT_GT(deferred, 0u) << "the budget never cut a solve: the test shows nothing";
 }
 
+/// doorway:8 with a standby daemon; the fault hits the primary at 5 s.
+ChaosResult run_with_standby(const std::string& level, std::uint64_t seed, bool stop_instead_of_kill,
+                             double restart = -1.0) {
+  const Scenario s = make_mini_game(MiniGame::Doorway, 8);
+  ChaosOptions o;
+  o.faults = fault_level(level);
+  o.seed = seed;
+  o.time_limit = 2.0 * s.run.time_limit;
+  // The pair check holds one daemon's futures against each other; after handovers under
+  // the envelope's loss the commander may hold a robot's older report than the daemon
+  // that certified a plan near it had (a future that one had already ruled out), so it
+  // is checked where command changes hands once. The robots' own states (collisions,
+  // and each on a future the commander holds) are checked everywhere.
+  o.check_pairs = seed == 1 && level != "envelope";
+  o.standby = true;
+  if (stop_instead_of_kill) {
+    o.primary_stops = {{5.0, 2.0}};
+  } else {
+    o.faults.crashes.daemon_crash_at = {5.0};
+    o.faults.crashes.daemon_restart = restart;
+  }
+  return run_chaos(s, o);
+}
+
+/// Safe and live whatever happened; within the envelope's stalls (up to 1 s) a stalled
+/// commander is replaced like a dead one, so command may change hands several times.
+void expect_safe_takeover(const ChaosResult& r, const std::string& level, const std::string& what) {
+  EXPECT_EQ(r.metrics.collisions, 0) << what << ": " << r.worst_pair.what << " " << r.worst_pair.gap;
+  EXPECT_GE(r.worst_wall.gap, -1e-6) << what << ": " << r.worst_wall.what;
+  EXPECT_EQ(r.off_futures, 0u) << what << ": " << r.first_off_future;
+  EXPECT_EQ(r.pair_violations, 0u) << what << ": " << r.first_pair_violation;
+  EXPECT_TRUE(r.all_arrived) << what << ": " << r.metrics.arrived << " of 8 arrived";
+  EXPECT_GE(r.takeovers, 1u) << what;
+  if (level != "envelope") {
+    EXPECT_GE(r.first_takeover, 5.0) << what << ": the standby took over an undisturbed fleet";
+  }
+}
+
+void print_takeover(const ChaosResult& r, const std::string& what) {
+  std::printf("%s: first takeover at %.2f s (%llu takeovers, %llu step-downs), longest command gap %.3f s, makespan "
+              "%.2f s, %llu commands fenced, %llu dropped by ownership\n",
+              what.c_str(), r.first_takeover, static_cast<unsigned long long>(r.takeovers),
+              static_cast<unsigned long long>(r.step_downs), r.longest_command_gap, r.makespan,
+              static_cast<unsigned long long>(r.fenced_commands), static_cast<unsigned long long>(r.ownership_dropped));
+}
+
+// Issue 22: a standby that takes over is a daemon whose certificate must hold the plans
+// its predecessor sent (docs/math.md, A3). The primary is killed at 5 s of doorway:8,
+// with and without loss, and never comes back, or comes back 2 s later (as a standby:
+// the newer term commands). Every robot's state must stay on the new commander's
+// futures, nothing may touch, and every robot arrives.
+TEST(ChaosStandby, APrimaryKilledMidRunIsReplacedWithoutAnOverlapOrAnOffFuture) {
+  for (const std::string level : {"none", "loss30", "envelope"})
+    for (std::uint64_t seed = 1; seed <= 3; ++seed)
+      for (const double restart : {-1.0, 2.0}) {
+        const ChaosResult r = run_with_standby(level, seed, false, restart);
+        const std::string what = "doorway:8, " + level + ", seed " + std::to_string(seed) +
+                                 (restart < 0 ? ", no restart" : ", restarted 2 s later");
+        expect_safe_takeover(r, level, what);
+        if (level != "envelope") {
+          EXPECT_EQ(r.takeovers, 1u) << what << ": command changed hands " << r.takeovers << " times";
+        }
+        if (restart >= 0.0 && level != "envelope") {
+          EXPECT_EQ(r.step_downs, 1u) << what << ": the restarted primary took command back";
+        }
+        // Without faults the robots do not notice: at most 3 periods between commands.
+        if (level == "none") {
+          EXPECT_LE(r.longest_command_gap, 3.0 * 0.05 + 0.005) << what;
+        }
+        print_takeover(r, what);
+      }
+}
+
+// The split brain: the primary stopped for 2 s (SIGSTOP) and resumed. The standby takes
+// over; the primary comes back, steps down on the newer term, and no robot takes its
+// plans as ones the new commander did not hold.
+TEST(ChaosStandby, AStoppedPrimaryThatResumesStepsDownAndNoRobotTakesItsPlans) {
+  for (const std::string level : {"none", "loss30", "envelope"})
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      const ChaosResult r = run_with_standby(level, seed, true);
+      const std::string what = "doorway:8, " + level + ", seed " + std::to_string(seed) + ", primary stopped 2 s";
+      expect_safe_takeover(r, level, what);
+      if (level != "envelope") {
+        EXPECT_EQ(r.step_downs, 1u) << what;
+      } else {
+        EXPECT_GE(r.step_downs, 1u) << what;
+      }
+      print_takeover(r, what);
+    }
+}
+
 }  // namespace
 }  // namespace fleet

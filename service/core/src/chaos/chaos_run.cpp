@@ -9,6 +9,7 @@
 #include <random>
 #include <sstream>
 
+#include "fleet/coordination/failover_role.hpp"
 #include "fleet/random/derive_seed.hpp"
 #include "fleet/realtime/agent_loop.hpp"
 #include "fleet/sim/simulator.hpp"
@@ -37,6 +38,13 @@ constexpr std::uint64_t kAgentCpuStream = 3ULL << 20;
 constexpr std::uint64_t kDaemonCpuStream = 4ULL << 20;
 constexpr std::uint64_t kCrashStream = 5ULL << 20;
 constexpr std::uint64_t kClockStream = 6ULL << 20;
+// The standby's: its CPU, its links to each agent process, and the daemons' link.
+constexpr std::uint64_t kStandbyCpuStream = 7ULL << 20;
+constexpr std::uint64_t kStandbyUplinkStream = 8ULL << 20;
+constexpr std::uint64_t kStandbyDownlinkStream = 9ULL << 20;
+constexpr std::uint64_t kPeerStream = 10ULL << 20;
+/// s a dead daemon's writer stays matched at the agents' readers (the participant lease).
+constexpr double kParticipantLease = 2.0;
 
 /// Disjoint time intervals [begin, end) during which something is off (a stall, a
 /// loss burst, a partition), sorted.
@@ -145,6 +153,11 @@ class Inbox {
     for (auto& p : taken_) out.push_back(std::move(p.second));
   }
   void forget_writers() { last_seq_.clear(); }
+  /// A new process: nothing received before it started.
+  void clear() {
+    for (auto& q : pending_) q.clear();
+    last_seq_.clear();
+  }
 
  private:
   std::vector<std::deque<std::pair<std::uint64_t, Msg>>> pending_;
@@ -155,7 +168,7 @@ class Inbox {
 };
 
 enum class Kind : std::uint8_t { DaemonWake, AgentWake, StateArrive, CommandArrive, DaemonCrash, DaemonRestart,
-                                 AgentCrash, AgentRestart, Check };
+                                 AgentCrash, AgentRestart, Check, PeerArrive };
 
 struct Event {
   double t;
@@ -175,6 +188,19 @@ struct CommandInFlight {
   std::size_t robot, process;
   std::uint64_t writer, seq;
   CommandIn command;
+  std::size_t daemon = 0;
+  std::uint32_t strength = 0;  ///< its writer's ownership strength when sent
+};
+/// From one daemon to the other: its diagnostics of a tick, or a command it sent.
+struct PeerInFlight {
+  std::size_t to;
+  bool is_command = false;
+  std::string name;
+  bool commanding = false;
+  std::uint32_t term = 0;
+  std::uint64_t tick = 0;
+  double due = 0.0;  ///< the tick's T_k (one virtual clock)
+  CommandIn command;
 };
 
 class ChaosWorld {
@@ -184,7 +210,10 @@ class ChaosWorld {
 
  private:
   struct Daemon {
+    Daemon(std::size_t robots, std::uint64_t cpu_seed) : cpu(cpu_seed), inbox(robots, 1) {}
     std::unique_ptr<Coordinator> core;
+    std::unique_ptr<FailoverRole> role;  ///< with a standby
+    std::string name;
     bool alive = true;
     std::uint64_t incarnation = 1;
     std::uint64_t gen = 0;
@@ -192,6 +221,29 @@ class ChaosWorld {
     double busy_until = 0.0;
     std::uint64_t seq = 0;  ///< its command writer's sequence numbers
     std::size_t replay = 0;
+    Rng cpu;
+    Intervals stalls;
+    Inbox<StateReport> inbox;
+    std::vector<std::size_t> peer_inbox;  ///< PeerInFlight indices arrived, not yet taken
+    double died = -1.0;                   ///< s it crashed (its writer lingers at the readers)
+    bool commanding() const { return !role || role->commanding(); }
+    std::uint32_t strength() const { return role ? role->strength() : 0; }
+  };
+  /// Whether the robots follow daemon d: it commands, and no live daemon is stronger (a
+  /// restarted primary believes it commands until it hears its successor; the robots'
+  /// readers drop its commands meanwhile).
+  bool followed(std::size_t d) const {
+    if (!daemons_[d].alive || !daemons_[d].commanding()) return false;
+    for (std::size_t e = 0; e < daemons_.size(); ++e)
+      if (e != d && daemons_[e].alive && daemons_[e].strength() > daemons_[d].strength()) return false;
+    return true;
+  }
+  /// Which daemon's commands a robot's reader takes (EXCLUSIVE ownership: the strongest
+  /// live writer; a dead one's until its participant lease runs out).
+  struct Owner {
+    bool any = false;
+    std::size_t daemon = 0;
+    std::uint32_t strength = 0;
   };
   struct Process {
     std::size_t from = 0, to = 0;  ///< robots [from, to)
@@ -211,13 +263,18 @@ class ChaosWorld {
   void push(double t, Kind k, std::uint32_t who, std::uint64_t arg = 0) {
     queue_.push({t, order_++, k, who, arg});
   }
-  double daemon_wake_delay();
+  double daemon_wake_delay(Daemon& d);
   double agent_wake_delay(Process& p);
-  void schedule_daemon(double t, bool waiting, double until);
+  void schedule_daemon(std::size_t d, double t, bool waiting, double until);
   void schedule_agent(std::size_t p, double t, bool waiting, double until);
-  void daemon_wake(double t, std::uint64_t gen);
+  void daemon_wake(std::size_t d, double t, std::uint64_t gen);
+  /// With a standby: what the other daemon's diagnostics and commands said, taken at `t`.
+  void hear_peer(std::size_t d, double t);
+  void send_to_peer(std::size_t from, double t, PeerInFlight m);
+  /// Whether robot i's reader takes a command from daemon `d` of `strength` at `t`.
+  bool owned_by(std::size_t i, std::size_t d, std::uint32_t strength, double t);
   void agent_wake(std::size_t p, double t, std::uint64_t gen);
-  void start_daemon(double t);
+  void start_daemon(std::size_t d, double t);
   void start_process(std::size_t p, double t);
   void send_states(std::size_t p, double t);
   void record_truth(const Process& p);
@@ -234,11 +291,15 @@ class ChaosWorld {
   WallMap walls_;
   std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue_;
   std::uint64_t order_ = 0;
-  Intervals partitions_, daemon_stalls_;
-  Rng daemon_cpu_, crash_rng_;
-  std::vector<Channel> up_, down_;  ///< per agent process
-  Daemon daemon_;
-  Inbox<StateReport> daemon_inbox_;
+  Intervals partitions_, no_partitions_;
+  Rng crash_rng_;
+  std::vector<Channel> up_, down_;  ///< per agent process, to and from daemon 0
+  std::vector<Channel> up2_, down2_;  ///< ... and the standby (daemon 1)
+  std::vector<Channel> peer_;         ///< daemon 0 -> 1, 1 -> 0
+  std::vector<Daemon> daemons_;       ///< the primary, and the standby if any
+  std::vector<PeerInFlight> peer_msgs_;
+  std::vector<Owner> owner_;          ///< robot -> its reader's current owner
+  std::vector<double> last_command_;  ///< robot -> s its reader last took a command (-1: never)
   std::vector<Process> procs_;
   std::vector<std::size_t> process_of_;      ///< robot -> process
   std::vector<std::map<std::uint64_t, AgentState>> truth_;  ///< robot -> tick -> its own state
@@ -261,22 +322,42 @@ ChaosWorld::ChaosWorld(const Scenario& s, const ChaosOptions& o)
       dt_(s.controller.dt),
       horizon_(o.time_limit > 0.0 ? o.time_limit : s.run.time_limit),
       walls_(s.world.wall_map()),
-      daemon_cpu_(derive_seed(o.seed, kDaemonCpuStream)),
-      crash_rng_(derive_seed(o.seed, kCrashStream)),
-      daemon_inbox_(s.agents.size(), 1) {
+      crash_rng_(derive_seed(o.seed, kCrashStream)) {
   o_.coordinator.lockstep = false;
   const FaultProfile& f = o_.faults;
   for (const auto& [at, length] : f.partitions) partitions_.spans.push_back({at, at + length});
   std::sort(partitions_.spans.begin(), partitions_.spans.end());
   const CpuModel& dc = f.daemon_cpu;
-  daemon_stalls_ = Intervals::poisson(daemon_cpu_, dc.stall_rate, horizon_,
-                                      [&] { return pareto(daemon_cpu_, dc.stall_min, dc.stall_shape, dc.stall_max); });
   const std::size_t n = s.agents.size();
+  for (std::size_t d = 0; d < (o_.standby ? 2u : 1u); ++d) {
+    Daemon& dm = daemons_.emplace_back(n, derive_seed(o.seed, d == 0 ? kDaemonCpuStream : kStandbyCpuStream));
+    dm.name = d == 0 ? "primary" : "standby";
+    dm.stalls = Intervals::poisson(dm.cpu, dc.stall_rate, horizon_,
+                                   [&] { return pareto(dm.cpu, dc.stall_min, dc.stall_shape, dc.stall_max); });
+  }
+  // A stop the test chooses (SIGSTOP, then SIGCONT): the primary's CPU does nothing meanwhile.
+  for (const auto& [at, length] : o_.primary_stops) daemons_[0].stalls.spans.push_back({at, at + length});
+  std::sort(daemons_[0].stalls.spans.begin(), daemons_[0].stalls.spans.end());
+  owner_.resize(n);
+  last_command_.assign(n, -1.0);
   const std::size_t processes = (n + std::max<std::size_t>(1, o_.agents_per_process) - 1) /
                                 std::max<std::size_t>(1, o_.agents_per_process);
   for (std::size_t j = 0; j < processes; ++j) {
     up_.emplace_back(f.uplink, &partitions_, derive_seed(o.seed, kUplinkStream + j), horizon_);
     down_.emplace_back(f.downlink, &partitions_, derive_seed(o.seed, kDownlinkStream + j), horizon_);
+    if (o_.standby) {
+      up2_.emplace_back(f.uplink, &partitions_, derive_seed(o.seed, kStandbyUplinkStream + j), horizon_);
+      down2_.emplace_back(f.downlink, &partitions_, derive_seed(o.seed, kStandbyDownlinkStream + j), horizon_);
+    }
+  }
+  // The daemons' own link: their diagnostics, and the commands the standby watches. A
+  // wired link between two servers (the robots' links are the lossy ones): reliable, so
+  // nothing lost, and DelayModel's defaults (0.3 ms + Exp(0.2 ms)).
+  if (o_.standby) {
+    ChannelModel peer;
+    // (The robots' partitions do not cut it.)
+    for (std::uint64_t k = 0; k < 2; ++k)
+      peer_.emplace_back(peer, &no_partitions_, derive_seed(o.seed, kPeerStream + k), horizon_);
   }
   truth_.resize(n);
   robot_tick_.assign(n, 0);
@@ -302,10 +383,10 @@ ChaosWorld::ChaosWorld(const Scenario& s, const ChaosOptions& o)
   }
 }
 
-double ChaosWorld::daemon_wake_delay() {
+double ChaosWorld::daemon_wake_delay(Daemon& dm) {
   const CpuModel& c = o_.faults.daemon_cpu;
-  double d = exponential(daemon_cpu_, c.wake_jitter_mean);
-  if (chance(daemon_cpu_, c.late_prob)) d += exponential(daemon_cpu_, c.late_mean);
+  double d = exponential(dm.cpu, c.wake_jitter_mean);
+  if (chance(dm.cpu, c.late_prob)) d += exponential(dm.cpu, c.late_mean);
   return d;
 }
 
@@ -316,9 +397,10 @@ double ChaosWorld::agent_wake_delay(Process& p) {
   return d;
 }
 
-void ChaosWorld::schedule_daemon(double t, bool waiting, double until) {
-  daemon_.waiting_until = waiting ? until : -1.0;
-  push(daemon_stalls_.resume(t), Kind::DaemonWake, 0, ++daemon_.gen);
+void ChaosWorld::schedule_daemon(std::size_t d, double t, bool waiting, double until) {
+  Daemon& dm = daemons_[d];
+  dm.waiting_until = waiting ? until : -1.0;
+  push(dm.stalls.resume(t), Kind::DaemonWake, static_cast<std::uint32_t>(d), ++dm.gen);
 }
 
 void ChaosWorld::schedule_agent(std::size_t j, double t, bool waiting, double until) {
@@ -327,12 +409,62 @@ void ChaosWorld::schedule_agent(std::size_t j, double t, bool waiting, double un
   push(p.stalls.resume(t), Kind::AgentWake, static_cast<std::uint32_t>(j), ++p.gen);
 }
 
-void ChaosWorld::start_daemon(double t) {
-  daemon_.core = std::make_unique<Coordinator>(scenario_, o_.coordinator);
-  daemon_.alive = true;
-  daemon_.busy_until = t;
-  daemon_inbox_.forget_writers();
-  schedule_daemon(t, false, 0.0);
+void ChaosWorld::start_daemon(std::size_t d, double t) {
+  Daemon& dm = daemons_[d];
+  dm.core = std::make_unique<Coordinator>(scenario_, o_.coordinator);
+  // With a standby: the rule fleet_daemon --role follows (a restarted primary is one
+  // that may meet its successor).
+  if (o_.standby) dm.role = std::make_unique<FailoverRole>(dm.name, d == 0, o_.failover);
+  dm.alive = true;
+  dm.died = -1.0;
+  dm.busy_until = t;
+  // A new process has nothing of its predecessor's (with a single daemon, as before: the
+  // states still queued for it; with a standby, a restarted primary must not take a
+  // report from before its crash for a robot's newest).
+  if (o_.standby) {
+    dm.inbox.clear();
+  } else {
+    dm.inbox.forget_writers();
+  }
+  dm.peer_inbox.clear();
+  schedule_daemon(d, t, false, 0.0);
+}
+
+void ChaosWorld::send_to_peer(std::size_t from, double t, PeerInFlight m) {
+  if (daemons_.size() < 2) return;
+  m.to = 1 - from;
+  double arrivals[2];
+  const int n = peer_[from].send(t, arrivals);
+  const std::size_t idx = peer_msgs_.size();
+  peer_msgs_.push_back(std::move(m));
+  for (int c = 0; c < n; ++c) push(arrivals[c], Kind::PeerArrive, 0, idx);
+}
+
+void ChaosWorld::hear_peer(std::size_t d, double t) {
+  Daemon& dm = daemons_[d];
+  for (const std::size_t idx : dm.peer_inbox) {
+    const PeerInFlight& m = peer_msgs_[idx];
+    if (m.is_command) {
+      const CommandIn& c = m.command;
+      dm.core->observe_plan(c.agent_id, {c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected, c.numbering);
+      continue;
+    }
+    dm.role->heard(m.name, m.commanding, m.term, m.tick, t);
+    if (m.commanding && !dm.role->commanding() && m.term >= dm.role->term()) dm.core->follow_grid(m.tick, m.due);
+  }
+  dm.peer_inbox.clear();
+}
+
+bool ChaosWorld::owned_by(std::size_t i, std::size_t d, std::uint32_t strength, double t) {
+  Owner& o = owner_[i];
+  const Daemon& current = daemons_[o.daemon];
+  const bool owner_gone = !current.alive && current.died >= 0.0 && t - current.died > kParticipantLease;
+  if (!o.any || o.daemon == d || strength > o.strength || owner_gone) {
+    o = {true, d, strength};
+    return true;
+  }
+  ++result_.ownership_dropped;
+  return false;
 }
 
 void ChaosWorld::start_process(std::size_t j, double t) {
@@ -390,6 +522,7 @@ void ChaosWorld::send_states(std::size_t j, double t) {
     m.report.heard_tick = s.heard_tick;
     m.report.heard_at = s.heard_at;
     m.report.numbering = s.numbering;
+    m.report.term = s.term;
     m.report.sender = {};
     m.report.sender[0] = static_cast<std::uint8_t>(j & 0xff);
     m.report.sender[1] = static_cast<std::uint8_t>((j >> 8) & 0xff);
@@ -401,59 +534,100 @@ void ChaosWorld::send_states(std::size_t j, double t) {
     const std::size_t idx = states_.size();
     states_.push_back(std::move(m));
     for (int c = 0; c < n; ++c) push(arrivals[c], Kind::StateArrive, 0, idx);
+    if (daemons_.size() > 1) {  // the standby reads every state too, over its own link
+      const int n2 = up2_[j].send(t, arrivals);
+      for (int c = 0; c < n2; ++c) push(arrivals[c], Kind::StateArrive, 1, idx);
+    }
   }
 }
 
-void ChaosWorld::daemon_wake(double t, std::uint64_t gen) {
-  if (!daemon_.alive || gen != daemon_.gen) return;
-  Coordinator& core = *daemon_.core;
-  daemon_inbox_.take(taken_states_);
+void ChaosWorld::daemon_wake(std::size_t d, double t, std::uint64_t gen) {
+  Daemon& dm = daemons_[d];
+  if (!dm.alive || gen != dm.gen) return;
+  Coordinator& core = *dm.core;
+  dm.inbox.take(taken_states_);
   for (const StateReport& r : taken_states_) core.receive_state(r, t);
+  if (dm.role) hear_peer(d, t);
   const LoopStep step = core.poll(t);
   if (step.finished) {
-    daemon_.alive = false;
+    dm.alive = false;
     return;
   }
   if (!step.run_tick) {
-    schedule_daemon(t + step.wait_s + daemon_wake_delay(), true, t + step.wait_s);
+    schedule_daemon(d, t + step.wait_s + daemon_wake_delay(dm), true, t + step.wait_s);
     return;
   }
+  // Who commands this tick (CoordinatorNode::decide_role).
+  if (dm.role) {
+    dm.role->robots_at(core.robots_term());
+    const FailoverEvent e = dm.role->update(std::max(t, core.schedule().scheduled()));
+    core.set_term(dm.role->term());
+    core.set_sending(dm.role->commanding());
+    if (e == FailoverEvent::TookOver) {
+      ++result_.takeovers;
+      if (result_.first_takeover < 0.0) result_.first_takeover = t;
+    }
+    if (e == FailoverEvent::SteppedDown) ++result_.step_downs;
+  } else {
+    core.set_term(std::max<std::uint32_t>(1, core.robots_term()));
+  }
+  const double scheduled = core.schedule().scheduled();
   const CoordinatorTick& tick = core.begin_tick(t);
   // How long the tick computes: the model, or a real run's figures replayed.
   const ComputeModel& cm = o_.faults.compute;
   double cpu = cm.base + cm.per_agent * static_cast<double>(core.size());
   if (!cm.replay.empty()) {
-    cpu = cm.replay[daemon_.replay++ % cm.replay.size()].first;
-  } else if (chance(daemon_cpu_, cm.slow_prob)) {
-    cpu += pareto(daemon_cpu_, cm.slow_min, cm.slow_shape, cm.slow_max);
+    cpu = cm.replay[dm.replay++ % cm.replay.size()].first;
+  } else if (chance(dm.cpu, cm.slow_prob)) {
+    cpu += pareto(dm.cpu, cm.slow_min, cm.slow_shape, cm.slow_max);
   }
-  const double end = daemon_stalls_.finish(t, cpu);
+  const double end = dm.stalls.finish(t, cpu);
+  const bool commanding = dm.commanding();
+  const bool send = !dm.role || dm.role->may_send(tick.tick, scheduled, dt_, end);
   for (const AgentCommandOut& c : tick.commands) {
+    if (!send) break;  // a standby computes, and sends nothing; nor does a tick that overran
     CommandInFlight m;
     m.robot = c.agent;
     m.process = process_of_[c.agent];
-    m.writer = daemon_.incarnation;
-    m.seq = ++daemon_.seq;
+    m.writer = (static_cast<std::uint64_t>(d) << 32) | dm.incarnation;
+    m.seq = ++dm.seq;
     m.command = {c.agent_id, c.acceleration, c.tick,   c.state_tick, c.valid_through,
-                 c.state_wait, c.anchor,       c.expected, c.numbering};
+                 c.state_wait, c.anchor,       c.expected, c.numbering, c.term};
+    m.daemon = d;
+    m.strength = dm.strength();
     ++result_.commands_sent;
     double arrivals[2];
-    const int n = down_[m.process].send(end, arrivals);
+    const int n = (d == 0 ? down_ : down2_)[m.process].send(end, arrivals);
     if (n == 0) ++result_.commands_lost;
+    PeerInFlight watched;
+    watched.is_command = true;
+    watched.command = m.command;
+    send_to_peer(d, end, std::move(watched));
     const std::size_t idx = commands_.size();
     commands_.push_back(std::move(m));
     for (int k = 0; k < n; ++k) push(arrivals[k], Kind::CommandArrive, 0, idx);
   }
   (void)core.statuses();
-  check_futures(core);
-  result_.fallbacks += static_cast<std::uint64_t>(tick.stats.fallbacks);
-  result_.qp_deferred += static_cast<std::uint64_t>(tick.stats.qp_deferred);
-  result_.agents_deferred += tick.deferred;
-  plans_sent_ += tick.commands.size();
-  plans_refused_ += tick.refused;
+  if (followed(d)) check_futures(core);
+  if (commanding) {
+    result_.fallbacks += static_cast<std::uint64_t>(tick.stats.fallbacks);
+    result_.qp_deferred += static_cast<std::uint64_t>(tick.stats.qp_deferred);
+    result_.agents_deferred += tick.deferred;
+    plans_sent_ += tick.commands.size();
+    plans_refused_ += tick.refused;
+  }
   core.end_tick(end);
-  daemon_.busy_until = end;
-  schedule_daemon(end + daemon_wake_delay(), false, 0.0);
+  if (dm.role) {
+    PeerInFlight diag;
+    diag.name = dm.name;
+    diag.commanding = dm.role->commanding();
+    diag.term = dm.role->term();
+    diag.tick = tick.tick;
+    diag.due = scheduled;
+    send_to_peer(d, end, std::move(diag));
+  }
+  dm.busy_until = end;
+  schedule_daemon(d, end + daemon_wake_delay(dm), false, 0.0);
 }
 
 void ChaosWorld::agent_wake(std::size_t j, double t, std::uint64_t gen) {
@@ -541,7 +715,7 @@ bool ChaosWorld::all_arrived() const {
 }
 
 ChaosResult ChaosWorld::run() {
-  start_daemon(0.0);
+  for (std::size_t d = 0; d < daemons_.size(); ++d) start_daemon(d, 0.0);
   for (std::size_t j = 0; j < procs_.size(); ++j) push(procs_[j].start, Kind::AgentRestart, static_cast<std::uint32_t>(j));
   const CrashModel& cm = o_.faults.crashes;
   if (cm.daemon_rate > 0.0) push(exponential(crash_rng_, 1.0 / cm.daemon_rate), Kind::DaemonCrash, 0);
@@ -555,35 +729,48 @@ ChaosResult ChaosWorld::run() {
     queue_.pop();
     if (e.t > horizon_) break;
     switch (e.kind) {
-      case Kind::DaemonWake: daemon_wake(e.t, e.arg); break;
+      case Kind::DaemonWake: daemon_wake(e.who, e.t, e.arg); break;
       case Kind::AgentWake: agent_wake(e.who, e.t, e.arg); break;
       case Kind::StateArrive: {
         const StateInFlight& m = states_[e.arg];
-        if (!daemon_.alive) break;
-        daemon_inbox_.deliver(m.robot, m.writer, m.seq, m.report);
-        if (daemon_.waiting_until >= 0.0 && e.t < daemon_.waiting_until && e.t >= daemon_.busy_until)
-          schedule_daemon(e.t + daemon_wake_delay(), false, 0.0);
+        Daemon& dm = daemons_[e.who];
+        if (!dm.alive) break;
+        dm.inbox.deliver(m.robot, m.writer, m.seq, m.report);
+        if (dm.waiting_until >= 0.0 && e.t < dm.waiting_until && e.t >= dm.busy_until)
+          schedule_daemon(e.who, e.t + daemon_wake_delay(dm), false, 0.0);
+        break;
+      }
+      case Kind::PeerArrive: {
+        const PeerInFlight& m = peer_msgs_[e.arg];
+        if (daemons_[m.to].alive) daemons_[m.to].peer_inbox.push_back(e.arg);
         break;
       }
       case Kind::CommandArrive: {
         const CommandInFlight& m = commands_[e.arg];
         Process& p = procs_[m.process];
         if (!p.alive) break;
+        if (!owned_by(m.robot, m.daemon, m.strength, e.t)) break;
+        if (last_command_[m.robot] >= 0.0)
+          result_.longest_command_gap = std::max(result_.longest_command_gap, e.t - last_command_[m.robot]);
+        last_command_[m.robot] = e.t;
         p.inbox->deliver(m.robot - p.from, m.writer, m.seq, m.command);
         if (p.waiting_until >= 0.0 && e.t < p.waiting_until)
           schedule_agent(m.process, e.t + agent_wake_delay(p), false, 0.0);
         break;
       }
-      case Kind::DaemonCrash:
+      case Kind::DaemonCrash: {
+        Daemon& dm = daemons_[e.who];
         ++result_.daemon_crashes;
-        daemon_.alive = false;
-        ++daemon_.gen;
-        if (cm.daemon_restart >= 0.0) push(e.t + cm.daemon_restart, Kind::DaemonRestart, 0);
+        dm.alive = false;
+        dm.died = e.t;
+        ++dm.gen;
+        if (cm.daemon_restart >= 0.0) push(e.t + cm.daemon_restart, Kind::DaemonRestart, e.who);
         break;
+      }
       case Kind::DaemonRestart:
-        ++daemon_.incarnation;
-        start_daemon(e.t);
-        if (cm.daemon_rate > 0.0) push(e.t + exponential(crash_rng_, 1.0 / cm.daemon_rate), Kind::DaemonCrash, 0);
+        ++daemons_[e.who].incarnation;
+        start_daemon(e.who, e.t);
+        if (cm.daemon_rate > 0.0) push(e.t + exponential(crash_rng_, 1.0 / cm.daemon_rate), Kind::DaemonCrash, e.who);
         break;
       case Kind::AgentCrash: {
         // The process dies; its robots drive on their own (what they hold, then braking).
@@ -684,9 +871,13 @@ void ChaosWorld::finish(ChaosResult& r) {
   r.makespan = arrived_at_;
   r.all_at_rest = true;
   for (const AgentState& s : robot_state_) r.all_at_rest &= s.velocity.norm() < 1e-9;
-  if (daemon_.core) {
-    r.ticks = daemon_.core->schedule().ticks();
-    r.overruns = daemon_.core->schedule().overruns();
+  // The figures of the daemon that commanded last.
+  const Daemon* commander = &daemons_[0];
+  for (const Daemon& dm : daemons_)
+    if (dm.core && dm.alive && dm.commanding()) commander = &dm;
+  if (commander->core) {
+    r.ticks = commander->core->schedule().ticks();
+    r.overruns = commander->core->schedule().overruns();
   }
   r.plans_sent += plans_sent_;
   r.plans_refused += plans_refused_;
@@ -695,9 +886,10 @@ void ChaosWorld::finish(ChaosResult& r) {
       for (std::size_t i = 0; i < p.loop->size(); ++i) {
         r.plans_missed += p.loop->robot(i).missed();
         r.plans_refused_by_robots += p.loop->robot(i).refused();
+        r.fenced_commands += p.loop->robot(i).fenced();
       }
-  r.daemon_stalls = daemon_stalls_.spans.size();
-  for (const auto& [b, e] : daemon_stalls_.spans) r.longest_daemon_stall = std::max(r.longest_daemon_stall, e - b);
+  r.daemon_stalls = daemons_[0].stalls.spans.size();
+  for (const auto& [b, e] : daemons_[0].stalls.spans) r.longest_daemon_stall = std::max(r.longest_daemon_stall, e - b);
   for (const Process& p : procs_) {
     r.agent_stalls += p.stalls.spans.size();
     for (const auto& [b, e] : p.stalls.spans) r.longest_agent_stall = std::max(r.longest_agent_stall, e - b);

@@ -13,6 +13,7 @@
 
 #include "fleet/chaos/fault_profile.hpp"
 #include "fleet/coordination/coordinator.hpp"
+#include "fleet/coordination/failover_role.hpp"
 #include "fleet/metrics/run_metrics.hpp"
 #include "fleet/scenario/scenario.hpp"
 #include "fleet/sim/run_record.hpp"
@@ -29,6 +30,16 @@ struct ChaosOptions {
   /// Check the certificate from outside at every tick: every pair of futures the daemon
   /// holds (O(futures^2): for small worlds).
   bool check_pairs = false;
+  /// A standby daemon beside the primary (fleet_daemon --role: FailoverRole; docs/
+  /// wire-protocol.md, "Standby"): it reads the states over links of its own, hears the
+  /// primary's diagnostics and commands over the daemons' link, and takes over when the
+  /// primary falls silent; the robots' readers take the strongest live daemon's commands
+  /// (a dead one's stays matched for 2 s). faults.crashes.daemon_crash_at crashes the
+  /// primary; with daemon_restart >= 0 it comes back (as the rule makes it: a standby).
+  bool standby = false;
+  FailoverParams failover;
+  /// (at, length) s: the primary stopped (SIGSTOP) then resumed (SIGCONT).
+  std::vector<std::pair<double, double>> primary_stops;
 };
 
 /// The worst moment of a run: the smallest gap between two robots (or a robot and a
@@ -66,6 +77,13 @@ struct ChaosResult {
   std::uint64_t pair_violations = 0;  ///< with check_pairs: pairs of held futures that touch
   std::string first_pair_violation;
   std::uint64_t daemon_stalls = 0, agent_stalls = 0, daemon_crashes = 0, agent_crashes = 0;
+  /// With a standby: takeovers, step-downs, the first takeover's time (s; -1: none),
+  /// commands a robot's reader dropped for a stronger owner, and commands robots refused
+  /// for an older term.
+  std::uint64_t takeovers = 0, step_downs = 0, ownership_dropped = 0, fenced_commands = 0;
+  double first_takeover = -1.0;
+  /// The longest a robot's reader went between two commands it took, s (after its first).
+  double longest_command_gap = 0.0;
   double longest_daemon_stall = 0.0, longest_agent_stall = 0.0;
   double virtual_seconds = 0.0;
 };
