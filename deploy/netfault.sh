@@ -220,13 +220,18 @@ run_case() {
       sleep 12; set_faults "drop"; echo "netfault: partition on";
       sleep 3; set_faults ""; echo "netfault: partition off" ;;
     flood)
+      # It stays (silent) until the run is over: its departure mid-run could deadlock
+      # the recorder in Fast DDS 2.9 (upstream issue 6502; fleet_bench_dds.cpp, flood).
       sleep 8
-      "${in_a[@]}" "$bin/fleet_bench_dds" --flood 20000 --seconds 10 --domain "$domain" \
-          > "$out/flood_sender.log" 2>&1 || true
+      "${in_a[@]}" "$bin/fleet_bench_dds" --flood 20000 --seconds 10 --linger --domain "$domain" \
+          > "$out/flood_sender.log" 2>&1 &
+      flooder=$!
+      for _ in $(seq 20); do grep -q "^flood" "$out/flood_sender.log" 2>/dev/null && break; sleep 1; done
       grep -h "^flood" "$out/flood_sender.log" || true ;;
   esac
   local rc=0
   wait "$launch" || rc=$?
+  if [[ -n "${flooder:-}" ]]; then kill -TERM "$flooder" 2>/dev/null || true; wait "$flooder" 2>/dev/null || true; flooder=""; fi
   set_faults ""
   if ! grep -q '^  success' "$log"; then
     echo "netfault: $name: no summary (fleet_launch rc $rc); see $log"; tail -5 "$log"; failed=1; return

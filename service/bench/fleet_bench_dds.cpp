@@ -176,10 +176,16 @@ int hop_echo(int domain) {
 
 /// A third participant flooding the domain with states of made-up agent ids, at
 /// `rate` samples/s for `seconds` (the fault tests, deploy/netfault.sh). Prints what
-/// it sent, then leaves within the teardown bound: its writer's history of 200k
-/// samples took over ten minutes to delete in a clean-clone suite run (a lagging
-/// reader; teardown_guard.hpp), and the fault test waited on it.
-void flood(double rate, double seconds, int domain) {
+/// it sent, then (with `linger`) stays, silent, until SIGTERM or SIGINT, then leaves
+/// within the teardown bound: its writer's history of 200k samples took over ten
+/// minutes to delete in a clean-clone suite run (a lagging reader; teardown_guard.hpp),
+/// and the fault test waited on it. Lingering keeps its departure out of the fleet's
+/// run: a participant whose writer leaves with a large history in another's recorder
+/// can deadlock that one in Fast DDS 2.9 (upstream issue 6502: EDP's writer removal
+/// waits on the event thread, which waits on the PDP mutex in
+/// check_remote_participant_liveliness), which stopped fleet_launch's recorder in 2 of
+/// 12 flood runs.
+void flood(double rate, double seconds, int domain, bool linger) {
   std::optional<fleet::dds::TeardownGuard> teardown;  // outlives the DDS entities below
   fleet::dds::FleetParticipant p(domain, "fleet_bench_flood");
   auto states = p.state_writer();
@@ -205,6 +211,11 @@ void flood(double rate, double seconds, int domain) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("flood    %llu states of %zu made-up ids in %.1f s (%.0f samples/s)\n",
               static_cast<unsigned long long>(sent), ids.size(), wall, static_cast<double>(sent) / wall);
+  std::fflush(stdout);
+  static std::atomic<bool> leave{false};
+  std::signal(SIGTERM, [](int) { leave = true; });
+  std::signal(SIGINT, [](int) { leave = true; });
+  while (linger && !leave) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   teardown.emplace("fleet_bench_dds", fleet::dds::kTeardownSeconds, 0);
 }
 
@@ -353,11 +364,13 @@ int main(int argc, char** argv) {
   double flood_rate = 0.0;
   app.add_option("--flood", flood_rate,
                  "Only flood the domain with made-up agents' states at this rate (samples/s) for --seconds");
+  bool linger = false;
+  app.add_flag("--linger", linger, "With --flood: then stay on the domain, silent, until SIGTERM or SIGINT");
   CLI11_PARSE(app, argc, argv);
   if (hop_echo_mode) return hop_echo(domain);
   if (flood_rate > 0) {
     fleet::dds::use_profile_unless_set(fleet::dds::local_host_profile());
-    flood(flood_rate, seconds, domain);
+    flood(flood_rate, seconds, domain, linger);
     return 0;
   }
   // Keep the benchmark's traffic on this host (children inherit the variable).
