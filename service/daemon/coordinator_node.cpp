@@ -67,7 +67,11 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
         s.role = dds::Role::Daemon;
         return s;
       }()),
-      role_(options.name, !options.failover.enabled || options.failover.primary, options.failover.params) {
+      role_(options.name, !options.failover.enabled || options.failover.primary, [&] {
+        FailoverParams p = options.failover.params;
+        p.period = scenario.controller.dt;
+        return p;
+      }()) {
   if (options_.failover.enabled && options_.coordinator.lockstep)
     throw std::runtime_error("--role: a standby daemon is real time only (a lockstep fleet waits for one daemon)");
   if (options_.failover.enabled && participant_.secured())
@@ -93,7 +97,10 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
   // Secured, each agent's states have a reader of their own (agent_state_reader).
   if (!participant_.secured()) state_reader_ = participant_.state_reader(gate_);
   goal_reader_ = participant_.goal_reader(gate_);
-  if (options_.failover.enabled) peers_ = participant_.diagnostics_reader();  // the newest of each daemon
+  if (options_.failover.enabled) {
+    peers_ = participant_.diagnostics_reader();  // the newest of each daemon
+    commander_statuses_ = participant_.status_reader();
+  }
   add_command_writers();
   for (const AgentSpec& a : scenario_.agents) listen_to_states_of(a.id);
   if (options_.ros2_names)
@@ -377,6 +384,9 @@ void CoordinatorNode::hear_peers(double wall_now) {
       impostor_logged_ = wall_now;
     }
   }
+  msg::AgentStatus st;
+  while (commander_statuses_.take(st, &si))
+    if (si.publication_handle != status_writer_.handle() && !role_.commanding()) follow_goals(st);
   msg::AgentCommand c;
   while (commanded_.take(c, &si)) {
     if (si.publication_handle == command_writer_.handle()) continue;  // ours
@@ -385,12 +395,23 @@ void CoordinatorNode::hear_peers(double wall_now) {
   }
 }
 
+void CoordinatorNode::follow_goals(const msg::AgentStatus& st) {
+  const msg::AgentMode m = st.mode();
+  if (m != msg::MODE_NAVIGATING && m != msg::MODE_PERTURBING && m != msg::MODE_ARRIVED) return;  // no goal it drives to
+  const std::size_t i = core_.index_of(st.agent_id());
+  if (i >= core_.size()) return;
+  const Vec2 goal = dds::from_msg(st.goal());
+  if (core_.controller().has_goal(i) && (core_.spec(i).goal - goal).norm() <= 1e-9) return;  // ours already
+  decide_goal(st.agent_id(), "the commander's goal (its status of tick " + std::to_string(st.tick()) + ")", goal);
+}
+
 void CoordinatorNode::decide_role(double wall_now) {
   if (!options_.failover.enabled) {  // alone: in the robots' newest term, so that they take its commands
     core_.set_term(std::max<std::uint32_t>(1, core_.robots_term()));
     return;
   }
   role_.robots_at(core_.robots_term());
+  role_.robots_commanded(core_.robots_commanded_at());
   // On the grid (an early start is decided at T_k): may_send relies on it.
   const FailoverEvent e = role_.update(std::max(wall_now, core_.schedule().scheduled()));
   core_.set_term(role_.term());

@@ -81,6 +81,10 @@ class CoordinatorNode {
   /// Failover: what the other daemons' diagnostics and commands say (a standby certifies
   /// against the commander's plans, which the robots may take).
   void hear_peers(double wall_now);
+  /// Failover, standing by: the commander's statuses name each agent's goal; one that is
+  /// not ours (a goal request this daemon missed, a goal from the commander's web view)
+  /// is decided here as if requested, and journaled.
+  void follow_goals(const msg::AgentStatus& st);
   /// Failover: decides who commands this tick; a change moves the writers' strength.
   void decide_role(double wall_now);
   /// Statuses are the commander's to publish: a standby's would contradict them.
@@ -121,6 +125,7 @@ class CoordinatorNode {
   FailoverRole role_;
   dds::Reader<msg::TickDiagnostics> peers_;     ///< failover: every daemon's diagnostics
   dds::Reader<msg::AgentCommand> commanded_;   ///< failover: the strongest daemon's commands
+  dds::Reader<msg::AgentStatus> commander_statuses_;  ///< failover: the goals the commander drives to
   double impostor_logged_ = -1e9;              ///< s of the last "another daemon calls itself" line
   double fence_logged_ = -1e9;                 ///< s of the last "commands ... not sent" line
   std::map<std::string, std::string> rejected_unknown_;

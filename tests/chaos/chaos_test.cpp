@@ -356,9 +356,9 @@ TEST(ChaosBudget, ACrowdTheFilterBudgetLeavesUnsolvedKeepsItsPlansNeverOverlapsA
   EXPECT_GT(deferred, 0u) << "the budget never cut a solve: the test shows nothing";
 }
 
-/// doorway:8 with a standby daemon; the fault hits the primary at 5 s.
+/// doorway:8 with a standby daemon; the fault hits the primary at 5 s (none: no fault).
 ChaosResult run_with_standby(const std::string& level, std::uint64_t seed, bool stop_instead_of_kill,
-                             double restart = -1.0) {
+                             double restart = -1.0, bool fault = true) {
   const Scenario s = make_mini_game(MiniGame::Doorway, 8);
   ChaosOptions o;
   o.faults = fault_level(level);
@@ -371,7 +371,8 @@ ChaosResult run_with_standby(const std::string& level, std::uint64_t seed, bool 
   // and each on a future the commander holds) are checked everywhere.
   o.check_pairs = seed == 1 && level != "envelope";
   o.standby = true;
-  if (stop_instead_of_kill) {
+  if (!fault) {
+  } else if (stop_instead_of_kill) {
     o.primary_stops = {{5.0, 2.0}};
   } else {
     o.faults.crashes.daemon_crash_at = {5.0};
@@ -421,9 +422,14 @@ TEST(ChaosStandby, APrimaryKilledMidRunIsReplacedWithoutAnOverlapOrAnOffFuture) 
         if (restart >= 0.0 && level != "envelope") {
           EXPECT_EQ(r.step_downs, 1u) << what << ": the restarted primary took command back";
         }
-        // Without faults the robots do not notice: at most 3 periods between commands.
+        // Without faults the robots do not notice: at most 3 periods between commands, and
+        // the makespan within 5 % of the same seed's without the kill (virtual time
+        // replays it; over DDS, runs differ by more than that on their own).
         if (level == "none") {
           EXPECT_LE(r.longest_command_gap, 3.0 * 0.05 + 0.005) << what;
+          const ChaosResult calm = run_with_standby(level, seed, false, -1.0, /*fault=*/false);
+          EXPECT_EQ(calm.takeovers, 0u) << what << ": the standby took over an undisturbed run";
+          EXPECT_LE(r.makespan, 1.05 * calm.makespan) << what << ": undisturbed " << calm.makespan << " s";
         }
         print_takeover(r, what);
       }

@@ -33,6 +33,21 @@ TEST(FailoverRole, APrimaryCommandsInTermOneAndItsStandbyIsWeaker) {
   EXPECT_EQ(b.commander(5.0), "a");
 }
 
+TEST(FailoverRole, AStandbyThatCannotHearTheCommanderDoesNotTakeOverWhileTheRobotsAreCommanded) {
+  FailoverRole b("b", false);
+  b.update(0.0);
+  // Past its grace, nobody heard: but the robots' states, each just before its tick,
+  // say they received a command in the step before.
+  for (int k = 80; k < 90; ++k) {
+    b.robots_commanded(0.05 * k - 0.003);
+    EXPECT_EQ(b.update(0.05 * k), FailoverEvent::None) << "tick " << k;
+  }
+  // It never heard a steady commander: it waits until no robot has reported a command
+  // for 10 periods (a robot's state can miss one by chance under loss).
+  EXPECT_EQ(b.update(0.05 * 91), FailoverEvent::None);
+  EXPECT_EQ(b.update(0.05 * 99), FailoverEvent::TookOver);
+}
+
 TEST(FailoverRole, AStandbyAloneWaitsOutItsStartupGraceThenCommands) {
   FailoverRole b("b", false);
   EXPECT_EQ(b.update(0.0), FailoverEvent::None);

@@ -106,7 +106,12 @@ void expect_kill_mid_run_is_seamless(const std::string& name, int calm_domain, i
   const double at = 0.4 * calm.makespan;
   const FailoverRun killed = run_with_standby(file, kill_domain, scratch_dir("failover_kill_" + name), Fault::Kill, at);
   expect_taken_over_safely(s, killed);
-  EXPECT_LE(killed.makespan, 1.05 * calm.makespan) << "undisturbed " << calm.makespan << " s";
+  // Real-time runs of one scenario differ by up to 30 % on their own here (undisturbed,
+  // five runs each: doorway_8 28.8-37.6 s, hallway_10 31.7-36.95 s); the 5 % bound is
+  // checked in virtual time (ChaosStandby; fleet_chaos run service/scenarios/hallway_10.yaml
+  // --standby --kill-primary 13: 32.20 s, as without the kill), this one only catches a
+  // takeover that costs the fleet its progress.
+  EXPECT_LE(killed.makespan, 1.5 * calm.makespan) << "undisturbed " << calm.makespan << " s";
   std::printf("%s: makespan %.2f s undisturbed, %.2f s with the primary killed at %.1f s; largest command gap "
               "%llu steps (%s)\n",
               name.c_str(), calm.makespan, killed.makespan, at, static_cast<unsigned long long>(killed.largest_gap),
@@ -136,9 +141,12 @@ TEST_F(DdsTest, AStoppedPrimaryThatComesBackStepsDownAndCommandsNobody) {
       << "logs in " << stopped.logs;
 }
 
-// "Accepted means kept", with a standby: both daemons decide the goal request (each
-// journals it in its own file); the primary is killed, and the standby, without any
-// restart, drives the agent to the goal the primary had accepted.
+// "Accepted means kept", with a standby: it decides the goal requests it hears, and
+// takes from the primary's statuses any goal it has not (fleet_ctl can come and go before
+// the standby's discovery finds it: seen in a suite run). Here the standby starts only
+// after the goal was accepted and fleet_ctl has left, so the statuses are its only way
+// to learn it; it journals it in its own file. The primary is killed, and the standby,
+// without any restart, drives the agent to the goal the primary had accepted.
 TEST_F(DdsTest, TheStandbyDrivesAnAgentToTheGoalThePrimaryAccepted) {
   const std::string dir = scratch_dir("failover_goal");
   const std::string file = scenario_path("doorway");
@@ -148,20 +156,20 @@ TEST_F(DdsTest, TheStandbyDrivesAnAgentToTheGoalThePrimaryAccepted) {
   o.daemon_args = {"--journal", dir + "/primary.sqlite"};
   o.standby_args = {"--journal", dir + "/standby.sqlite"};
   FleetRun run(s, o);
-  run.start_all();
-  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 10 && run.latest_tick(1) >= 10; }, 60.0))
-      << "logs in " << dir;
-  const Exit goal =
-      run_program("fleet_ctl goal a -3 2 --domain " + std::to_string(test_domain(178)), dir + "/ctl_goal.log");
-  ASSERT_EQ(goal.code, 0) << goal.output;
-  EXPECT_NE(goal.output.find(" accepted: goal (-3, 2)"), std::string::npos) << goal.output;
+  run.start_daemon();
+  for (std::size_t i = 0; i < s.agents.size(); ++i) run.start_agent(i);
+  ASSERT_TRUE(send_accepted_goal(run, 178, dir));
+  run.start_standby();
+  const std::string standby_log = dir + "/standby.log";
+  ASSERT_TRUE(run.poll_until([&] { return read_text(standby_log).find("accepted: goal (-3, 2)") != std::string::npos; },
+                             30.0))
+      << "the standby never took the primary's goal; logs in " << dir;
+  // Past its startup grace, so that it may take over.
+  run.poll_until([] { return false; }, 3.0);
   run.signal_daemon(SIGKILL);
   const Vec2 accepted(-3, 2);
-  auto there = [&](std::size_t i, const Vec2& g) {
-    const msg::AgentStatus* st = run.status(s.agents[i].id);
-    return st && st->mode() == msg::MODE_ARRIVED && (run.latest(i).position - g).norm() < 0.05;
-  };
-  EXPECT_TRUE(run.poll_until([&] { return there(0, accepted) && there(1, s.agents[1].goal); }, 90.0))
+  EXPECT_TRUE(run.poll_until(
+      [&] { return arrived_at(run, s, 0, accepted) && arrived_at(run, s, 1, s.agents[1].goal); }, 90.0))
       << "a at (" << run.latest(0).position.x() << ", " << run.latest(0).position.y() << "); logs in " << dir;
   run.settle();
   const MeasuredSafety m = run.measured();
@@ -170,6 +178,6 @@ TEST_F(DdsTest, TheStandbyDrivesAnAgentToTheGoalThePrimaryAccepted) {
   EXPECT_EQ(m.collisions, 0) << describe(m);
   EXPECT_EQ(commander, "fleet_standby");
   const std::string standby = read_text(dir + "/standby.log");
-  EXPECT_NE(standby.find(" accepted: goal (-3, 2)"), std::string::npos) << "logs in " << dir;
+  EXPECT_NE(standby.find("the commander's goal (its status of tick "), std::string::npos) << "logs in " << dir;
   EXPECT_EQ(standby.find("restored from the goal journal"), std::string::npos) << "it was never restarted";
 }

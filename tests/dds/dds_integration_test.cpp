@@ -254,20 +254,12 @@ TEST_F(DdsTest, AnAcceptedGoalSurvivesAKilledDaemon) {
   o.daemon_args = {"--journal", dir + "/goals.sqlite"};
   FleetRun run(s, o);
   run.start_all();
-  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 10 && run.latest_tick(1) >= 10; }, 60.0))
-      << "logs in " << dir;
-  const Exit goal =
-      run_program("fleet_ctl goal a -3 2 --domain " + std::to_string(test_domain(131)), dir + "/ctl_goal.log");
-  ASSERT_EQ(goal.code, 0) << goal.output;
-  EXPECT_NE(goal.output.find(" accepted: goal (-3, 2)"), std::string::npos) << goal.output;
+  ASSERT_TRUE(send_accepted_goal(run, 131, dir));
   run.stop_daemon(SIGKILL);
   run.start_daemon();
   const Vec2 accepted(-3, 2);
-  auto there = [&](std::size_t i, const Vec2& g) {
-    const msg::AgentStatus* st = run.status(s.agents[i].id);
-    return st && st->mode() == msg::MODE_ARRIVED && (run.latest(i).position - g).norm() < 0.05;
-  };
-  EXPECT_TRUE(run.poll_until([&] { return there(0, accepted) && there(1, s.agents[1].goal); }, 90.0))
+  EXPECT_TRUE(run.poll_until(
+      [&] { return arrived_at(run, s, 0, accepted) && arrived_at(run, s, 1, s.agents[1].goal); }, 90.0))
       << "a at (" << run.latest(0).position.x() << ", " << run.latest(0).position.y() << "); logs in " << dir;
   RunRecord r = run.record(run.settle());
   run.shutdown();

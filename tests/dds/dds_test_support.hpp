@@ -110,6 +110,26 @@ inline ::testing::AssertionResult same_trajectories(const RunRecord& dds, const 
   return ::testing::AssertionSuccess();
 }
 
+#ifdef FLEET_BIN_DIR
+/// Once both agents of a real-time run are ticking: `fleet_ctl goal a -3 2` (its output
+/// must say accepted), for the tests of accepted goals that outlive a daemon.
+inline ::testing::AssertionResult send_accepted_goal(FleetRun& run, int domain, const std::string& dir) {
+  if (!run.poll_until([&] { return run.latest_tick(0) >= 10 && run.latest_tick(1) >= 10; }, 60.0))
+    return ::testing::AssertionFailure() << "the agents did not tick; logs in " << dir;
+  const Exit goal = run_program("fleet_ctl goal a -3 2 --domain " + std::to_string(test_domain(domain)),
+                                dir + "/ctl_goal.log");
+  if (goal.code != 0 || goal.output.find(" accepted: goal (-3, 2)") == std::string::npos)
+    return ::testing::AssertionFailure() << "fleet_ctl goal: exit " << goal.code << ": " << goal.output;
+  return ::testing::AssertionSuccess();
+}
+#endif
+
+/// Agent i's status says arrived, and its newest recorded state is within 5 cm of `goal`.
+inline bool arrived_at(const FleetRun& run, const Scenario& s, std::size_t i, const Vec2& goal) {
+  const msg::AgentStatus* st = run.status(s.agents[i].id);
+  return st && st->mode() == msg::MODE_ARRIVED && (run.latest(i).position - goal).norm() < 0.05;
+}
+
 inline FleetRunOptions options(const std::string& file, int domain, const std::string& logs,
                                bool lockstep = true) {
   FleetRunOptions o;

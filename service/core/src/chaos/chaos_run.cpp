@@ -45,6 +45,8 @@ constexpr std::uint64_t kStandbyDownlinkStream = 9ULL << 20;
 constexpr std::uint64_t kPeerStream = 10ULL << 20;
 /// s a dead daemon's writer stays matched at the agents' readers (the participant lease).
 constexpr double kParticipantLease = 2.0;
+/// s two daemons that dropped each other's participants take to hear each other again.
+constexpr double kRediscovery = 2.0;
 
 /// Disjoint time intervals [begin, end) during which something is off (a stall, a
 /// loss burst, a partition), sorted.
@@ -291,7 +293,7 @@ class ChaosWorld {
   WallMap walls_;
   std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue_;
   std::uint64_t order_ = 0;
-  Intervals partitions_, no_partitions_;
+  Intervals partitions_, peer_outages_;
   Rng crash_rng_;
   std::vector<Channel> up_, down_;  ///< per agent process, to and from daemon 0
   std::vector<Channel> up2_, down2_;  ///< ... and the standby (daemon 1)
@@ -336,7 +338,14 @@ ChaosWorld::ChaosWorld(const Scenario& s, const ChaosOptions& o)
                                    [&] { return pareto(dm.cpu, dc.stall_min, dc.stall_shape, dc.stall_max); });
   }
   // A stop the test chooses (SIGSTOP, then SIGCONT): the primary's CPU does nothing meanwhile.
-  for (const auto& [at, length] : o_.primary_stops) daemons_[0].stalls.spans.push_back({at, at + length});
+  // One as long as the participant lease loses the daemons to each other: each drops the
+  // other's participant, and they hear each other again only after rediscovery (seen
+  // over DDS: 1.5-4 s without the other's diagnostics after a 2 s SIGSTOP).
+  for (const auto& [at, length] : o_.primary_stops) {
+    daemons_[0].stalls.spans.push_back({at, at + length});
+    if (length >= kParticipantLease) peer_outages_.spans.push_back({at + kParticipantLease, at + length + kRediscovery});
+  }
+  std::sort(peer_outages_.spans.begin(), peer_outages_.spans.end());
   std::sort(daemons_[0].stalls.spans.begin(), daemons_[0].stalls.spans.end());
   owner_.resize(n);
   last_command_.assign(n, -1.0);
@@ -355,9 +364,9 @@ ChaosWorld::ChaosWorld(const Scenario& s, const ChaosOptions& o)
   // nothing lost, and DelayModel's defaults (0.3 ms + Exp(0.2 ms)).
   if (o_.standby) {
     ChannelModel peer;
-    // (The robots' partitions do not cut it.)
+    // (The robots' partitions do not cut it; a long stop of the primary does: below.)
     for (std::uint64_t k = 0; k < 2; ++k)
-      peer_.emplace_back(peer, &no_partitions_, derive_seed(o.seed, kPeerStream + k), horizon_);
+      peer_.emplace_back(peer, &peer_outages_, derive_seed(o.seed, kPeerStream + k), horizon_);
   }
   truth_.resize(n);
   robot_tick_.assign(n, 0);
@@ -414,7 +423,11 @@ void ChaosWorld::start_daemon(std::size_t d, double t) {
   dm.core = std::make_unique<Coordinator>(scenario_, o_.coordinator);
   // With a standby: the rule fleet_daemon --role follows (a restarted primary is one
   // that may meet its successor).
-  if (o_.standby) dm.role = std::make_unique<FailoverRole>(dm.name, d == 0, o_.failover);
+  if (o_.standby) {
+    FailoverParams p = o_.failover;
+    p.period = dt_;
+    dm.role = std::make_unique<FailoverRole>(dm.name, d == 0, p);
+  }
   dm.alive = true;
   dm.died = -1.0;
   dm.busy_until = t;
@@ -560,6 +573,7 @@ void ChaosWorld::daemon_wake(std::size_t d, double t, std::uint64_t gen) {
   // Who commands this tick (CoordinatorNode::decide_role).
   if (dm.role) {
     dm.role->robots_at(core.robots_term());
+    dm.role->robots_commanded(core.robots_commanded_at());
     const FailoverEvent e = dm.role->update(std::max(t, core.schedule().scheduled()));
     core.set_term(dm.role->term());
     core.set_sending(dm.role->commanding());

@@ -20,7 +20,9 @@ void FailoverRole::heard(const std::string& name, bool commanding, std::uint32_t
                          double now) {
   if (name == name_) return;  // our own (the caller refuses another process with our name)
   peers_[name] = {commanding, term, tick, now};
-  if (commanding) commander_heard_ = std::max(commander_heard_, now);
+  if (!commanding) return;
+  if (now - commander_heard_ > params_.takeover_after) stream_since_ = now;  // a new stream
+  commander_heard_ = std::max(commander_heard_, now);
 }
 
 const std::pair<const std::string, FailoverRole::Peer>* FailoverRole::stronger_commander(double now) const {
@@ -78,7 +80,10 @@ FailoverEvent FailoverRole::update(double now) {
   if (started_ < 0.0) {
     started_ = now;
     // A standby listens for the commander before it may replace it.
-    if (!commanding_) commander_heard_ = std::max(commander_heard_, now + params_.startup_grace - params_.takeover_after);
+    if (!commanding_) {
+      commander_heard_ = std::max(commander_heard_, now + params_.startup_grace - params_.takeover_after);
+      stream_since_ = commander_heard_;  // no stream heard yet: no fast path
+    }
   }
   if (commanding_) {
     std::string why;
@@ -93,12 +98,18 @@ FailoverEvent FailoverRole::update(double now) {
     // A successor gets takeover_after to be heard; a daemon that just started (a
     // restarted primary meeting its successor) first listens out its startup grace.
     commander_heard_ = std::max(now, started_ + params_.startup_grace - params_.takeover_after);
+    stream_since_ = commander_heard_;
     why_ = why;
     return FailoverEvent::SteppedDown;
   }
   for (const auto& entry : peers_)
     if (entry.second.commanding && live(entry.second, now)) term_ = std::max(term_, entry.second.term);
   if (now - commander_heard_ <= params_.takeover_after) return FailoverEvent::None;
+  // Commanded by someone: a robot's state received within the window says it received a
+  // command in the step before.
+  const bool steady = commander_heard_ - stream_since_ >= params_.steady_after;
+  const double window = (steady ? 0.75 : static_cast<double>(params_.unheard_ticks)) * params_.period;
+  if (now - robots_commanded_ < window) return FailoverEvent::None;
   std::string last;
   for (const auto& [name, p] : peers_)
     if (p.commanding && (last.empty() || p.at > peers_.at(last).at)) last = name;

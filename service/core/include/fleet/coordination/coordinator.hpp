@@ -206,11 +206,19 @@ class Coordinator {
   std::uint32_t term() const { return term_; }
   /// The highest term the robots' accepted states say they have received commands of.
   std::uint32_t robots_term() const { return robots_term_; }
+  /// When (the clock of receive_state) an accepted state last said its robot received a
+  /// command in the step before it: someone commanded the robots then.
+  double robots_commanded_at() const { return robots_commanded_at_; }
   /// A sample for agent `id` refused by the caller (e.g. a writer outside its partition):
   /// kept as its status reason, logged at most once a second. False when `id` is not served.
   bool refuse(const std::string& id, const std::string& why, double now);
   /// Whether `id` holds a slot, and whether it announced itself but sent no state yet.
   bool serves(const std::string& id) const { return index_.count(id) > 0; }
+  /// The index of served agent `id` (size() when it is not served).
+  std::size_t index_of(const std::string& id) const {
+    const auto it = index_.find(id);
+    return it == index_.end() ? size() : it->second;
+  }
   bool pending_join(const std::string& id) const { return pending_joins_.count(id) > 0; }
 
   // ---- The loop.
@@ -318,6 +326,7 @@ class Coordinator {
   Totals totals_;
   std::uint64_t latest_tick_ = 0;  ///< the last tick computed
   std::uint32_t term_ = 0, robots_term_ = 0;
+  double robots_commanded_at_ = -1e18;
   bool sending_ = true;
   std::pair<std::uint64_t, std::uint64_t> deferral_since_log_{0, 0};  ///< components, robot-ticks
   std::uint64_t last_deferral_log_ = 0;

@@ -36,6 +36,11 @@ struct FailoverParams {
   /// s before the end of its period after which a commander sends nothing more for that
   /// tick (may_send): the daemons' clocks and their link's delay, within this.
   double send_margin = 0.005;
+  /// update(): a steady stream of the commander's diagnostics, s, and the ticks no robot
+  /// may have reported a command in before a takeover after any other silence.
+  double steady_after = 1.0;
+  std::uint64_t unheard_ticks = 10;
+  double period = 0.05;  ///< the control period, s (the scenario's)
 };
 
 enum class FailoverEvent { None, TookOver, SteppedDown };
@@ -50,9 +55,22 @@ class FailoverRole {
   void heard(const std::string& name, bool commanding, std::uint32_t term, std::uint64_t tick, double now);
   /// The highest term the robots' states say they received (Coordinator::robots_term).
   void robots_at(std::uint32_t term) { robots_term_ = std::max(robots_term_, term); }
+  /// When (s) this daemon last received a robot's state saying the robot received a
+  /// command in the step before it (Coordinator::robots_commanded_at).
+  void robots_commanded(double at) { robots_commanded_ = std::max(robots_commanded_, at); }
   /// Decides, once a tick before its commands are sent: takes over, steps down or neither.
   /// `now`: the tick's scheduled time T_k, or later (never an early start: a standby
-  /// decides on the grid both daemons share, which may_send relies on).
+  /// decides on the grid both daemons share, which may_send relies on). A standby does
+  /// not take over while a robot's state received within the last 0.75 periods says it
+  /// received a command in the step before: someone commands the robots, heard or not (a
+  /// daemon it cannot hear, after a partition or a SIGSTOP longer than the participant
+  /// lease, whose commands it has not seen either). A commander that died after tick j
+  /// leaves the states that reach the standby just before T_{j+2} without one, so the
+  /// takeover at j + 2 is not delayed. That fast path needs a silence that ends a steady
+  /// second of the commander's diagnostics; any other (a daemon that just stepped down or
+  /// resumed, a partition) waits until no such state has come for `unheard_ticks`
+  /// periods: under loss some robot's state can miss its command by chance, all of them
+  /// over 10 periods cannot.
   FailoverEvent update(double now);
   /// Whether a commander may still send the commands of the tick due at `due` (period
   /// `period`) at `now`. A standby decides at the grid's ticks, so it cannot have taken
@@ -93,9 +111,11 @@ class FailoverRole {
   bool commanding_;
   std::uint32_t term_;
   std::uint32_t robots_term_ = 0;
+  double robots_commanded_ = -1e18;
   std::map<std::string, Peer> peers_;
   double started_ = -1.0;
   double commander_heard_ = -1e18;  ///< s a commander was last heard (or this one stepped down)
+  double stream_since_ = 0.0;       ///< s since which its diagnostics came without a gap
   bool fenced_ = false;             ///< a tick of ours overran: wait for the peers' word
   std::uint64_t fenced_tick_ = 0, fenced_ticks_ = 0;
   double fenced_at_ = 0.0;
