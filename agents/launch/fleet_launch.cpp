@@ -135,7 +135,7 @@ int main(int argc, char** argv) try {
                  "the token for goals, is printed (token in OUT/web-token)");
   app.add_flag("--hold", hold, "Keep the fleet running once every agent has arrived, until Ctrl-C");
   app.add_flag("--standby", o.standby,
-               "Real time: also a standby daemon (fleet_daemon --role standby --name fleet_standby; its log "
+               "Also a standby daemon (fleet_daemon --role standby --name fleet_standby; its log "
                "standby.log), which takes over if the daemon dies (docs/operations.md, \"A standby daemon\")");
   double pace = 0.0;
   app.add_option("--pace", pace, "Lockstep: at most this many ticks per second (20: the scenario's own pace)")
@@ -162,9 +162,8 @@ int main(int argc, char** argv) try {
     std::cerr << "fleet_launch: --swarm runs real time (swarm processes do not step in lockstep): add --realtime\n";
     return 1;
   }
-  if (o.standby && (o.lockstep || !o.security_dir.empty())) {
-    std::cerr << "fleet_launch: --standby runs real time and without --security (a standby daemon does not yet): "
-                 "add --realtime, drop --security\n";
+  if (o.standby && !o.security_dir.empty()) {
+    std::cerr << "fleet_launch: --standby runs without --security (a standby daemon does not yet): drop --security\n";
     return 1;
   }
 

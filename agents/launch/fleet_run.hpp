@@ -32,7 +32,7 @@ struct FleetRunOptions {
   std::string log_dir;         ///< per-process logs (empty: inherit stdout)
   double watchdog = 0.5;       ///< agents' command watchdog, s
   std::vector<std::string> daemon_args;  ///< extra daemon arguments
-  /// Also a standby daemon (real time): the daemon runs as `--role primary --name
+  /// Also a standby daemon: the daemon runs as `--role primary --name
   /// fleet_daemon`, the standby as `--role standby --name fleet_standby` with the same
   /// arguments (its log: standby.log); docs/operations.md, "A standby daemon".
   bool standby = false;

@@ -70,10 +70,13 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
       role_(options.name, !options.failover.enabled || options.failover.primary, [&] {
         FailoverParams p = options.failover.params;
         p.period = scenario.controller.dt;
+        // Lockstep has no period to miss: a commander is silent while the robots are slow.
+        // Half the lockstep timeout, so that the standby commands before its own timeout
+        // would hold the robots waiting for it as stale.
+        if (options.coordinator.lockstep) p.takeover_after = std::max(p.takeover_after, 0.5 * options.coordinator.lockstep_timeout);
         return p;
-      }()) {
-  if (options_.failover.enabled && options_.coordinator.lockstep)
-    throw std::runtime_error("--role: a standby daemon is real time only (a lockstep fleet waits for one daemon)");
+      }()),
+      started_at_(wall_clock()) {
   if (options_.failover.enabled && participant_.secured())
     throw std::runtime_error("--role: a standby daemon does not run with --security yet (docs/operations.md)");
   if (options_.failover.enabled) participant_.set_command_strength(role_.strength());
@@ -115,9 +118,12 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
                to_string(options_.coordinator.controller.controller));
   if (options_.failover.enabled)
     spdlog::info("failover: {} (term {}, ownership strength {}); a standby takes over after {:.0f} ms without the "
-                 "commander's diagnostics",
+                 "commander's diagnostics{}",
                  options_.failover.primary ? "primary, commanding" : "standby", role_.term(), role_.strength(),
-                 1e3 * options_.failover.params.takeover_after);
+                 1e3 * role_.params().takeover_after,
+                 options_.coordinator.lockstep ? " (lockstep: the commander sends each tick once its standby has run "
+                                                 "it, so that the standby computes the same run)"
+                                               : "");
   journal_ = journal;
   if (journal) {
     std::vector<std::string> skipped;
@@ -412,8 +418,9 @@ void CoordinatorNode::decide_role(double wall_now) {
   }
   role_.robots_at(core_.robots_term());
   role_.robots_commanded(core_.robots_commanded_at());
-  // On the grid (an early start is decided at T_k): may_send relies on it.
-  const FailoverEvent e = role_.update(std::max(wall_now, core_.schedule().scheduled()));
+  // On the grid (an early start is decided at T_k): may_send relies on it. Lockstep has none.
+  const FailoverEvent e =
+      role_.update(options_.coordinator.lockstep ? wall_now : std::max(wall_now, core_.schedule().scheduled()));
   core_.set_term(role_.term());
   core_.set_sending(role_.commanding());
   if (e == FailoverEvent::None) return;
@@ -427,23 +434,8 @@ void CoordinatorNode::decide_role(double wall_now) {
   if (!moved) spdlog::error("failover: the command writer refused ownership strength {}", role_.strength());
 }
 
-void CoordinatorNode::run_tick() {
-  const double start = wall_clock();
-  decide_role(start);
-  const double due = core_.schedule().scheduled();
-  const CoordinatorTick& t = core_.begin_tick(start);
-  // A standby computes and sends nothing; a commander whose tick overran its period may
-  // have been replaced meanwhile (FailoverRole::may_send).
-  const bool send = !options_.failover.enabled ||
-                    role_.may_send(t.tick, due, scenario_.controller.dt, wall_clock());
-  if (!send && role_.commanding() && wall_clock() - fence_logged_ > 5.0) {
-    spdlog::warn("failover: the commands of tick {} are not sent: the tick ran past its period, and a standby may "
-                 "have taken over meanwhile ({} ticks withheld so far)",
-                 t.tick, role_.fenced_ticks());
-    fence_logged_ = wall_clock();
-  }
-  for (const AgentCommandOut& c : t.commands) {
-    if (!send) break;
+void CoordinatorNode::send_commands(const std::vector<AgentCommandOut>& commands, std::uint32_t term) {
+  for (const AgentCommandOut& c : commands) {
     msg::AgentCommand m;
     m.agent_id(c.agent_id);
     m.acceleration(dds::to_msg(c.acceleration));
@@ -456,12 +448,66 @@ void CoordinatorNode::run_tick() {
     m.expected_position(dds::to_msg(c.expected.position));
     m.expected_velocity(dds::to_msg(c.expected.velocity));
     m.numbering(c.numbering);
-    m.term(c.term);
+    m.term(term);
     if (commands_[c.agent].write(m))
       mirror(m);
     else  // logged by the writer; the agent must hear why
       core_.command_not_sent(c.agent);
   }
+}
+
+void CoordinatorNode::wait_for_standby(std::uint64_t tick) {
+  const double window = options_.coordinator.lockstep_timeout;
+  const double since = wall_clock();
+  for (double now = since; !role_.standbys_reached(tick, now, window); now = wall_clock()) {
+    peers_.wait(0.002);
+    hear_peers(wall_clock());
+  }
+  const double waited = wall_clock() - since;
+  if (waited > 0.5 * window && wall_clock() - standby_wait_logged_ > 5.0) {
+    spdlog::warn("failover: tick {} waited {:.2f} s for the standby's run of it{}", tick, waited,
+                 waited >= window ? " and was sent without it: the standby may compute another run from here" : "");
+    standby_wait_logged_ = wall_clock();
+  }
+}
+
+void CoordinatorNode::watch_lockstep(double now) {
+  // Only once this daemon itself has waited as long as a takeover for the robots' next
+  // states: before that, a commander is silent because it waits for this standby's tick.
+  if (!core_.started() || now - last_tick_end_ < role_.params().takeover_after) return;
+  const bool was_commanding = role_.commanding();
+  decide_role(now);
+  if (!role_.commanding()) return;
+  if (!was_commanding) resend_after_takeover_ = true;
+  // The robots wait at the tick this daemon ran last (or some have stepped on the old
+  // commander's commands of it, and ignore these). Again until the next tick runs: an
+  // agent's reader takes them once discovery has told it our new ownership strength.
+  if (!resend_after_takeover_ || now - last_resend_ < 0.05) return;
+  send_commands(core_.last_tick().commands, role_.term());
+  last_resend_ = now;
+}
+
+void CoordinatorNode::run_tick() {
+  const double start = wall_clock();
+  decide_role(start);
+  const double due = core_.schedule().scheduled();
+  const CoordinatorTick& t = core_.begin_tick(start);
+  // A standby computes and sends nothing; a commander whose tick overran its period may
+  // have been replaced meanwhile (FailoverRole::may_send).
+  resend_after_takeover_ = false;
+  if (lockstep_failover() && role_.commanding()) wait_for_standby(t.tick);
+  // Lockstep has no period to overrun: what a commander sends for the tick the robots
+  // wait at is what its standby computed too.
+  const bool send = !options_.failover.enabled ||
+                    (options_.coordinator.lockstep ? role_.commanding()
+                                                   : role_.may_send(t.tick, due, scenario_.controller.dt, wall_clock()));
+  if (!send && role_.commanding() && wall_clock() - fence_logged_ > 5.0) {
+    spdlog::warn("failover: the commands of tick {} are not sent: the tick ran past its period, and a standby may "
+                 "have taken over meanwhile ({} ticks withheld so far)",
+                 t.tick, role_.fenced_ticks());
+    fence_logged_ = wall_clock();
+  }
+  if (send) send_commands(t.commands, core_.term());
   for (const AgentStatusReport& r : core_.statuses()) {
     if (!publishes_statuses()) break;
     const msg::AgentStatus st = to_msg(r);
@@ -488,6 +534,7 @@ void CoordinatorNode::run_tick() {
   d.commanding(role_.commanding());
   d.term(core_.term());
   account(core_.end_tick(wall_clock()), d);
+  last_tick_end_ = wall_clock();
 }
 
 void CoordinatorNode::account(const TickTiming& timing, msg::TickDiagnostics& d) {
@@ -558,10 +605,21 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
       } else {
         matched = command_writer_.matched() >= static_cast<int>(scenario_.agents.size());
       }
+      // A lockstep primary starts once its standby has run the first tick (it runs it on
+      // the robots' first states, sending nothing), so that the standby sees every tick.
+      if (lockstep_failover() && role_.commanding() && !role_.heard_any()) {
+        const bool waited_out = now - started_at_ >= options_.coordinator.startup_timeout;
+        if (!waited_out && !standby_wait_logged_start_) {
+          spdlog::info("failover: the first lockstep tick waits up to {:.0f} s for a standby", options_.coordinator.startup_timeout);
+          standby_wait_logged_start_ = true;
+        }
+        matched &= waited_out;
+      }
     }
     const LoopStep step = core_.poll(now, matched);
     if (step.finished) break;
     if (!step.run_tick) {
+      if (lockstep_failover()) watch_lockstep(now);
       wait_for_states(step.wait_s);
       continue;
     }

@@ -87,6 +87,16 @@ class CoordinatorNode {
   void follow_goals(const msg::AgentStatus& st);
   /// Failover: decides who commands this tick; a change moves the writers' strength.
   void decide_role(double wall_now);
+  bool lockstep_failover() const { return options_.failover.enabled && options_.coordinator.lockstep; }
+  /// Lockstep, commanding: waits (up to the lockstep timeout) until every live standby has
+  /// run tick `tick` (FailoverRole::standbys_reached).
+  void wait_for_standby(std::uint64_t tick);
+  /// Lockstep, while the robots' next states are awaited: a standby that hears nobody
+  /// command takes over and sends the commands of the tick it ran last, the one the
+  /// robots wait at (again every 50 ms until the next tick).
+  void watch_lockstep(double now);
+  /// Writes a tick's commands, stamped with `term`.
+  void send_commands(const std::vector<AgentCommandOut>& commands, std::uint32_t term);
   /// Statuses are the commander's to publish: a standby's would contradict them.
   bool publishes_statuses() const { return !options_.failover.enabled || role_.commanding(); }
   /// The same sample on its ROS 2 named topic, with --ros2-names.
@@ -128,6 +138,12 @@ class CoordinatorNode {
   dds::Reader<msg::AgentStatus> commander_statuses_;  ///< failover: the goals the commander drives to
   double impostor_logged_ = -1e9;              ///< s of the last "another daemon calls itself" line
   double fence_logged_ = -1e9;                 ///< s of the last "commands ... not sent" line
+  double started_at_;                          ///< s this node was made
+  double last_tick_end_ = -1e18;               ///< s the last tick ended
+  bool resend_after_takeover_ = false;         ///< lockstep: took over since the last tick ran
+  double last_resend_ = -1e18;                 ///< s the last tick's commands were last resent
+  double standby_wait_logged_ = -1e18;         ///< s of the last "waited for the standby" line
+  bool standby_wait_logged_start_ = false;
   std::map<std::string, std::string> rejected_unknown_;
   struct Rejection {
     msg::AgentStatus status;

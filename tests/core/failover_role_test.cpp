@@ -158,6 +158,22 @@ TEST(FailoverRole, ACommanderSendsNothingFromATickThatOverranUntilItsPeerSpeaksA
   EXPECT_FALSE(b.may_send(104, 5.20, kPeriod, 5.21)) << "a standby sends nothing";
 }
 
+TEST(FailoverRole, ALockstepCommanderWaitsForItsStandbysTickButNotForADeadOne) {
+  FailoverRole a("a", true);
+  EXPECT_TRUE(a.standbys_reached(7, 0.0, 1.5)) << "alone: nobody to wait for";
+  EXPECT_FALSE(a.heard_any());
+  a.heard("b", /*commanding=*/false, 1, 6, 10.0);
+  EXPECT_TRUE(a.heard_any());
+  EXPECT_TRUE(a.standbys_reached(6, 10.1, 1.5));
+  EXPECT_FALSE(a.standbys_reached(7, 10.1, 1.5)) << "b has not run tick 7 yet";
+  a.heard("b", false, 1, 7, 10.2);
+  EXPECT_TRUE(a.standbys_reached(7, 10.2, 1.5));
+  EXPECT_FALSE(a.standbys_reached(8, 11.6, 1.5));
+  EXPECT_TRUE(a.standbys_reached(8, 11.8, 1.5)) << "b silent for longer than the window: gone, not waited for";
+  a.heard("c", /*commanding=*/true, 2, 3, 11.8);
+  EXPECT_TRUE(a.standbys_reached(8, 11.8, 1.5)) << "a commander is no standby to wait for";
+}
+
 PlanCommand plan_at(std::uint64_t id, std::uint64_t anchor, const AgentState& s, std::uint32_t term) {
   PlanCommand c;
   c.plan = {id, anchor, Vec2(0.5, 0.0), anchor + 3};

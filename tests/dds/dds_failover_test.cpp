@@ -1,10 +1,12 @@
 // A primary and a standby daemon over DDS, real time (docs/operations.md, "A standby
 // daemon"): the primary killed (kill -9) or stopped (SIGSTOP for 2 s) mid-run, and the
 // standby takes over without a robot braking. Verdicts from the measured states; the
-// gaps between commands from what each agent reports hearing. Domains 175-180; alone
+// gaps between commands from what each agent reports hearing. Lockstep too: the run
+// through a takeover equals the in-process simulator. Domains 175-181; alone
 // (RUN_SERIAL): wall-clock timing.
 #include "dds_test_support.hpp"
 #include "fleet/metrics/measured_safety.hpp"
+#include "fleet/sim/simulator.hpp"
 
 #include <csignal>
 #include <cstdio>
@@ -185,4 +187,48 @@ TEST_F(DdsTest, TheStandbyDrivesAnAgentToTheGoalThePrimaryAccepted) {
   const std::string standby = read_text(dir + "/standby.log");
   EXPECT_NE(standby.find("the commander's goal (its status of tick "), std::string::npos) << "logs in " << dir;
   EXPECT_EQ(standby.find("restored from the goal journal"), std::string::npos) << "it was never restarted";
+}
+
+// Lockstep with a standby (domain 181): the primary is killed while both agents of the
+// intersection perturb towards their pseudo-goals, and the standby carries on the same
+// run, bit for bit the in-process simulator's: it ran every tick on the same states
+// (the primary sends a tick once its standby has run it), so its modes, pseudo-goals,
+// timers and tick numbering are the primary's, and it takes over by resending the
+// commands of the tick the robots wait at.
+TEST_F(DdsTest, ALockstepRunThroughATakeoverEqualsTheInProcessSimulator) {
+  const std::string dir = scratch_dir("failover_lockstep");
+  const std::string file = scenario_path("intersection");
+  const Scenario s = load_scenario(file);
+  FleetRunOptions o = options(file, 181, dir, /*lockstep=*/true);
+  o.seed = 4;
+  o.standby = true;
+  o.watchdog = 2.0;  // as the lockstep equality test of dds_integration_test.cpp
+  // At most 60 ticks per second: the deadlock (tick 250 or so) comes after the standby's
+  // 3 s startup grace, so that it may take over while the agents perturb.
+  o.daemon_args = {"--lockstep-timeout", "1.5", "--lockstep-pace", "60"};
+  FleetRun run(s, o);
+  run.start_all();
+  auto perturbing = [&](const char* id) {
+    const msg::AgentStatus* st = run.status(id);
+    return st && st->mode() == msg::MODE_PERTURBING;
+  };
+  ASSERT_TRUE(run.poll_until([&] { return perturbing("a") && perturbing("b"); }, 60.0))
+      << "the agents never perturbed; logs in " << dir;
+  const std::uint64_t killed_at = run.latest_tick(0);
+  run.stop_daemon(SIGKILL);
+  ASSERT_TRUE(run.poll_until([&] { return run.all_arrived(); }, 120.0)) << "logs in " << dir;
+  RunRecord dds_run = run.record(run.settle());
+  EXPECT_EQ(run.missing_ticks(), 0u) << "logs in " << dir;
+  const std::string commander = run.commander();
+  run.shutdown();
+  SimulatorOptions so;
+  so.seed = 4;
+  Simulator sim(s, so);
+  EXPECT_TRUE(same_trajectories(dds_run, sim.run())) << "primary killed at tick " << killed_at << "; logs in " << dir;
+  EXPECT_GT(killed_at, 100u);
+  EXPECT_EQ(commander, "fleet_standby");
+  const std::string standby = read_text(dir + "/standby.log");
+  EXPECT_NE(standby.find("failover: took over command in term 2"), std::string::npos) << "logs in " << dir;
+  for (const char* agent : {"agent_a.log", "agent_b.log"})
+    EXPECT_EQ(read_text(dir + "/" + agent).find("braking"), std::string::npos) << agent << "; logs in " << dir;
 }

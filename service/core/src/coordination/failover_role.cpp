@@ -52,6 +52,14 @@ std::string FailoverRole::commander(double now) const {
   return best;
 }
 
+bool FailoverRole::standbys_reached(std::uint64_t tick, double now, double window) const {
+  for (const auto& entry : peers_) {
+    const Peer& p = entry.second;
+    if (!p.commanding && now - p.at <= window && p.tick < tick) return false;
+  }
+  return true;
+}
+
 bool FailoverRole::may_send(std::uint64_t tick, double due, double period, double now) {
   if (!commanding_) return false;
   if (peers_.empty()) return true;

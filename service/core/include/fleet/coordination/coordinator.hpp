@@ -230,6 +230,8 @@ class Coordinator {
   /// its commands (reporting any it could not send), then takes the statuses and calls
   /// end_tick with the clock at the end.
   const CoordinatorTick& begin_tick(double start);
+  /// The last tick begin_tick ran (its commands carry the term of then).
+  const CoordinatorTick& last_tick() const { return out_; }
   /// The command of this tick for agent i could not be sent: its status says so.
   void command_not_sent(std::size_t i);
   /// This tick's statuses (changed ones, and each unchanged one once a second).

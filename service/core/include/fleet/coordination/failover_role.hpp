@@ -81,9 +81,18 @@ class FailoverRole {
   /// later one until every live peer has been heard from a tick after it: the peer says
   /// whether it took over meanwhile. Alone (no peer ever heard): always.
   bool may_send(std::uint64_t tick, double due, double period, double now);
+  /// Lockstep: whether every daemon standing by that was heard within `window` s has run
+  /// tick `tick` (its diagnostics of it). A lockstep commander sends a tick's commands
+  /// only then, up to `window`: the robots step on them, so a standby that had not yet
+  /// taken that tick's states would find them overwritten by the next tick's, and compute
+  /// another run than the commander's (docs/wire-protocol.md, "Standby").
+  bool standbys_reached(std::uint64_t tick, double now, double window) const;
+  /// Whether any other daemon was ever heard.
+  bool heard_any() const { return !peers_.empty(); }
   /// Ticks whose commands may_send withheld, so far.
   std::uint64_t fenced_ticks() const { return fenced_ticks_; }
 
+  const FailoverParams& params() const { return params_; }
   bool commanding() const { return commanding_; }
   std::uint32_t term() const { return term_; }
   /// The ownership strength of this daemon's command writers.
