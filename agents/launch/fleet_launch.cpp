@@ -136,7 +136,7 @@ int main(int argc, char** argv) try {
   app.add_flag("--hold", hold, "Keep the fleet running once every agent has arrived, until Ctrl-C");
   app.add_flag("--standby", o.standby,
                "Also a standby daemon (fleet_daemon --role standby --name fleet_standby; its log "
-               "standby.log), which takes over if the daemon dies (docs/operations.md, \"A standby daemon\")");
+               "standby.log), which takes over if the daemon dies (docs/operations.md, \"A standby daemon\"); with --security, as the identity daemon-standby");
   double pace = 0.0;
   app.add_option("--pace", pace, "Lockstep: at most this many ticks per second (20: the scenario's own pace)")
       ->check(CLI::NonNegativeNumber);
@@ -162,8 +162,10 @@ int main(int argc, char** argv) try {
     std::cerr << "fleet_launch: --swarm runs real time (swarm processes do not step in lockstep): add --realtime\n";
     return 1;
   }
-  if (o.standby && !o.security_dir.empty()) {
-    std::cerr << "fleet_launch: --standby runs without --security (a standby daemon does not yet): drop --security\n";
+  if (o.standby && !o.security_dir.empty() &&
+      !std::filesystem::exists(o.security_dir + "/identities/daemon-standby/cert.pem")) {
+    std::cerr << "fleet_launch: --standby with --security needs the standby's identity daemon-standby in "
+              << o.security_dir << " (deploy/security/make-fleet-pki.sh " << o.security_dir << " --daemons standby)\n";
     return 1;
   }
 

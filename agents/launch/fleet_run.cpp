@@ -92,6 +92,8 @@ std::vector<std::string> FleetRun::daemon_argv(bool standby) const {
   if (!o_.security_dir.empty()) argv.insert(argv.end(), {"--security", o_.security_dir});
   if (o_.standby)
     argv.insert(argv.end(), {"--role", standby ? "standby" : "primary", "--name", standby ? "fleet_standby" : "fleet_daemon"});
+  // Its own identity (make-fleet-pki.sh --daemons standby).
+  if (standby && !o_.security_dir.empty()) argv.insert(argv.end(), {"--identity", "daemon-standby"});
   const std::vector<std::string>& extra = standby && !o_.standby_args.empty() ? o_.standby_args : o_.daemon_args;
   argv.insert(argv.end(), extra.begin(), extra.end());
   argv.insert(argv.begin(), o_.daemon_prefix.begin(), o_.daemon_prefix.end());
@@ -177,7 +179,7 @@ void FleetRun::start_all() {
   // longer than the recorder fills in.)
   const bool secured = !o_.security_dir.empty() && o_.lockstep;
   if (!secured) start_daemon();
-  if (o_.standby) start_standby();
+  if (!secured && o_.standby) start_standby();
   std::size_t writers = 0;
   if (o_.swarm > 0) {
     for (int j = 0; j < o_.swarm; ++j) start_swarm(j);
@@ -203,6 +205,14 @@ void FleetRun::start_all() {
     join_domain();
   }
   start_daemon();
+  if (!o_.standby) return;
+  // The standby once the daemon's participant is through its handshakes (the recorder has
+  // matched its status writer): two daemons started together failed to authenticate each
+  // other in 1 of 20 secured runs here (Fast DDS 2.9.1), and each then commanded alone.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (statuses_.matched() < 1 && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  start_standby();
 }
 
 void FleetRun::fill_gap(std::map<std::uint64_t, AgentState>& track, std::uint64_t tick, const AgentState& next) {

@@ -34,7 +34,8 @@ struct FleetRunOptions {
   std::vector<std::string> daemon_args;  ///< extra daemon arguments
   /// Also a standby daemon: the daemon runs as `--role primary --name
   /// fleet_daemon`, the standby as `--role standby --name fleet_standby` with the same
-  /// arguments (its log: standby.log); docs/operations.md, "A standby daemon".
+  /// arguments (its log: standby.log; secured, the identity daemon-standby, which
+  /// make-fleet-pki.sh --daemons standby issues); docs/operations.md, "A standby daemon".
   bool standby = false;
   /// The standby's extra arguments instead of daemon_args (e.g. its own --journal);
   /// empty: daemon_args.

@@ -4,32 +4,35 @@
 #   OUT/governance.xml, OUT/governance.p7s        the domain's rules, signed by the permissions CA
 #   OUT/identities/NAME/{cert.pem,key.pem,permissions.xml,permissions.p7s}
 #   OUT/private/                                  the CAs' keys and databases: keep them off the fleet
-# Identities: "daemon"; "agent-ID" per agent; "swarm-J" per swarm process (the agents the
+# Identities: "daemon"; "daemon-NAME" per further daemon (a standby: --daemons standby
+# gives "daemon-standby"); "agent-ID" per agent; "swarm-J" per swarm process (the agents the
 # launcher gives it: [J N / K, (J + 1) N / K) of the scenario's, in order); "operator-NAME"
 # per operator tool (fleet_launch's recorder uses "operator-launcher").
 #
 # Run again on the same OUT to add identities (the CAs are kept) or, with --renew, to
 # re-issue them (rotation). Permissions: agent-ID may publish its own info and state and read
-# its own commands, in the partition "agent/ID", and read the world; only the daemon may
-# publish commands and the world; operators may send goals and read states and statuses.
+# its own commands, in the partition "agent/ID", and read the world; only the daemons may
+# publish commands and the world (and read the other daemons' diagnostics, statuses and
+# commands, to stand by); operators may send goals and read states and statuses.
 #
 # Usage: make-fleet-pki.sh OUT [--scenario FILE] [--agents "ID..."] [--swarms K]
-#          [--operators "NAME..."] [--days N] [--renew] [--expired NAME] [--domains MIN-MAX]
+#          [--operators "NAME..."] [--daemons "NAME..."] [--days N] [--renew] [--expired NAME] [--domains MIN-MAX]
 set -euo pipefail
 
-usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit "${1:-2}"; }
+usage() { awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "$0"; exit "${1:-2}"; }
 die() { echo "make-fleet-pki: $*" >&2; exit 1; }
 
 [ $# -ge 1 ] || usage
 case "$1" in -h|--help) usage 0 ;; esac
 OUT="$1"; shift
-AGENTS=() OPERATORS=(launcher) SWARMS=0 DAYS=365 RENEW=0 EXPIRED=() DOMAIN_MIN=0 DOMAIN_MAX=232 SCENARIO=""
+AGENTS=() OPERATORS=(launcher) DAEMONS=() SWARMS=0 DAYS=365 RENEW=0 EXPIRED=() DOMAIN_MIN=0 DOMAIN_MAX=232 SCENARIO=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) SCENARIO="$2"; shift 2 ;;
     --agents) read -r -a more <<<"$2"; AGENTS+=("${more[@]}"); shift 2 ;;
     --swarms) SWARMS="$2"; shift 2 ;;
     --operators) read -r -a more <<<"$2"; OPERATORS+=("${more[@]}"); shift 2 ;;
+    --daemons) read -r -a more <<<"$2"; DAEMONS+=("${more[@]}"); shift 2 ;;
     --days) DAYS="$2"; shift 2 ;;
     --renew) RENEW=1; shift ;;
     --expired) EXPIRED+=("$2"); shift 2 ;;
@@ -51,7 +54,7 @@ if [ -n "$SCENARIO" ]; then
   AGENTS+=("${from_file[@]}")
 fi
 # Ids become certificate names and DDS partition names, where *, ? and [ ] are wildcards.
-for id in "${AGENTS[@]}" "${OPERATORS[@]}"; do
+for id in "${AGENTS[@]}" "${OPERATORS[@]}" "${DAEMONS[@]}"; do
   [[ "$id" =~ ^[A-Za-z0-9_.-]{1,64}$ ]] ||
     die "id '$id' cannot be secured: use 1-64 characters of A-Z a-z 0-9 _ . - (no DDS partition wildcards)"
 done
@@ -163,11 +166,13 @@ rule() {  # rule publish|subscribe "topics" "partitions"
 grants() {  # grants NAME
   local name="$1" own=""
   case "$name" in
-    daemon)
+    daemon|daemon-*)
       rule publish "fleet/world fleet/agent_status fleet/diagnostics" "-"
       rule publish "fleet/agent_command" "agent/*"
-      rule subscribe "fleet/agent_info fleet/agent_state" "agent/*"
-      rule subscribe "fleet/goal_request" "-" ;;
+      # A standby reads the agents' commands (the commander's plans it certifies against).
+      rule subscribe "fleet/agent_info fleet/agent_state fleet/agent_command" "agent/*"
+      # ... and the other daemons' diagnostics (who commands) and statuses (their goals).
+      rule subscribe "fleet/goal_request fleet/diagnostics fleet/agent_status" "-" ;;
     agent-*|swarm-*)
       for id in $(cat "$OUT/identities/$name/agent_ids"); do own+=" agent/$id"; done
       rule publish "fleet/agent_info fleet/agent_state" "$own"
@@ -225,6 +230,7 @@ make_ca identity
 make_ca permissions
 [ -f "$OUT/governance.p7s" ] && [ "$RENEW" = 0 ] || governance
 identity daemon
+for d in "${DAEMONS[@]}"; do identity "daemon-$d"; done
 for id in "${AGENTS[@]}"; do identity "agent-$id" "$id"; done
 for op in "${OPERATORS[@]}"; do identity "operator-$op"; done
 n=${#AGENTS[@]}

@@ -77,9 +77,10 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
         return p;
       }()),
       started_at_(wall_clock()) {
-  if (options_.failover.enabled && participant_.secured())
-    throw std::runtime_error("--role: a standby daemon does not run with --security yet (docs/operations.md)");
-  if (options_.failover.enabled) participant_.set_command_strength(role_.strength());
+  if (options_.failover.enabled) {
+    participant_.set_command_strength(role_.strength());
+    core_.set_sending(role_.commanding());
+  }
   if (scenario_.agents.size() > gate_.capacity())
     throw std::runtime_error("the scenario has " + std::to_string(scenario_.agents.size()) +
                              " agents, more than --capacity " + std::to_string(options.capacity));
@@ -382,9 +383,11 @@ void CoordinatorNode::hear_peers(double wall_now) {
     if (d.coordinator() != options_.name) {
       role_.heard(d.coordinator(), d.commanding(), d.term(), d.tick(), wall_now);
       // Its tick k was due when it started, late_ms after T_k, compute_ms before this.
-      if (d.commanding() && !role_.commanding() && d.term() >= role_.term())
+      if (d.commanding() && !role_.commanding() && d.term() >= role_.term()) {
         core_.follow_grid(d.tick(), wall_now - 1e-3 * (d.compute_ms() + std::max(0.0, d.late_ms())));
-    } else if (si.publication_handle != diagnostics_writer_.handle() && wall_now - impostor_logged_ > 5.0) {
+        core_.follow_lockstep(d.tick());
+      }
+    } else if (!participant_.wrote(si) && wall_now - impostor_logged_ > 5.0) {
       spdlog::error("another daemon calls itself '{}' (term {}, {}): give each daemon its own --name", d.coordinator(),
                     d.term(), d.commanding() ? "commanding" : "standing by");
       impostor_logged_ = wall_now;
@@ -392,10 +395,10 @@ void CoordinatorNode::hear_peers(double wall_now) {
   }
   msg::AgentStatus st;
   while (commander_statuses_.take(st, &si))
-    if (si.publication_handle != status_writer_.handle() && !role_.commanding()) follow_goals(st);
+    if (!participant_.wrote(si) && !role_.commanding()) follow_goals(st);
   msg::AgentCommand c;
   while (commanded_.take(c, &si)) {
-    if (si.publication_handle == command_writer_.handle()) continue;  // ours
+    if (participant_.wrote(si)) continue;  // ours (secured: one writer per agent)
     core_.observe_plan(c.agent_id(), {c.tick(), c.anchor_tick(), dds::from_msg(c.acceleration()), c.valid_through_tick()},
                        {dds::from_msg(c.expected_position()), dds::from_msg(c.expected_velocity())}, c.numbering());
   }
@@ -424,7 +427,11 @@ void CoordinatorNode::decide_role(double wall_now) {
   core_.set_term(role_.term());
   core_.set_sending(role_.commanding());
   if (e == FailoverEvent::None) return;
-  const bool moved = command_writer_.set_strength(role_.strength());
+  // Secured, each agent's commands have a writer of their own; joiners' get it at creation.
+  participant_.set_command_strength(role_.strength());
+  bool moved = participant_.secured() || command_writer_.set_strength(role_.strength());
+  for (dds::Writer<msg::AgentCommand>& w : commands_)
+    if (participant_.secured() && w.get()) moved &= w.set_strength(role_.strength());
   if (e == FailoverEvent::TookOver)
     spdlog::warn("failover: took over command in term {} (ownership strength {}): {}", role_.term(), role_.strength(),
                  role_.why());

@@ -22,7 +22,8 @@ gtest_discover_tests(dds_realtime_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 add_executable(dds_failover_tests dds_failover_test.cpp)
 target_link_libraries(dds_failover_tests PRIVATE fleet_launch_lib GTest::gtest_main)
 target_compile_definitions(dds_failover_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}"
-  FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  FLEET_MAKE_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make-fleet-pki.sh")
 add_dependencies(dds_failover_tests fleet_daemon fleet_agent fleet_ctl)
 gtest_discover_tests(dds_failover_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS "dds;failover" RUN_SERIAL TRUE)
 

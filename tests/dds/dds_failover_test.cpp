@@ -2,7 +2,7 @@
 // daemon"): the primary killed (kill -9) or stopped (SIGSTOP for 2 s) mid-run, and the
 // standby takes over without a robot braking. Verdicts from the measured states; the
 // gaps between commands from what each agent reports hearing. Lockstep too: the run
-// through a takeover equals the in-process simulator. Domains 175-181; alone
+// through a takeover equals the in-process simulator, secured too. Domains 175-182; alone
 // (RUN_SERIAL): wall-clock timing.
 #include "dds_test_support.hpp"
 #include "fleet/metrics/measured_safety.hpp"
@@ -195,11 +195,14 @@ TEST_F(DdsTest, TheStandbyDrivesAnAgentToTheGoalThePrimaryAccepted) {
 // (the primary sends a tick once its standby has run it), so its modes, pseudo-goals,
 // timers and tick numbering are the primary's, and it takes over by resending the
 // commands of the tick the robots wait at.
-TEST_F(DdsTest, ALockstepRunThroughATakeoverEqualsTheInProcessSimulator) {
-  const std::string dir = scratch_dir("failover_lockstep");
+namespace {
+/// The intersection (seed 4) in lockstep with a standby (secured with `pki`, if given):
+/// the primary killed while both agents perturb; the record equals the simulator's.
+void expect_lockstep_takeover_is_seamless(int domain, const std::string& dir, const std::string& pki = "") {
   const std::string file = scenario_path("intersection");
   const Scenario s = load_scenario(file);
-  FleetRunOptions o = options(file, 181, dir, /*lockstep=*/true);
+  FleetRunOptions o = options(file, domain, dir, /*lockstep=*/true);
+  o.security_dir = pki;
   o.seed = 4;
   o.standby = true;
   o.watchdog = 2.0;  // as the lockstep equality test of dds_integration_test.cpp
@@ -231,4 +234,24 @@ TEST_F(DdsTest, ALockstepRunThroughATakeoverEqualsTheInProcessSimulator) {
   EXPECT_NE(standby.find("failover: took over command in term 2"), std::string::npos) << "logs in " << dir;
   for (const char* agent : {"agent_a.log", "agent_b.log"})
     EXPECT_EQ(read_text(dir + "/" + agent).find("braking"), std::string::npos) << agent << "; logs in " << dir;
+}
+}  // namespace
+
+TEST_F(DdsTest, ALockstepRunThroughATakeoverEqualsTheInProcessSimulator) {
+  expect_lockstep_takeover_is_seamless(181, scratch_dir("failover_lockstep"));
+}
+
+// The same with DDS Security (domain 182): the standby has its own identity
+// (daemon-standby, make-fleet-pki.sh --daemons standby), reads the commander's
+// diagnostics, statuses and commands as its permissions allow, and commands every agent
+// in its partition with writers of its own, stronger once it takes over.
+TEST_F(DdsTest, ASecuredStandbyWithItsOwnIdentityTakesOverSeamlessly) {
+  const std::string dir = scratch_dir("failover_secured");
+  const std::string pki = dir + "/pki";
+  const std::string cmd = std::string(FLEET_MAKE_PKI) + " " + pki + " --agents 'a b' --daemons standby >" + dir +
+                          "/pki.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  expect_lockstep_takeover_is_seamless(182, dir, pki);
+  EXPECT_NE(read_text(dir + "/standby.log").find("DDS Security: 0 remote participants failed authentication"),
+            std::string::npos) << "logs in " << dir;
 }

@@ -324,7 +324,8 @@ std::vector<std::string> FleetParticipant::partitions(TopicId t, bool writer) co
   const bool per_agent = t == TopicId::AgentInfo || t == TopicId::AgentState;
   switch (security_.role) {
     case Role::Daemon:
-      if (per_agent && !writer) return {kEveryAgentPartition};
+      // A standby reads every agent's commands too (each in the agent's partition).
+      if ((per_agent || t == TopicId::AgentCommand) && !writer) return {kEveryAgentPartition};
       if (t == TopicId::AgentCommand && writer)
         throw std::logic_error("a secured daemon writes each agent's commands with command_writer_for");
       return {};
@@ -390,6 +391,10 @@ Writer<msg::AgentCommand> FleetParticipant::command_writer_for(const std::string
 
 std::uint64_t FleetParticipant::authentication_failures() const {
   return listeners_->participants->authentication_failures();
+}
+
+bool FleetParticipant::wrote(const edds::SampleInfo& info) const {
+  return participant_ && info.sample_identity.writer_guid().guidPrefix == participant_->guid().guidPrefix;
 }
 
 Origin FleetParticipant::origin_of(const edds::SampleInfo& info, const std::string& id) const {

@@ -600,13 +600,17 @@ LoopStep Coordinator::poll(double now, bool ready_to_start) {
       waiting_since_ = now;
       idle_ = false;
     }
+    // A standby that just took over gives the robots a whole timeout to answer the
+    // commands it sends them now (the tick they wait at), however long it had waited.
+    if (sending_ && !was_sending_) waiting_since_ = now;
+    was_sending_ = sending_;
     if (!any_live()) {  // nobody to serve: wait instead of spinning through ticks
       idle_ = true;
       step.wait_s = 0.01;
       return step;
     }
     if (!tick_ready(k_)) {
-      if (now - waiting_since_ <= options_.lockstep_timeout) {
+      if (!(sending_ || k_ < commander_tick_) || now - waiting_since_ <= options_.lockstep_timeout) {
         step.wait_s = 0.005;
         return step;
       }

@@ -195,9 +195,16 @@ class Coordinator {
   /// coordinator's plans are certified against it too (docs/math.md, "Standby"). False
   /// when `id` is not served, in lockstep, or the plan is not one a robot could take.
   bool observe_plan(const std::string& id, const Plan& plan, const AgentState& expected, std::uint32_t numbering);
-  /// Real time: whether the caller sends this coordinator's commands (false: a standby,
-  /// which computes every tick but sends nothing, so its plans are no robot's future).
+  /// Whether the caller sends this coordinator's commands (false: a standby, which
+  /// computes every tick but sends nothing: real time, its plans are no robot's future;
+  /// lockstep, it runs a tick without every state only once the commander has).
   void set_sending(bool sending) { sending_ = sending; }
+  /// Lockstep, a standby: the commander has run tick `tick` (its diagnostics). A standby
+  /// waits for every state of a tick, without the lockstep timeout, until the commander
+  /// has run that tick: who is stale is the commander's call, and a standby that timed
+  /// out on its own (before the commander's first tick, or while it waits for an agent)
+  /// would run ticks the robots never reach.
+  void follow_lockstep(std::uint64_t tick) { commander_tick_ = std::max(commander_tick_, tick + 1); }
   /// Real time, a standby: the commander ran tick `tick`, due at `due_at` on our clock
   /// (its diagnostics); our grid follows its numbering and phase (within 3 ms).
   void follow_grid(std::uint64_t tick, double due_at);
@@ -329,7 +336,8 @@ class Coordinator {
   std::uint64_t latest_tick_ = 0;  ///< the last tick computed
   std::uint32_t term_ = 0, robots_term_ = 0;
   double robots_commanded_at_ = -1e18;
-  bool sending_ = true;
+  bool sending_ = true, was_sending_ = true;
+  std::uint64_t commander_tick_ = 0;  ///< lockstep: the ticks before this one the commander has run
   std::pair<std::uint64_t, std::uint64_t> deferral_since_log_{0, 0};  ///< components, robot-ticks
   std::uint64_t last_deferral_log_ = 0;
   bool deferral_logged_ = false;

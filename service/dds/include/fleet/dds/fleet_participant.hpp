@@ -187,6 +187,8 @@ class FleetParticipant {
   /// command reader is EXCLUSIVE: an agent takes the strongest writer's commands only;
   /// docs/wire-protocol.md, "Standby").
   void set_command_strength(std::uint32_t strength) { command_strength_ = strength; }
+  /// Whether one of this participant's own writers wrote the sample.
+  bool wrote(const eprosima::fastdds::dds::SampleInfo& info) const;
 
   Writer<msg::World> world_writer() { return writer<msg::World>(TopicId::World); }
   Writer<msg::AgentInfo> info_writer() { return writer<msg::AgentInfo>(TopicId::AgentInfo); }
