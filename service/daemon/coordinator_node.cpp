@@ -395,7 +395,7 @@ void CoordinatorNode::hear_peers(double wall_now) {
   }
   msg::AgentStatus st;
   while (commander_statuses_.take(st, &si))
-    if (!participant_.wrote(si) && !role_.commanding()) follow_goals(st);
+    if (!participant_.wrote(si) && !role_.commanding()) follow_status(st);
   msg::AgentCommand c;
   while (commanded_.take(c, &si)) {
     if (participant_.wrote(si)) continue;  // ours (secured: one writer per agent)
@@ -404,8 +404,11 @@ void CoordinatorNode::hear_peers(double wall_now) {
   }
 }
 
-void CoordinatorNode::follow_goals(const msg::AgentStatus& st) {
+void CoordinatorNode::follow_status(const msg::AgentStatus& st) {
   const msg::AgentMode m = st.mode();
+  if (m == msg::MODE_REJECTED || m == msg::MODE_IDLE) return;
+  // Its SPGP state: after a takeover the robots go on to the pseudo-goals they were sent to.
+  core_.follow_perturbation(st.agent_id(), st.has_pseudo_goal(), dds::from_msg(st.pseudo_goal()), st.tick());
   if (m != msg::MODE_NAVIGATING && m != msg::MODE_PERTURBING && m != msg::MODE_ARRIVED) return;  // no goal it drives to
   const std::size_t i = core_.index_of(st.agent_id());
   if (i >= core_.size()) return;
@@ -432,9 +435,13 @@ void CoordinatorNode::decide_role(double wall_now) {
   bool moved = participant_.secured() || command_writer_.set_strength(role_.strength());
   for (dds::Writer<msg::AgentCommand>& w : commands_)
     if (participant_.secured() && w.get()) moved &= w.set_strength(role_.strength());
-  if (e == FailoverEvent::TookOver)
-    spdlog::warn("failover: took over command in term {} (ownership strength {}): {}", role_.term(), role_.strength(),
-                 role_.why());
+  if (e == FailoverEvent::TookOver) {
+    std::size_t perturbing = 0;
+    for (std::size_t i = 0; i < core_.size(); ++i) perturbing += core_.controller().perturbing(i);
+    spdlog::warn("failover: took over command in term {} (ownership strength {}): {}; {} robots perturbing towards "
+                 "the commander's pseudo-goals",
+                 role_.term(), role_.strength(), role_.why(), perturbing);
+  }
   else
     spdlog::warn("failover: stepped down to standby in term {} (ownership strength {}): {}", role_.term(),
                  role_.strength(), role_.why());

@@ -83,8 +83,9 @@ class CoordinatorNode {
   void hear_peers(double wall_now);
   /// Failover, standing by: the commander's statuses name each agent's goal; one that is
   /// not ours (a goal request this daemon missed, a goal from the commander's web view)
-  /// is decided here as if requested, and journaled.
-  void follow_goals(const msg::AgentStatus& st);
+  /// is decided here as if requested, and journaled. Real time, they also carry its SPGP
+  /// state, which our controller follows (Coordinator::follow_perturbation).
+  void follow_status(const msg::AgentStatus& st);
   /// Failover: decides who commands this tick; a change moves the writers' strength.
   void decide_role(double wall_now);
   bool lockstep_failover() const { return options_.failover.enabled && options_.coordinator.lockstep; }

@@ -397,10 +397,15 @@ void expect_safe_takeover(const ChaosResult& r, const std::string& level, const 
 
 void print_takeover(const ChaosResult& r, const std::string& what) {
   std::printf("%s: first takeover at %.2f s (%llu takeovers, %llu step-downs), longest command gap %.3f s, makespan "
-              "%.2f s, %llu commands fenced, %llu dropped by ownership\n",
+              "%.2f s, %llu commands fenced, %llu dropped by ownership; SPGP state: %llu of %llu robot-ticks differ "
+              "(%llu perturbing; at most %llu in a row) %s\n",
               what.c_str(), r.first_takeover, static_cast<unsigned long long>(r.takeovers),
               static_cast<unsigned long long>(r.step_downs), r.longest_command_gap, r.makespan,
-              static_cast<unsigned long long>(r.fenced_commands), static_cast<unsigned long long>(r.ownership_dropped));
+              static_cast<unsigned long long>(r.fenced_commands), static_cast<unsigned long long>(r.ownership_dropped),
+              static_cast<unsigned long long>(r.controller_disagreements),
+              static_cast<unsigned long long>(r.controller_robot_ticks),
+              static_cast<unsigned long long>(r.controller_perturbing_ticks),
+              static_cast<unsigned long long>(r.longest_controller_disagreement), r.first_controller_disagreement.c_str());
 }
 
 // Issue 22: a standby that takes over is a daemon whose certificate must hold the plans
@@ -451,6 +456,38 @@ TEST(ChaosStandby, AStoppedPrimaryThatResumesStepsDownAndNoRobotTakesItsPlans) {
       }
       print_takeover(r, what);
     }
+}
+
+// Issue 22, continuity: standing by, a daemon's controller starts no perturbation of its
+// own; it takes the commander's from its statuses (FleetController::follow_perturbation),
+// so that a takeover goes on with the pseudo-goals the robots were sent to, on the same
+// timers. Checked where it matters: the primary killed while the doorway's robots
+// perturb (15, 17 and 20 s in), the standby's SPGP state compared with the commander's at
+// every tick both ran: they differ only for the tick a status is on its way. (Computing
+// its own, the standby had differed for up to 58 robot-ticks of a run under loss.)
+TEST(ChaosStandby, TheStandbyFollowsTheCommandersPseudoGoalsToTheTakeover) {
+  std::uint64_t perturbing = 0;
+  for (const double kill_at : {15.0, 17.0, 20.0})
+    for (const std::string level : {"none", "loss30", "envelope"})
+      for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        const Scenario s = make_mini_game(MiniGame::Doorway, 8);
+        ChaosOptions o;
+        o.faults = fault_level(level);
+        o.seed = seed;
+        o.time_limit = 2.0 * s.run.time_limit;
+        o.standby = true;
+        o.faults.crashes.daemon_crash_at = {kill_at};
+        o.faults.crashes.daemon_restart = -1.0;
+        const ChaosResult r = run_chaos(s, o);
+        const std::string what = "doorway:8, " + level + ", seed " + std::to_string(seed) + ", primary killed at " +
+                                 std::to_string(kill_at) + " s";
+        expect_safe_takeover(r, level, what);
+        EXPECT_LE(r.longest_controller_disagreement, 1u) << what << ": " << r.first_controller_disagreement;
+        EXPECT_GT(r.controller_robot_ticks, 200u * 8u) << what << ": compared at too few ticks";
+        perturbing += r.controller_perturbing_ticks;
+        print_takeover(r, what);
+      }
+  EXPECT_GT(perturbing, 300u) << "the kills did not come while robots perturbed";
 }
 
 }  // namespace

@@ -129,5 +129,43 @@ TEST(ClampNorm, HugeAndInfiniteVectorsKeepTheirDirection) {
   EXPECT_EQ(clamp_norm(Vec2(std::nan(""), 1.0), 1.0), Vec2::Zero());
 }
 
+
+// A standby's controller (issue 22): SPGP fires no perturbation of its own; it takes the
+// commander's, and drops one the commander ended. Two agents head-on deadlock; the
+// follower sees the same states as the commander and follows its pseudo-goals.
+TEST(FleetController, AFollowerPerturbsOnlyAsTheCommanderDoes) {
+  const WorldSpec world{Aabb{{-4.0, -4.0}, {4.0, 4.0}}, {}};
+  const ControllerParams params;
+  FleetController commander{world, params, FleetControllerOptions{}};
+  FleetController follower{world, params, FleetControllerOptions{}};
+  std::string error;
+  for (FleetController* c : {&commander, &follower}) {
+    c->add_agent(AgentSpec{"a", {-1.0, 0.0}, {1.0, 0.0}}, true, &error);
+    c->add_agent(AgentSpec{"b", {1.0, 0.0}, {-1.0, 0.0}}, true, &error);
+  }
+  follower.set_follower(true);
+  std::vector<AgentState> states{{{-1.0, 0.0}, Vec2::Zero()}, {{1.0, 0.0}, Vec2::Zero()}};
+  bool perturbed = false, ended = false;
+  for (int k = 0; k < 2000 && !ended; ++k) {
+    const double now = k * params.dt;
+    const FleetTick& t = commander.tick(now, states);
+    follower.tick(now, states);
+    for (std::size_t i = 0; i < 2; ++i) {
+      if (!perturbed) EXPECT_FALSE(follower.perturbing(i)) << "tick " << k << ": the follower perturbed on its own";
+      follower.follow_perturbation(i, commander.perturbing(i), commander.pseudo_goal(i), now, states[i].position);
+      EXPECT_EQ(follower.perturbing(i), commander.perturbing(i)) << "tick " << k;
+      if (commander.perturbing(i)) EXPECT_EQ(follower.pseudo_goal(i), commander.pseudo_goal(i)) << "tick " << k;
+      ended |= perturbed && !commander.perturbing(0) && !commander.perturbing(1);
+      perturbed |= commander.perturbing(i);
+    }
+    for (std::size_t i = 0; i < 2; ++i) {  // the commander's commands drive both
+      states[i].position += params.dt * states[i].velocity + 0.5 * params.dt * params.dt * t.agents[i].u;
+      states[i].velocity += params.dt * t.agents[i].u;
+    }
+  }
+  EXPECT_TRUE(perturbed) << "the head-on pair never deadlocked: nothing was followed";
+  EXPECT_TRUE(ended) << "the commander's perturbation never ended";
+}
+
 }  // namespace
 }  // namespace fleet

@@ -203,6 +203,8 @@ struct PeerInFlight {
   std::uint64_t tick = 0;
   double due = 0.0;  ///< the tick's T_k (one virtual clock)
   CommandIn command;
+  bool is_status = false;  ///< the commander's status of an agent (its SPGP state)
+  AgentStatusReport status;
 };
 
 class ChaosWorld {
@@ -228,6 +230,9 @@ class ChaosWorld {
     Inbox<StateReport> inbox;
     std::vector<std::size_t> peer_inbox;  ///< PeerInFlight indices arrived, not yet taken
     double died = -1.0;                   ///< s it crashed (its writer lingers at the readers)
+    /// Its controller's SPGP state (perturbing towards which pseudo-goal, or not) for each
+    /// robot, after each of its last ticks: a standby's is compared with the commander's.
+    std::map<std::uint64_t, std::vector<Vec2>> perturbations;
     bool commanding() const { return !role || role->commanding(); }
     std::uint32_t strength() const { return role ? role->strength() : 0; }
   };
@@ -286,6 +291,10 @@ class ChaosWorld {
   double local(const Process& p, double t) const { return p.rate * t + p.offset; }
   double virtual_time(const Process& p, double local_t) const { return (local_t - p.offset) / p.rate; }
   void finish(ChaosResult& r);
+  /// With a standby: records daemon d's SPGP state after its tick k and, while it stands
+  /// by, counts the robots it disagrees with the commander on at that tick.
+  void compare_controllers(std::size_t d, std::uint64_t k);
+  std::vector<std::uint64_t> disagreeing_;  ///< per robot: ticks in a row the daemons' SPGP states differ
 
   Scenario scenario_;
   ChaosOptions o_;
@@ -462,6 +471,11 @@ void ChaosWorld::hear_peer(std::size_t d, double t) {
       dm.core->observe_plan(c.agent_id, {c.tick, c.anchor, c.acceleration, c.valid_through}, c.expected, c.numbering);
       continue;
     }
+    if (m.is_status) {  // CoordinatorNode::follow_status
+      if (!dm.role->commanding() && m.status.mode != StatusMode::Rejected)
+        dm.core->follow_perturbation(m.status.agent_id, m.status.has_pseudo_goal, m.status.pseudo_goal, m.status.tick);
+      continue;
+    }
     dm.role->heard(m.name, m.commanding, m.term, m.tick, t);
     if (m.commanding && !dm.role->commanding() && m.term >= dm.role->term()) dm.core->follow_grid(m.tick, m.due);
   }
@@ -621,7 +635,14 @@ void ChaosWorld::daemon_wake(std::size_t d, double t, std::uint64_t gen) {
     commands_.push_back(std::move(m));
     for (int k = 0; k < n; ++k) push(arrivals[k], Kind::CommandArrive, 0, idx);
   }
-  (void)core.statuses();
+  for (const AgentStatusReport& st : core.statuses()) {
+    if (!dm.role || !commanding) break;  // a standby publishes no statuses
+    PeerInFlight status;
+    status.is_status = true;
+    status.status = st;
+    send_to_peer(d, end, std::move(status));
+  }
+  if (dm.role) compare_controllers(d, tick.tick);
   if (followed(d)) check_futures(core);
   if (commanding) {
     result_.fallbacks += static_cast<std::uint64_t>(tick.stats.fallbacks);
@@ -642,6 +663,47 @@ void ChaosWorld::daemon_wake(std::size_t d, double t, std::uint64_t gen) {
   }
   dm.busy_until = end;
   schedule_daemon(d, end + daemon_wake_delay(dm), false, 0.0);
+}
+
+void ChaosWorld::compare_controllers(std::size_t d, std::uint64_t k) {
+  constexpr double kNotPerturbing = 1e300;
+  const FleetController& c = daemons_[d].core->controller();
+  std::vector<Vec2>& mine = daemons_[d].perturbations[k];
+  mine.assign(c.size(), Vec2::Constant(kNotPerturbing));
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (c.perturbing(i)) mine[i] = c.pseudo_goal(i);
+  auto& kept = daemons_[d].perturbations;
+  while (kept.size() > 64) kept.erase(kept.begin());
+  // The second of the two to run tick k compares (the standby often runs it first: the
+  // commander waits a little for late states).
+  for (std::size_t e = 0; e < daemons_.size(); ++e) {
+    if (e == d) continue;
+    const bool d_stands_by = !daemons_[d].commanding() && followed(e);
+    const bool e_stands_by = daemons_[e].alive && !daemons_[e].commanding() && followed(d);
+    if (!d_stands_by && !e_stands_by) continue;
+    const auto other = daemons_[e].perturbations.find(k);
+    if (other == daemons_[e].perturbations.end()) continue;
+    const std::vector<Vec2>& standby = d_stands_by ? mine : other->second;
+    const std::vector<Vec2>& commander = d_stands_by ? other->second : mine;
+    result_.controller_robot_ticks += standby.size();
+    disagreeing_.resize(standby.size(), 0);
+    for (std::size_t i = 0; i < standby.size() && i < commander.size(); ++i) {
+      result_.controller_perturbing_ticks += commander[i].x() != kNotPerturbing;
+      if (standby[i] == commander[i]) {
+        disagreeing_[i] = 0;
+        continue;
+      }
+      result_.longest_controller_disagreement = std::max(result_.longest_controller_disagreement, ++disagreeing_[i]);
+      if (result_.controller_disagreements++ > 0) continue;
+      auto where = [&](const Vec2& p) {
+        return p.x() == kNotPerturbing ? std::string("none")
+                                       : "(" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ")";
+      };
+      result_.first_controller_disagreement = "tick " + std::to_string(k) + ", " + c.spec(i).id +
+                                              ": the standby's pseudo-goal " + where(standby[i]) +
+                                              ", the commander's " + where(commander[i]);
+    }
+  }
 }
 
 void ChaosWorld::agent_wake(std::size_t j, double t, std::uint64_t gen) {

@@ -292,6 +292,22 @@ void FleetController::perturb(std::size_t i, const Vec2& from, const Vec2& pseud
   out.new_pseudo_goals.push_back({i, {now, from, pseudo_goal}});
 }
 
+void FleetController::follow_perturbation(std::size_t i, bool perturbing, const Vec2& pseudo_goal, double since,
+                                          const Vec2& from) {
+  Agent& a = agents_.at(i);
+  if (a.obstacle || !a.has_goal || !is_finite(pseudo_goal) || !is_finite(from)) return;
+  if (!perturbing) {
+    if (a.mode == AgentMode::Perturbing) plan_to_goal(a, from);
+    return;
+  }
+  if (a.mode == AgentMode::Perturbing && a.pseudo_goal == pseudo_goal) return;
+  a.yield_to = kNobody;
+  a.pseudo_goal = pseudo_goal;
+  a.tracker.set_path({from, pseudo_goal});
+  a.mode = AgentMode::Perturbing;
+  a.perturb_started = since;
+}
+
 const FleetTick& FleetController::tick(double now, const std::vector<AgentState>& states) {
   if (states.size() != agents_.size())
     throw std::invalid_argument("FleetController::tick: " + std::to_string(states.size()) +
@@ -397,6 +413,7 @@ const FleetTick& FleetController::tick(double now, const std::vector<AgentState>
     if (!stuck_[i]) a.waited = 0;
     if (a.detector.update(stuck_[i], params_.dt)) {
       ++out.deadlocks;
+      if (follower_) continue;  // the commander's decision: follow_perturbation
       if (options_.controller == ControllerKind::Spgp) start_perturbation(i, states, now, out);
       if (options_.controller == ControllerKind::SpgpYield) fired_.push_back(i);
     }

@@ -146,6 +146,16 @@ void Coordinator::follow_grid(std::uint64_t tick, double due_at) {
   schedule_.follow(tick + 1, due_at + dt);
 }
 
+bool Coordinator::follow_perturbation(const std::string& id, bool perturbing, const Vec2& pseudo_goal,
+                                      std::uint64_t tick) {
+  const auto it = index_.find(id);
+  if (options_.lockstep || it == index_.end()) return false;
+  const Slot& s = slots_[it->second];
+  controller_.follow_perturbation(it->second, perturbing, pseudo_goal, static_cast<double>(tick) * scenario_.controller.dt,
+                                  s.state.position);
+  return true;
+}
+
 bool Coordinator::observe_plan(const std::string& id, const Plan& plan, const AgentState& expected,
                                std::uint32_t numbering) {
   auto it = index_.find(id);

@@ -82,6 +82,14 @@ struct ChaosResult {
   /// for an older term.
   std::uint64_t takeovers = 0, step_downs = 0, ownership_dropped = 0, fenced_commands = 0;
   double first_takeover = -1.0;
+  /// With a standby: robot-ticks at which the standby's controller was compared with the
+  /// commander's (the same tick), those at which the commander's robot perturbed, and
+  /// those at which their SPGP state differed (one perturbs and the other not, or towards
+  /// another pseudo-goal), with the longest run of ticks in a row one robot's differed:
+  /// after a takeover the new commander goes on from its own.
+  std::uint64_t controller_robot_ticks = 0, controller_perturbing_ticks = 0, controller_disagreements = 0;
+  std::uint64_t longest_controller_disagreement = 0;
+  std::string first_controller_disagreement;
   /// The longest a robot's reader went between two commands it took, s (after its first).
   double longest_command_gap = 0.0;
   double longest_daemon_stall = 0.0, longest_agent_stall = 0.0;

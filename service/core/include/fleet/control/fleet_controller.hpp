@@ -97,6 +97,16 @@ class FleetController {
   /// reports, and the agent's barrier radius grows with it (delay_margin).
   void set_command_delay(std::size_t i, double seconds);
 
+  /// A standby daemon's controller (real time): SPGP starts no perturbation of its own;
+  /// it takes the commander's (follow_perturbation), so that after a takeover the robots
+  /// go on to the pseudo-goals they were sent to, on the same timers.
+  void set_follower(bool follower) { follower_ = follower; }
+  /// Agent i perturbs towards `pseudo_goal` (world frame, m) since `since` (s, the
+  /// commander's clock), or (perturbing false) no longer perturbs and drives to its goal
+  /// from `from`. Nothing changes when it already does so. A followed perturbation ends
+  /// by the paper's rule (the pseudo-goal reached, or its timeout).
+  void follow_perturbation(std::size_t i, bool perturbing, const Vec2& pseudo_goal, double since, const Vec2& from);
+
   std::size_t size() const;
   const AgentSpec& spec(std::size_t i) const;
   AgentMode mode(std::size_t i) const;
@@ -135,6 +145,7 @@ class FleetController {
   void start_perturbation(std::size_t i, const std::vector<AgentState>& states, double now,
                           FleetTick& out);
 
+  bool follower_ = false;
   WorldSpec world_;
   ControllerParams params_;
   FleetControllerOptions options_;

@@ -198,7 +198,14 @@ class Coordinator {
   /// Whether the caller sends this coordinator's commands (false: a standby, which
   /// computes every tick but sends nothing: real time, its plans are no robot's future;
   /// lockstep, it runs a tick without every state only once the commander has).
-  void set_sending(bool sending) { sending_ = sending; }
+  void set_sending(bool sending) {
+    sending_ = sending;
+    controller_.set_follower(!sending && !options_.lockstep);  // lockstep: computed alike
+  }
+  /// Real time, a standby: the commander's status of agent `id` at its tick `tick` says it
+  /// perturbs towards `pseudo_goal`, or not: this coordinator's controller follows
+  /// (FleetController::follow_perturbation). False when `id` is not served.
+  bool follow_perturbation(const std::string& id, bool perturbing, const Vec2& pseudo_goal, std::uint64_t tick);
   /// Lockstep, a standby: the commander has run tick `tick` (its diagnostics). A standby
   /// waits for every state of a tick, without the lockstep timeout, until the commander
   /// has run that tick: who is stale is the commander's call, and a standby that timed
