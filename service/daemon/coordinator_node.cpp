@@ -10,6 +10,7 @@
 
 #include "FleetMsgsPubSubTypes.h"
 #include "fleet/dds/convert.hpp"
+#include "fleet/metrics/stopwatch.hpp"
 
 namespace fleet {
 
@@ -606,9 +607,30 @@ void CoordinatorNode::update_metrics(const TickTiming& timing, const msg::TickDi
   });
 }
 
+void CoordinatorNode::notice_deafness(double now, double waited) {
+  const double cpu = Stopwatch::thread_cpu_seconds();
+  // Wall time of the loop that was neither its CPU time nor a wait it asked for: the
+  // process was stopped or not scheduled, and heard nothing meanwhile.
+  const double deaf = (now - loop_wall_) - (cpu - loop_cpu_) - waited;
+  loop_wall_ = now;
+  loop_cpu_ = cpu;
+  if (deaf < kDeafAfter) return;
+  role_.deaf_for(deaf, now);
+  if (role_.commanding() || deaf < role_.params().takeover_after || now - deaf_logged_ < 5.0) return;
+  spdlog::warn("failover: this daemon did not run for {:.2f} s (stopped or starved): the commander's silence "
+               "meanwhile is not counted",
+               deaf);
+  deaf_logged_ = now;
+}
+
 int CoordinatorNode::run(const std::atomic<bool>& stop) {
+  loop_wall_ = wall_clock();
+  loop_cpu_ = Stopwatch::thread_cpu_seconds();
+  double waited = 0.0;
   while (!stop.load()) {
     const double now = wall_clock();
+    if (options_.failover.enabled) notice_deafness(now, waited);
+    waited = 0.0;
     drain_inputs(now);
     // Lockstep starts once our command writers have matched every expected agent, so
     // that no command of a tick is lost to discovery order.
@@ -635,6 +657,7 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
     if (!step.run_tick) {
       if (lockstep_failover()) watch_lockstep(now);
       wait_for_states(step.wait_s);
+      waited = step.wait_s;
       continue;
     }
     run_tick();

@@ -96,6 +96,10 @@ class CoordinatorNode {
   /// command takes over and sends the commands of the tick it ran last, the one the
   /// robots wait at (again every 50 ms until the next tick).
   void watch_lockstep(double now);
+  /// Failover, every loop: time this process did not run (FailoverRole::deaf_for).
+  /// `waited`: s the previous iteration asked to wait.
+  void notice_deafness(double now, double waited);
+  static constexpr double kDeafAfter = 0.02;  ///< s unaccounted for before it counts
   /// Writes a tick's commands, stamped with `term`.
   void send_commands(const std::vector<AgentCommandOut>& commands, std::uint32_t term);
   /// Statuses are the commander's to publish: a standby's would contradict them.
@@ -145,6 +149,8 @@ class CoordinatorNode {
   double last_resend_ = -1e18;                 ///< s the last tick's commands were last resent
   double standby_wait_logged_ = -1e18;         ///< s of the last "waited for the standby" line
   bool standby_wait_logged_start_ = false;
+  double loop_wall_ = 0.0, loop_cpu_ = 0.0;  ///< the loop's clocks at its last iteration
+  double deaf_logged_ = -1e18;
   std::map<std::string, std::string> rejected_unknown_;
   struct Rejection {
     msg::AgentStatus status;

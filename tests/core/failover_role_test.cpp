@@ -203,5 +203,25 @@ TEST(FailoverRole, ARobotTakesNoPlanOfAReplacedDaemonsTermAndDropsThoseItHeld) {
   EXPECT_FALSE(robot.at_rest());
 }
 
+TEST(FailoverRole, AStandbyStoppedItselfCountsNoSilenceOfTheCommandersWhileItWasDeaf) {
+  FailoverRole a("a", true), b("b", false);
+  exchange(a, b, 0.0, 10.0);
+  // b is stopped from 10.01 to 10.35: it hears nothing, and on resume the commander's
+  // diagnostics of meanwhile are not yet delivered.
+  b.deaf_for(0.34, 10.35);
+  EXPECT_EQ(b.update(10.35), FailoverEvent::None) << "it took its own stop for the commander's silence";
+  EXPECT_EQ(b.update(10.38), FailoverEvent::None) << "it did not listen after its stop";
+  b.heard("a", true, 1, 207, 10.381);  // delivered: the commander lives
+  EXPECT_EQ(b.update(10.40), FailoverEvent::None);
+  // The commander dies at 10.40 while b listens: b takes over as without a stop.
+  EXPECT_EQ(b.update(10.45), FailoverEvent::None);
+  EXPECT_EQ(b.update(10.50), FailoverEvent::TookOver);
+  FailoverRole c("c", true), d("d", false);
+  exchange(c, d, 0.0, 10.0);
+  d.deaf_for(0.34, 10.35);  // the commander died during the stop: d takes over soon after it
+  EXPECT_EQ(d.update(10.40), FailoverEvent::None);
+  EXPECT_EQ(d.update(10.42), FailoverEvent::TookOver) << "0.07 s of silence, the stop not counted";
+}
+
 }  // namespace
 }  // namespace fleet

@@ -2,7 +2,7 @@
 // daemon"): the primary killed (kill -9) or stopped (SIGSTOP for 2 s) mid-run, and the
 // standby takes over without a robot braking. Verdicts from the measured states; the
 // gaps between commands from what each agent reports hearing. Lockstep too: the run
-// through a takeover equals the in-process simulator, secured too. Domains 175-182; alone
+// through a takeover equals the in-process simulator, secured too. Domains 175-183; alone
 // (RUN_SERIAL): wall-clock timing.
 #include "dds_test_support.hpp"
 #include "fleet/metrics/measured_safety.hpp"
@@ -26,7 +26,7 @@ struct FailoverRun {
   std::string logs;
 };
 
-enum class Fault { None, Kill, Stop };
+enum class Fault { None, Kill, Stop, StandbyStops };
 
 std::string describe(const MeasuredSafety& m) {
   return "min separation " + std::to_string(m.min_separation) + " m (" + m.closest_pair + "), min wall clearance " +
@@ -50,6 +50,13 @@ FailoverRun run_with_standby(const std::string& file, int domain, const std::str
     record_for(at_s);
     if (fault == Fault::Kill) {
       run.signal_daemon(SIGKILL);
+    } else if (fault == Fault::StandbyStops) {
+      for (int k = 0; k < 3; ++k) {  // the standby stopped for 0.3 s, three times 2 s apart
+        run.signal_standby(SIGSTOP);
+        record_for(0.3);
+        run.signal_standby(SIGCONT);
+        record_for(2.0);
+      }
     } else {
       run.signal_daemon(SIGSTOP);
       record_for(2.0);
@@ -107,6 +114,8 @@ void expect_kill_mid_run_is_seamless(const std::string& name, int calm_domain, i
   // A standby replaces a commander it does not hear for 70 ms, whatever the reason: one
   // clean-clone run saw that in an undisturbed run, with no overrun in the primary's log
   // (not yet explained: docs/operations.md, "A standby daemon"). Safe, but said.
+  // Its likely cause, a standby that was itself starved taking that for the commander's
+  // silence, is fixed and has its own test (AStandbyThatWasStoppedItself...).
   if (calm.commander != "fleet_daemon")
     std::printf("%s undisturbed: the standby took command (%s, term %u); logs in %s\n", name.c_str(),
                 calm.commander.c_str(), calm.term, calm.logs.c_str());
@@ -133,6 +142,25 @@ TEST_F(DdsTest, KillingThePrimaryMidRunLetsTheStandbyTakeOverWithoutARobotBrakin
 
 TEST_F(DdsTest, KillingThePrimaryOfAHallwayMidRunLetsTheStandbyTakeOverWithoutARobotBraking) {
   expect_kill_mid_run_is_seamless("hallway_10", 179, 180);
+}
+
+// A standby that was itself stopped (SIGSTOP 0.3 s, three times; domain 183) heard
+// nothing meanwhile, and its DDS threads deliver what came only after it resumes: that is
+// no silence of the commander's. Before FailoverRole::deaf_for it took command from the
+// live primary on every resume ("no diagnostics from 'fleet_daemon' for 0.34 s", 3 of 3
+// runs), and the primary took it back 2 s later.
+TEST_F(DdsTest, AStandbyThatWasStoppedItselfTakesNoCommandFromALivePrimary) {
+  const std::string file = scenario_path("doorway_8");
+  const Scenario s = load_scenario(file);
+  const FailoverRun r = run_with_standby(file, 183, scratch_dir("failover_standby_stops"), Fault::StandbyStops, 5.0);
+  EXPECT_TRUE(r.arrived) << "logs in " << r.logs;
+  EXPECT_EQ(r.measured.collisions, 0) << describe(r.measured);
+  EXPECT_EQ(r.commander, "fleet_daemon") << "logs in " << r.logs;
+  EXPECT_EQ(r.term, 1u);
+  const std::string standby = read_text(r.logs + "/standby.log");
+  EXPECT_EQ(standby.find("took over"), std::string::npos) << "logs in " << r.logs;
+  EXPECT_NE(standby.find("did not run for"), std::string::npos) << "its stops went unnoticed; logs in " << r.logs;
+  EXPECT_EQ(agent_logs(s, r.logs).find("no command for"), std::string::npos) << "logs in " << r.logs;
 }
 
 TEST_F(DdsTest, AStoppedPrimaryThatComesBackStepsDownAndCommandsNobody) {

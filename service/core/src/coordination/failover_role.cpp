@@ -84,6 +84,11 @@ bool FailoverRole::may_send(std::uint64_t tick, double due, double period, doubl
   return false;
 }
 
+void FailoverRole::deaf_for(double seconds, double now) {
+  if (commanding_ || seconds <= 0.0) return;
+  commander_heard_ = std::max(commander_heard_ + seconds, now - 0.5 * params_.takeover_after);
+}
+
 FailoverEvent FailoverRole::update(double now) {
   if (started_ < 0.0) {
     started_ = now;

@@ -58,6 +58,13 @@ class FailoverRole {
   /// When (s) this daemon last received a robot's state saying the robot received a
   /// command in the step before it (Coordinator::robots_commanded_at).
   void robots_commanded(double at) { robots_commanded_ = std::max(robots_commanded_, at); }
+  /// This daemon could hear nothing for `seconds` until `now` (its process was stopped or
+  /// not scheduled: CoordinatorNode measures its loop's wall time that was not its CPU
+  /// time). That is no silence of the commander's: it is not counted, and after it the
+  /// standby listens at least half a takeover_after (its DDS threads deliver what came
+  /// meanwhile) before it may take over. Without this, a standby stopped for 0.3 s took
+  /// command from a live primary on every resume ("no diagnostics ... for 0.34 s").
+  void deaf_for(double seconds, double now);
   /// Decides, once a tick before its commands are sent: takes over, steps down or neither.
   /// `now`: the tick's scheduled time T_k, or later (never an early start: a standby
   /// decides on the grid both daemons share, which may_send relies on). A standby does
