@@ -15,10 +15,14 @@
 #   partition       every packet dropped for 3 s, 12 s into the run;
 #   flood           20k made-up agents' states/s for 10 s from a third participant
 #                   in the agents' namespace, across the veth;
+#   standby         a primary daemon (the daemon's namespace) and a standby (the
+#                   agents'), every packet dropped for 3 s, 12 s into the run: the
+#                   standby takes command, and the primary, heard again, stands by;
 #   clean           no fault.
 # Each case runs the scenario (default: a generated 4-agent doorway) in real time
 # with three times its time limit, and passes when fleet_launch reports 0 collisions
-# (agent-agent and agent-wall) and every agent arrived. FLEET_STREAM_DELIVERY=reliable
+# (agent-agent and agent-wall) and every agent arrived (standby: and the standby took
+# command once, and the primary stepped down). FLEET_STREAM_DELIVERY=reliable
 # in the environment makes the stream readers reliable instead of newest-wins (to
 # compare). Exit 0 when every case passed, 1 when one failed, 77 when this machine
 # cannot run it (not root, no `ip netns`, no nft), printing why.
@@ -204,6 +208,7 @@ summary=()
 run_case() {
   local name="$1" json="$out/$1.json" log="$out/$1.log" extra=()
   [[ "$swarm" -gt 0 ]] && extra=(--swarm "$swarm")
+  [[ "$name" == standby ]] && extra+=(--standby --standby-prefix none)  # the standby beside the agents
   case "$name" in
     loss10) set_faults "numgen random mod 100 < 10 drop" ;;
     loss30) set_faults "numgen random mod 100 < 30 drop" ;;
@@ -216,7 +221,7 @@ run_case() {
     loss10|loss30)  # the fault lasts loss_s, then the link heals
       for _ in $(seq "$loss_s"); do kill -0 "$launch" 2>/dev/null || break; sleep 1; done
       set_faults ""; echo "netfault: $name: loss off after ${loss_s} s" ;;
-    partition)
+    partition|standby)
       sleep 12; set_faults "drop"; echo "netfault: partition on";
       sleep 3; set_faults ""; echo "netfault: partition off" ;;
     flood)
@@ -238,6 +243,13 @@ run_case() {
   fi
   local line verdict=FAIL
   [[ $rc -eq 0 ]] && verdict=PASS  # fleet_launch: 0 = all arrived, no collision, nothing missing
+  if [[ "$name" == standby ]]; then  # who commands: the standby once, the primary stood by
+    local took stepped
+    took="$(grep -c 'took over command' "$out/$name/standby.log" || true)"
+    stepped="$(grep -c 'stepped down to standby' "$out/$name/daemon.log" || true)"
+    echo "netfault: standby: the standby took command $took times, the primary stepped down $stepped times"
+    [[ "$took" == 1 && "$stepped" == 1 ]] || verdict=FAIL
+  fi
   line="$verdict  $name  $(grep -m1 '^  success' "$log" | sed 's/^ *success *//')"
   line+="; min separation $(grep -m1 '^  min separation' "$log" | awk '{print $3, "m"}')"
   line+="; latency $(grep -m1 '^  state-to-command' "$log" | sed 's/^ *state-to-command *//; s/ over.*//')"
@@ -248,7 +260,7 @@ run_case() {
 
 for c in "${cases[@]}"; do
   case "$c" in
-    loss10|loss30|partition|flood|clean) run_case "$c"; domain=$((domain + 1)) ;;
+    loss10|loss30|partition|flood|standby|clean) run_case "$c"; domain=$((domain + 1)) ;;
     *) echo "netfault: unknown case $c" >&2; exit 2 ;;
   esac
 done

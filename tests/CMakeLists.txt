@@ -68,6 +68,13 @@ add_test(NAME NetFault.LossPartitionAndFloodAcrossNamespaces
                  --out ${CMAKE_BINARY_DIR}/netfault --domain 170)
 set_tests_properties(NetFault.LossPartitionAndFloodAcrossNamespaces PROPERTIES
                      LABELS netfault SKIP_RETURN_CODE 77 TIMEOUT 1500 RUN_SERIAL TRUE)
+# A primary and a standby on the two sides of a 3 s partition that heals (issue 22): the
+# standby, beside the agents, takes command; the primary, heard again, stands by.
+add_test(NAME NetFault.AStandbyAcrossAPartitionThatHeals
+         COMMAND ${PROJECT_SOURCE_DIR}/deploy/netfault.sh --case standby --bin $<TARGET_FILE_DIR:fleet_daemon>
+                 --out ${CMAKE_BINARY_DIR}/netfault-standby --domain 174)
+set_tests_properties(NetFault.AStandbyAcrossAPartitionThatHeals PROPERTIES
+                     LABELS "netfault;failover" SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
 
 # 20 daemon starts beside two Cyclone DDS agents that use multicast, in a network
 # namespace holding only lo (deploy/multicast-starts.sh): Fast DDS 2.9 aborted in most of

@@ -128,6 +128,10 @@ int main(int argc, char** argv) try {
   app.add_option("--daemon-prefix", daemon_prefix,
                  "Words (space-separated, the first an absolute path) run before the daemon's command, which "
                  "they must exec, e.g. '/usr/sbin/ip netns exec NS' (deploy/netfault.sh)");
+  std::string standby_prefix;
+  app.add_option("--standby-prefix", standby_prefix,
+                 "With --standby: the words run before the standby's command instead of --daemon-prefix's; "
+                 "'none' for none (the standby beside the launcher, deploy/netfault.sh --case standby)");
   std::string http_listen;
   bool hold = false;
   app.add_option("--http", http_listen,
@@ -145,6 +149,11 @@ int main(int argc, char** argv) try {
   {
     std::istringstream words(daemon_prefix);
     for (std::string w; words >> w;) o.daemon_prefix.push_back(w);
+  }
+  if (!standby_prefix.empty()) {
+    o.standby_prefix.emplace();
+    std::istringstream words(standby_prefix == "none" ? std::string() : standby_prefix);
+    for (std::string w; words >> w;) o.standby_prefix->push_back(w);
   }
   for (const std::string& spec : agent_programs) {
     try {

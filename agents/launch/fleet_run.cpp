@@ -96,7 +96,8 @@ std::vector<std::string> FleetRun::daemon_argv(bool standby) const {
   if (standby && !o_.security_dir.empty()) argv.insert(argv.end(), {"--identity", "daemon-standby"});
   const std::vector<std::string>& extra = standby && !o_.standby_args.empty() ? o_.standby_args : o_.daemon_args;
   argv.insert(argv.end(), extra.begin(), extra.end());
-  argv.insert(argv.begin(), o_.daemon_prefix.begin(), o_.daemon_prefix.end());
+  const std::vector<std::string>& prefix = standby && o_.standby_prefix ? *o_.standby_prefix : o_.daemon_prefix;
+  argv.insert(argv.begin(), prefix.begin(), prefix.end());
   return argv;
 }
 

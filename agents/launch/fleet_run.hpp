@@ -6,6 +6,7 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,9 @@ struct FleetRunOptions {
   /// another network namespace); the prefix must exec the daemon, so that signals
   /// reach it.
   std::vector<std::string> daemon_prefix;
+  /// The same for the standby (unset: daemon_prefix; empty: none, e.g. the standby on
+  /// the launcher's side of a network partition, deploy/netfault.sh --case standby).
+  std::optional<std::vector<std::string>> standby_prefix;
   bool measure_latency = false;  ///< agents write their state-to-command latencies into log_dir
   /// DDS Security credentials (make-fleet-pki.sh OUT) every process presents: the daemon
   /// "daemon", agents "agent-ID", swarm J "swarm-J", this recorder "operator-launcher".

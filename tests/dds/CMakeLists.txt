@@ -25,7 +25,7 @@ target_compile_definitions(dds_failover_tests PRIVATE FLEET_SCENARIO_DIR="${FLEE
   FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   FLEET_MAKE_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make-fleet-pki.sh")
 add_dependencies(dds_failover_tests fleet_daemon fleet_agent fleet_ctl)
-gtest_discover_tests(dds_failover_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS "dds;failover" RUN_SERIAL TRUE)
+gtest_discover_tests(dds_failover_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS dds-failover RUN_SERIAL TRUE)
 
 # More agents than Fast DDS's default limits served (14 processes, 120 in swarms):
 # real time, so alone as well.
