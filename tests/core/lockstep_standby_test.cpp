@@ -24,6 +24,16 @@ bool runs_within(Coordinator& core, double& now, double seconds) {
   return false;
 }
 
+/// Runs tick 0 on both agents' states at rest, then gives only the first agent's state
+/// of tick 1: the second is silent.
+void tick_zero_then_one_silent(Coordinator& core, const Scenario& s, double& now) {
+  for (const AgentSpec& a : s.agents) core.receive_state(at_start(a, 0), now);
+  ASSERT_TRUE(runs_within(core, now, 0.1));
+  core.begin_tick(now);
+  core.end_tick(now);
+  core.receive_state(at_start(s.agents[0], 1), now);
+}
+
 TEST(LockstepStandby, WaitsForEveryStateUntilTheCommanderHasRunTheTick) {
   const Scenario s = make_crowd(CrowdKind::CircleSwap, 2, AgentSpec{}, 2.0);
   CoordinatorOptions o;
@@ -33,12 +43,7 @@ TEST(LockstepStandby, WaitsForEveryStateUntilTheCommanderHasRunTheTick) {
     Coordinator core(s, o, nullptr);
     core.set_sending(!standby);
     double now = 0.0;
-    for (const AgentSpec& a : s.agents) core.receive_state(at_start(a, 0), now);
-    ASSERT_TRUE(runs_within(core, now, 0.1));
-    core.begin_tick(now);
-    core.end_tick(now);
-    // Tick 1: only the first agent's state comes.
-    core.receive_state(at_start(s.agents[0], 1), now);
+    tick_zero_then_one_silent(core, s, now);
     if (!standby) {
       EXPECT_TRUE(runs_within(core, now, 1.0)) << "a commander holds the silent agent as stale after its timeout";
       EXPECT_EQ(core.begin_tick(now).commands.size(), 1u);
@@ -63,11 +68,7 @@ TEST(LockstepStandby, ThatTakesOverGivesTheRobotsAWholeTimeoutToAnswer) {
   Coordinator core(s, o, nullptr);
   core.set_sending(false);
   double now = 0.0;
-  for (const AgentSpec& a : s.agents) core.receive_state(at_start(a, 0), now);
-  ASSERT_TRUE(runs_within(core, now, 0.1));
-  core.begin_tick(now);
-  core.end_tick(now);
-  core.receive_state(at_start(s.agents[0], 1), now);
+  tick_zero_then_one_silent(core, s, now);
   EXPECT_FALSE(runs_within(core, now, 1.0));
   core.set_sending(true);  // it took over, and resends the commands of tick 0
   EXPECT_FALSE(runs_within(core, now, 0.25)) << "the robots had no time to answer the takeover's commands";
