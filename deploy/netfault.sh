@@ -13,7 +13,7 @@
 #   loss10, loss30  10 % or 30 % of the packets of each direction dropped for the
 #                   first 45 s (--loss-seconds), then the link heals;
 #   partition       every packet dropped for 3 s, 12 s into the run;
-#   flood           20k made-up agents' states/s for 10 s from a third participant
+#   flood           20k made-up agents' states/s (best effort) for 10 s from a third participant
 #                   in the agents' namespace, across the veth;
 #   standby         a primary daemon (the daemon's namespace) and a standby (the
 #                   agents'), every packet dropped for 3 s, 12 s into the run: the

@@ -188,7 +188,11 @@ int hop_echo(int domain) {
 void flood(double rate, double seconds, int domain, bool linger) {
   std::optional<fleet::dds::TeardownGuard> teardown;  // outlives the DDS entities below
   fleet::dds::FleetParticipant p(domain, "fleet_bench_flood");
-  auto states = p.state_writer();
+  // Best effort: what the daemon's real-time reader takes, and no reliable reader (the
+  // recorder of the run) matches it. Sent reliably, its 400-sample history per id kept
+  // the recorder repairing it: in a clean-clone suite run the recorder stopped 20 s after
+  // the flood (every participant dropped it), and the run's verdict missed an arrival.
+  auto states = p.best_effort_state_writer();
   fleet::msg::AgentState s;
   std::vector<std::string> ids;
   for (int i = 0; i < 1000; ++i) ids.push_back("flood_" + std::to_string(i));

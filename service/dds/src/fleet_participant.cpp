@@ -374,6 +374,20 @@ edds::DataWriter* FleetParticipant::make_writer(TopicId t, EndpointHealth*) {
   return w;
 }
 
+Writer<msg::AgentState> FleetParticipant::best_effort_state_writer() {
+  EndpointHealth* h = new_health();
+  edds::DataWriterQos qos = writer_qos(TopicId::AgentState, capacity_);
+  qos.reliability().kind = edds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = edds::VOLATILE_DURABILITY_QOS;
+  qos.history().depth = 1;
+  qos.resource_limits().max_samples_per_instance = 1;
+  qos.resource_limits().max_samples = qos.resource_limits().max_instances;
+  qos.resource_limits().allocated_samples = std::min(qos.resource_limits().max_samples, 100);
+  auto* w = publisher_in(partitions(TopicId::AgentState, true))->create_datawriter(topics_.at(TopicId::AgentState), qos);
+  if (!w) throw std::runtime_error("cannot create a best-effort state writer");
+  return Writer<msg::AgentState>(w, h, capacity_);
+}
+
 Writer<msg::AgentCommand> FleetParticipant::command_writer_for(const std::string& id,
                                                                const Writer<msg::AgentCommand>& shared) {
   if (!security_.enabled()) return shared;

@@ -193,6 +193,10 @@ class FleetParticipant {
   Writer<msg::World> world_writer() { return writer<msg::World>(TopicId::World); }
   Writer<msg::AgentInfo> info_writer() { return writer<msg::AgentInfo>(TopicId::AgentInfo); }
   Writer<msg::AgentState> state_writer() { return writer<msg::AgentState>(TopicId::AgentState); }
+  /// States sent best effort, volatile, newest only: matched only by readers that want
+  /// no more (a real-time daemon's), never by a reliable recorder, and nothing to repair
+  /// (the flood of the fault tests, fleet_bench_dds --flood).
+  Writer<msg::AgentState> best_effort_state_writer();
   Writer<msg::AgentCommand> command_writer() { return writer<msg::AgentCommand>(TopicId::AgentCommand); }
   /// The writer of agent `id`'s commands: with security, a writer of its own in the
   /// agent's partition (only that agent's reader matches it, so no other agent can
