@@ -425,6 +425,7 @@ void CoordinatorNode::decide_role(double wall_now) {
   }
   role_.robots_at(core_.robots_term());
   role_.robots_commanded(core_.robots_commanded_at());
+  role_.robots_heard(core_.robots_heard_at());
   // On the grid (an early start is decided at T_k): may_send relies on it. Lockstep has none.
   const FailoverEvent e =
       role_.update(options_.coordinator.lockstep ? wall_now : std::max(wall_now, core_.schedule().scheduled()));

@@ -11,12 +11,20 @@ namespace {
 
 constexpr double kPeriod = 0.05;
 
+/// A daemon's decision at `t`, the robots' states (each just before its tick) heard.
+FailoverEvent at(FailoverRole& r, double t) {
+  r.robots_heard(t - 0.01);
+  return r.update(t);
+}
+
 /// Both daemons hear each other every period from `from` to `to` (s), as long as each runs.
 void exchange(FailoverRole& a, FailoverRole& b, double from, double to, bool a_runs = true, bool b_runs = true) {
   for (double t = from; t <= to + 1e-9; t += kPeriod) {
     const auto tick = static_cast<std::uint64_t>(t / kPeriod + 0.5);
-    if (a_runs) a.update(t);
-    if (b_runs) b.update(t);
+    a.robots_heard(t - 0.01);  // the robots' states, each just before its tick
+    b.robots_heard(t - 0.01);
+    if (a_runs) at(a, t);
+    if (b_runs) at(b, t);
     if (a_runs) b.heard("a", a.commanding(), a.term(), tick, t);
     if (b_runs) a.heard("b", b.commanding(), b.term(), tick, t);
   }
@@ -35,24 +43,24 @@ TEST(FailoverRole, APrimaryCommandsInTermOneAndItsStandbyIsWeaker) {
 
 TEST(FailoverRole, AStandbyThatCannotHearTheCommanderDoesNotTakeOverWhileTheRobotsAreCommanded) {
   FailoverRole b("b", false);
-  b.update(0.0);
+  at(b, 0.0);
   // Past its grace, nobody heard: but the robots' states, each just before its tick,
   // say they received a command in the step before.
   for (int k = 80; k < 90; ++k) {
     b.robots_commanded(0.05 * k - 0.003);
-    EXPECT_EQ(b.update(0.05 * k), FailoverEvent::None) << "tick " << k;
+    EXPECT_EQ(at(b, 0.05 * k), FailoverEvent::None) << "tick " << k;
   }
   // It never heard a steady commander: it waits until no robot has reported a command
   // for 10 periods (a robot's state can miss one by chance under loss).
-  EXPECT_EQ(b.update(0.05 * 91), FailoverEvent::None);
-  EXPECT_EQ(b.update(0.05 * 99), FailoverEvent::TookOver);
+  EXPECT_EQ(at(b, 0.05 * 91), FailoverEvent::None);
+  EXPECT_EQ(at(b, 0.05 * 99), FailoverEvent::TookOver);
 }
 
 TEST(FailoverRole, AStandbyAloneWaitsOutItsStartupGraceThenCommands) {
   FailoverRole b("b", false);
-  EXPECT_EQ(b.update(0.0), FailoverEvent::None);
-  EXPECT_EQ(b.update(2.9), FailoverEvent::None) << "it takes over before discovery could find the primary";
-  EXPECT_EQ(b.update(3.1), FailoverEvent::TookOver);
+  EXPECT_EQ(at(b, 0.0), FailoverEvent::None);
+  EXPECT_EQ(at(b, 2.9), FailoverEvent::None) << "it takes over before discovery could find the primary";
+  EXPECT_EQ(at(b, 3.1), FailoverEvent::TookOver);
   EXPECT_EQ(b.term(), 1u);
 }
 
@@ -62,8 +70,8 @@ TEST(FailoverRole, TheStandbyTakesOverWhenThePrimaryFallsSilentInAHigherTermAndS
   const std::uint32_t primary_strength = a.strength();
   // (Its startup grace, 3 s, is long over.)
   // a is killed after 5.0: b hears nothing more.
-  EXPECT_EQ(b.update(5.0 + 0.06), FailoverEvent::None) << "within takeover_after";
-  EXPECT_EQ(b.update(5.0 + 0.20), FailoverEvent::TookOver);
+  EXPECT_EQ(at(b, 5.0 + 0.06), FailoverEvent::None) << "within takeover_after";
+  EXPECT_EQ(at(b, 5.0 + 0.20), FailoverEvent::TookOver);
   EXPECT_TRUE(b.commanding());
   EXPECT_EQ(b.term(), 2u);
   EXPECT_GT(b.strength(), primary_strength);
@@ -78,10 +86,10 @@ TEST(FailoverRole, AStoppedPrimaryThatComesBackStepsDownBeforeItCommandsAgain) {
   ASSERT_EQ(b.term(), 2u);
   // a resumes: it reads what came meanwhile (the newest of b's diagnostics), then ticks.
   a.heard("b", true, b.term(), 0, 7.05);
-  EXPECT_EQ(a.update(7.05), FailoverEvent::SteppedDown) << "it commanded from 2 s old state";
+  EXPECT_EQ(at(a, 7.05), FailoverEvent::SteppedDown) << "it commanded from 2 s old state";
   EXPECT_FALSE(a.commanding());
   EXPECT_NE(a.why().find("'b' commands in term 2"), std::string::npos) << a.why();
-  b.update(7.05);
+  at(b, 7.05);
   exchange(a, b, 7.1, 10.0);
   EXPECT_TRUE(b.commanding());
   EXPECT_FALSE(a.commanding());
@@ -92,8 +100,8 @@ TEST(FailoverRole, AStoppedPrimaryThatComesBackStepsDownBeforeItCommandsAgain) {
 TEST(FailoverRole, ARestartedPrimaryMeetingTheNewCommanderStandsBy) {
   FailoverRole b("b", false);
   b.heard("a", true, 1, 0, 0.0);
-  b.update(0.0);
-  b.update(4.0);  // a gone since 0.0, grace over
+  at(b, 0.0);
+  at(b, 4.0);  // a gone since 0.0, grace over
   ASSERT_TRUE(b.commanding());
   ASSERT_EQ(b.term(), 2u);
   FailoverRole a2("a", true);  // a restarted: term 1, weaker than b's term 2 already
@@ -107,11 +115,11 @@ TEST(FailoverRole, ARestartedPrimaryMeetingTheNewCommanderStandsBy) {
 
 TEST(FailoverRole, RobotsOfAHigherTermMakeACommanderStepDownAndNobodyHeardMakesItResumeInANewTerm) {
   FailoverRole a("a", true);
-  a.update(0.0);
+  at(a, 0.0);
   a.robots_at(3);  // a successor commanded them, and is gone
-  EXPECT_EQ(a.update(0.05), FailoverEvent::SteppedDown);
-  EXPECT_EQ(a.update(0.20), FailoverEvent::None) << "just started: it listens out its startup grace first";
-  EXPECT_EQ(a.update(3.05), FailoverEvent::TookOver);
+  EXPECT_EQ(at(a, 0.05), FailoverEvent::SteppedDown);
+  EXPECT_EQ(at(a, 0.20), FailoverEvent::None) << "just started: it listens out its startup grace first";
+  EXPECT_EQ(at(a, 3.05), FailoverEvent::TookOver);
   EXPECT_EQ(a.term(), 4u) << "a term the robots take";
 }
 
@@ -120,15 +128,15 @@ TEST(FailoverRole, TwoCommandersOfOneTermLeaveItToTheNameThatSortsFirst) {
   // Both lost the commander at once and took over in the same term.
   a.heard("c", true, 4, 0, 0.0);
   b.heard("c", true, 4, 0, 0.0);
-  a.update(0.0);
-  b.update(0.0);
-  ASSERT_EQ(a.update(3.5), FailoverEvent::TookOver);
-  ASSERT_EQ(b.update(3.5), FailoverEvent::TookOver);
+  at(a, 0.0);
+  at(b, 0.0);
+  ASSERT_EQ(at(a, 3.5), FailoverEvent::TookOver);
+  ASSERT_EQ(at(b, 3.5), FailoverEvent::TookOver);
   ASSERT_EQ(a.term(), b.term());
   a.heard("b", true, b.term(), 0, 3.55);
   b.heard("a", true, a.term(), 0, 3.55);
-  EXPECT_EQ(a.update(3.6), FailoverEvent::None);
-  EXPECT_EQ(b.update(3.6), FailoverEvent::SteppedDown);
+  EXPECT_EQ(at(a, 3.6), FailoverEvent::None);
+  EXPECT_EQ(at(b, 3.6), FailoverEvent::SteppedDown);
 }
 
 TEST(FailoverRole, ACommanderThatWasStoppedButNotReplacedCarriesOn) {
@@ -137,7 +145,7 @@ TEST(FailoverRole, ACommanderThatWasStoppedButNotReplacedCarriesOn) {
   // A tick of 0.3 s: b took over meanwhile only if it heard nothing, and it heard
   // nothing from a; here b itself was slow too and did not.
   a.heard("b", false, 1, 0, 5.3);
-  EXPECT_EQ(a.update(5.3), FailoverEvent::None) << "nobody replaced it";
+  EXPECT_EQ(at(a, 5.3), FailoverEvent::None) << "nobody replaced it";
   EXPECT_TRUE(a.commanding());
 }
 
@@ -209,18 +217,32 @@ TEST(FailoverRole, AStandbyStoppedItselfCountsNoSilenceOfTheCommandersWhileItWas
   // b is stopped from 10.01 to 10.35: it hears nothing, and on resume the commander's
   // diagnostics of meanwhile are not yet delivered.
   b.deaf_for(0.34, 10.35);
-  EXPECT_EQ(b.update(10.35), FailoverEvent::None) << "it took its own stop for the commander's silence";
-  EXPECT_EQ(b.update(10.38), FailoverEvent::None) << "it did not listen after its stop";
+  EXPECT_EQ(at(b, 10.35), FailoverEvent::None) << "it took its own stop for the commander's silence";
+  EXPECT_EQ(at(b, 10.38), FailoverEvent::None) << "it did not listen after its stop";
   b.heard("a", true, 1, 207, 10.381);  // delivered: the commander lives
-  EXPECT_EQ(b.update(10.40), FailoverEvent::None);
+  EXPECT_EQ(at(b, 10.40), FailoverEvent::None);
   // The commander dies at 10.40 while b listens: b takes over as without a stop.
-  EXPECT_EQ(b.update(10.45), FailoverEvent::None);
-  EXPECT_EQ(b.update(10.50), FailoverEvent::TookOver);
+  EXPECT_EQ(at(b, 10.45), FailoverEvent::None);
+  EXPECT_EQ(at(b, 10.50), FailoverEvent::TookOver);
   FailoverRole c("c", true), d("d", false);
   exchange(c, d, 0.0, 10.0);
   d.deaf_for(0.34, 10.35);  // the commander died during the stop: d takes over soon after it
-  EXPECT_EQ(d.update(10.40), FailoverEvent::None);
-  EXPECT_EQ(d.update(10.42), FailoverEvent::TookOver) << "0.07 s of silence, the stop not counted";
+  EXPECT_EQ(at(d, 10.40), FailoverEvent::None);
+  EXPECT_EQ(at(d, 10.42), FailoverEvent::TookOver) << "0.07 s of silence, the stop not counted";
+}
+
+TEST(FailoverRole, AStandbyThatHearsNoRobotDoesNotTakeOver) {
+  // A primary resumed from a stop as long as the participant lease has lost its peer and
+  // the robots until rediscovery: no state says whether someone commands them, and it
+  // could only command them from stale states. (A suite run: it took over 0.5 s after
+  // stepping down, held the robots it did not hear as static obstacles, and two came
+  // 0.15 m into each other under the commander it could not hear.)
+  FailoverRole a("a", true), b("b", false);
+  exchange(a, b, 0.0, 5.0);
+  b.robots_heard(4.99);
+  for (double t = 5.05; t < 8.0; t += kPeriod)
+    EXPECT_EQ(b.update(t), FailoverEvent::None) << t << " s: it took over robots it does not hear";
+  EXPECT_EQ(at(b, 8.0), FailoverEvent::TookOver) << "it hears the robots again, uncommanded";
 }
 
 }  // namespace

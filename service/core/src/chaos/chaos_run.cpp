@@ -588,6 +588,7 @@ void ChaosWorld::daemon_wake(std::size_t d, double t, std::uint64_t gen) {
   if (dm.role) {
     dm.role->robots_at(core.robots_term());
     dm.role->robots_commanded(core.robots_commanded_at());
+    dm.role->robots_heard(core.robots_heard_at());
     const FailoverEvent e = dm.role->update(std::max(t, core.schedule().scheduled()));
     core.set_term(dm.role->term());
     core.set_sending(dm.role->commanding());

@@ -386,6 +386,7 @@ Coordinator::Intake Coordinator::receive_state(const StateReport& m, double now,
   // A robot that received a command in the step before this state is being commanded.
   if (m.heard_tick > 0 && m.tick >= m.heard_at && m.tick - m.heard_at <= 1)
     robots_commanded_at_ = std::max(robots_commanded_at_, now);
+  robots_heard_at_ = std::max(robots_heard_at_, now);
   s.have_state = true;
   s.last_seen = now;
   s.received_at = now;

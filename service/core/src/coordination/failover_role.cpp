@@ -123,6 +123,9 @@ FailoverEvent FailoverRole::update(double now) {
   const bool steady = commander_heard_ - stream_since_ >= params_.steady_after;
   const double window = (steady ? 0.75 : static_cast<double>(params_.unheard_ticks)) * params_.period;
   if (now - robots_commanded_ < window) return FailoverEvent::None;
+  // (Lockstep robots speak only when answered, repeating an unanswered state every 0.2 s.)
+  if (now - robots_heard_ > std::max(params_.heard_robots_within * params_.period, params_.takeover_after))
+    return FailoverEvent::None;
   std::string last;
   for (const auto& [name, p] : peers_)
     if (p.commanding && (last.empty() || p.at > peers_.at(last).at)) last = name;

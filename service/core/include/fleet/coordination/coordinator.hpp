@@ -223,6 +223,8 @@ class Coordinator {
   /// When (the clock of receive_state) an accepted state last said its robot received a
   /// command in the step before it: someone commanded the robots then.
   double robots_commanded_at() const { return robots_commanded_at_; }
+  /// When (the clock of receive_state) this coordinator last accepted any robot's state.
+  double robots_heard_at() const { return robots_heard_at_; }
   /// A sample for agent `id` refused by the caller (e.g. a writer outside its partition):
   /// kept as its status reason, logged at most once a second. False when `id` is not served.
   bool refuse(const std::string& id, const std::string& why, double now);
@@ -343,6 +345,7 @@ class Coordinator {
   std::uint64_t latest_tick_ = 0;  ///< the last tick computed
   std::uint32_t term_ = 0, robots_term_ = 0;
   double robots_commanded_at_ = -1e18;
+  double robots_heard_at_ = -1e18;
   bool sending_ = true, was_sending_ = true;
   std::uint64_t commander_tick_ = 0;  ///< lockstep: the ticks before this one the commander has run
   std::pair<std::uint64_t, std::uint64_t> deferral_since_log_{0, 0};  ///< components, robot-ticks

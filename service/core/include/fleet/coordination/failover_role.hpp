@@ -40,6 +40,9 @@ struct FailoverParams {
   /// may have reported a command in before a takeover after any other silence.
   double steady_after = 1.0;
   std::uint64_t unheard_ticks = 10;
+  /// update(): periods within which a robot's state must have been received (any robot;
+  /// at least takeover_after).
+  double heard_robots_within = 2.0;
   double period = 0.05;  ///< the control period, s (the scenario's)
 };
 
@@ -58,6 +61,12 @@ class FailoverRole {
   /// When (s) this daemon last received a robot's state saying the robot received a
   /// command in the step before it (Coordinator::robots_commanded_at).
   void robots_commanded(double at) { robots_commanded_ = std::max(robots_commanded_, at); }
+  /// When (s) this daemon last received any robot's state (Coordinator::robots_heard_at).
+  /// A standby that has heard no robot for `heard_robots_within` does not take over: no
+  /// state says whether someone commands them (a daemon just resumed from a stop as long
+  /// as the participant lease hears neither its peer nor the robots until rediscovery),
+  /// and it could only command them from stale states.
+  void robots_heard(double at) { robots_heard_ = std::max(robots_heard_, at); }
   /// This daemon could hear nothing for `seconds` until `now` (its process was stopped or
   /// not scheduled: CoordinatorNode measures its loop's wall time that was not its CPU
   /// time). That is no silence of the commander's: it is not counted, and after it the
@@ -128,6 +137,7 @@ class FailoverRole {
   std::uint32_t term_;
   std::uint32_t robots_term_ = 0;
   double robots_commanded_ = -1e18;
+  double robots_heard_ = -1e18;
   std::map<std::string, Peer> peers_;
   double started_ = -1.0;
   double commander_heard_ = -1e18;  ///< s a commander was last heard (or this one stepped down)
