@@ -357,20 +357,25 @@ TEST(ChaosBudget, ACrowdTheFilterBudgetLeavesUnsolvedKeepsItsPlansNeverOverlapsA
 }
 
 /// doorway:8 with a standby daemon; the fault hits the primary at 5 s (none: no fault).
-ChaosResult run_with_standby(const std::string& level, std::uint64_t seed, bool stop_instead_of_kill,
-                             double restart = -1.0, bool fault = true) {
-  const Scenario s = make_mini_game(MiniGame::Doorway, 8);
+/// doorway:8 with a standby, under a fault level, for twice the scenario's time limit.
+ChaosOptions standby_options(const std::string& level, std::uint64_t seed) {
   ChaosOptions o;
   o.faults = fault_level(level);
   o.seed = seed;
-  o.time_limit = 2.0 * s.run.time_limit;
+  o.time_limit = 2.0 * make_mini_game(MiniGame::Doorway, 8).run.time_limit;
+  o.standby = true;
+  return o;
+}
+
+ChaosResult run_with_standby(const std::string& level, std::uint64_t seed, bool stop_instead_of_kill,
+                             double restart = -1.0, bool fault = true) {
+  ChaosOptions o = standby_options(level, seed);
   // The pair check holds one daemon's futures against each other; after handovers under
   // the envelope's loss the commander may hold a robot's older report than the daemon
   // that certified a plan near it had (a future that one had already ruled out), so it
   // is checked where command changes hands once. The robots' own states (collisions,
   // and each on a future the commander holds) are checked everywhere.
   o.check_pairs = seed == 1 && level != "envelope";
-  o.standby = true;
   if (!fault) {
   } else if (stop_instead_of_kill) {
     o.primary_stops = {{5.0, 2.0}};
@@ -378,7 +383,7 @@ ChaosResult run_with_standby(const std::string& level, std::uint64_t seed, bool 
     o.faults.crashes.daemon_crash_at = {5.0};
     o.faults.crashes.daemon_restart = restart;
   }
-  return run_chaos(s, o);
+  return run_chaos(make_mini_game(MiniGame::Doorway, 8), o);
 }
 
 /// Safe and live whatever happened; within the envelope's stalls (up to 1 s) a stalled
@@ -450,11 +455,36 @@ TEST(ChaosStandby, AStoppedPrimaryThatResumesStepsDownAndNoRobotTakesItsPlans) {
       const std::string what = "doorway:8, " + level + ", seed " + std::to_string(seed) + ", primary stopped 2 s";
       expect_safe_takeover(r, level, what);
       if (level != "envelope") {
+        EXPECT_EQ(r.takeovers, 1u) << what << ": the resumed primary took command again";
         EXPECT_EQ(r.step_downs, 1u) << what;
       } else {
         EXPECT_GE(r.step_downs, 1u) << what;
       }
       print_takeover(r, what);
+    }
+}
+
+// The split brain a clean-clone suite run found over DDS (the SIGSTOP test): a primary
+// stopped for as long as the participant lease is dropped by the robots and by its
+// successor, and drops them; resumed, it steps down on what was queued for it, then hears
+// nobody until rediscovery. Counting that silence, it took command again in a newer term
+// from the states it had before the stop, and the robots, hearing it again, took its
+// plans: a4 and a5 came 0.15 m into each other over DDS. Replayed here with the rule
+// that a takeover needs a robot heard (FailoverRole::robots_heard) switched off: the
+// resumed primary takes command again, and the robots are off every future it holds
+// (the certificate void). With the rule, the test above: one takeover, no off future.
+TEST(ChaosStandby, WithoutHearingARobotAResumedPrimaryWouldCommandFromStaleStates) {
+  for (const std::string level : {"none", "loss30"})
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      ChaosOptions o = standby_options(level, seed);
+      o.primary_stops = {{5.0, 2.0}};
+      o.failover.heard_robots_within = 1e9;  // the rule off
+      const ChaosResult r = run_chaos(make_mini_game(MiniGame::Doorway, 8), o);
+      const std::string what = "doorway:8, " + level + ", seed " + std::to_string(seed) +
+                               ", primary stopped 2 s, a takeover without a robot heard";
+      print_takeover(r, what);
+      EXPECT_EQ(r.takeovers, 2u) << what << ": the resumed primary did not take command again";
+      EXPECT_GT(r.off_futures, 0u) << what << ": its plans matched where the robots were";
     }
 }
 
@@ -470,15 +500,10 @@ TEST(ChaosStandby, TheStandbyFollowsTheCommandersPseudoGoalsToTheTakeover) {
   for (const double kill_at : {15.0, 17.0, 20.0})
     for (const std::string level : {"none", "loss30", "envelope"})
       for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-        const Scenario s = make_mini_game(MiniGame::Doorway, 8);
-        ChaosOptions o;
-        o.faults = fault_level(level);
-        o.seed = seed;
-        o.time_limit = 2.0 * s.run.time_limit;
-        o.standby = true;
+        ChaosOptions o = standby_options(level, seed);
         o.faults.crashes.daemon_crash_at = {kill_at};
         o.faults.crashes.daemon_restart = -1.0;
-        const ChaosResult r = run_chaos(s, o);
+        const ChaosResult r = run_chaos(make_mini_game(MiniGame::Doorway, 8), o);
         const std::string what = "doorway:8, " + level + ", seed " + std::to_string(seed) + ", primary killed at " +
                                  std::to_string(kill_at) + " s";
         expect_safe_takeover(r, level, what);

@@ -303,6 +303,7 @@ class ChaosWorld {
   std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue_;
   std::uint64_t order_ = 0;
   Intervals partitions_, peer_outages_;
+  Intervals primary_links_;  ///< when the primary's links to the robots are down: partitions, long stops
   Rng crash_rng_;
   std::vector<Channel> up_, down_;  ///< per agent process, to and from daemon 0
   std::vector<Channel> up2_, down2_;  ///< ... and the standby (daemon 1)
@@ -350,19 +351,25 @@ ChaosWorld::ChaosWorld(const Scenario& s, const ChaosOptions& o)
   // One as long as the participant lease loses the daemons to each other: each drops the
   // other's participant, and they hear each other again only after rediscovery (seen
   // over DDS: 1.5-4 s without the other's diagnostics after a 2 s SIGSTOP).
+  // The robots drop it too, and it them: its links to them are down as long (seen over
+  // DDS: a primary resumed after 2 s heard no robot's state for 0.5 s and more).
+  primary_links_ = partitions_;
   for (const auto& [at, length] : o_.primary_stops) {
     daemons_[0].stalls.spans.push_back({at, at + length});
-    if (length >= kParticipantLease) peer_outages_.spans.push_back({at + kParticipantLease, at + length + kRediscovery});
+    if (length < kParticipantLease) continue;
+    peer_outages_.spans.push_back({at + kParticipantLease, at + length + kRediscovery});
+    primary_links_.spans.push_back(peer_outages_.spans.back());
   }
   std::sort(peer_outages_.spans.begin(), peer_outages_.spans.end());
+  std::sort(primary_links_.spans.begin(), primary_links_.spans.end());
   std::sort(daemons_[0].stalls.spans.begin(), daemons_[0].stalls.spans.end());
   owner_.resize(n);
   last_command_.assign(n, -1.0);
   const std::size_t processes = (n + std::max<std::size_t>(1, o_.agents_per_process) - 1) /
                                 std::max<std::size_t>(1, o_.agents_per_process);
   for (std::size_t j = 0; j < processes; ++j) {
-    up_.emplace_back(f.uplink, &partitions_, derive_seed(o.seed, kUplinkStream + j), horizon_);
-    down_.emplace_back(f.downlink, &partitions_, derive_seed(o.seed, kDownlinkStream + j), horizon_);
+    up_.emplace_back(f.uplink, &primary_links_, derive_seed(o.seed, kUplinkStream + j), horizon_);
+    down_.emplace_back(f.downlink, &primary_links_, derive_seed(o.seed, kDownlinkStream + j), horizon_);
     if (o_.standby) {
       up2_.emplace_back(f.uplink, &partitions_, derive_seed(o.seed, kStandbyUplinkStream + j), horizon_);
       down2_.emplace_back(f.downlink, &partitions_, derive_seed(o.seed, kStandbyDownlinkStream + j), horizon_);

@@ -38,7 +38,9 @@ struct ChaosOptions {
   /// primary; with daemon_restart >= 0 it comes back (as the rule makes it: a standby).
   bool standby = false;
   FailoverParams failover;
-  /// (at, length) s: the primary stopped (SIGSTOP) then resumed (SIGCONT).
+  /// (at, length) s: the primary stopped (SIGSTOP) then resumed (SIGCONT). A stop as
+  /// long as the participant lease (2 s) drops it at the robots and the standby, and
+  /// them at it: its links are down from the lease's end until 2 s after the resume.
   std::vector<std::pair<double, double>> primary_stops;
 };
 
