@@ -31,6 +31,11 @@ pid_t ProcessGroup::spawn(const std::vector<std::string>& argv, const std::strin
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  // A log starts empty in this group (a rerun into the same --out-dir left the last
+  // run's lines, and a verdict read from the log counted both); a process restarted
+  // within the run appends to its predecessor's.
+  const bool first = !log_path.empty() && logs_.insert(log_path).second;
+  const int log_flags = O_WRONLY | O_CREAT | (first ? O_TRUNC : O_APPEND);
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("cannot fork to start " + argv[0]);
@@ -40,7 +45,7 @@ pid_t ProcessGroup::spawn(const std::vector<std::string>& argv, const std::strin
     prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != parent) _exit(127);
     if (!log_path.empty()) {
-      const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+      const int fd = open(log_path.c_str(), log_flags, 0644);
       if (fd >= 0) {
         dup2(fd, STDOUT_FILENO);
         dup2(fd, STDERR_FILENO);

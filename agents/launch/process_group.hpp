@@ -4,6 +4,7 @@
 #include <sys/types.h>
 
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -26,7 +27,8 @@ class ProcessGroup {
   ProcessGroup& operator=(const ProcessGroup&) = delete;
 
   /// Starts argv[0] with the given arguments; output goes to `log_path` when not
-  /// empty. Throws std::runtime_error when it cannot start.
+  /// empty (emptied at its first spawn in this group, appended to by later ones).
+  /// Throws std::runtime_error when it cannot start.
   pid_t spawn(const std::vector<std::string>& argv, const std::string& log_path = {});
   /// Sends `sig`; true when the process was still ours.
   bool signal(pid_t pid, int sig);
@@ -43,6 +45,7 @@ class ProcessGroup {
  private:
   std::vector<pid_t> children_;
   std::map<pid_t, std::string> programs_;  ///< every child spawned: argv[0]'s file name
+  std::set<std::string> logs_;              ///< log files this group has written (later spawns append)
   ChildExit exit_of(pid_t pid) const;     ///< pid and program, nothing known yet of its end
 };
 

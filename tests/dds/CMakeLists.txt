@@ -3,6 +3,11 @@ add_executable(dds_unit_tests id_filter_test.cpp)
 target_link_libraries(dds_unit_tests PRIVATE fleet_dds GTest::gtest_main)
 gtest_discover_tests(dds_unit_tests DISCOVERY_TIMEOUT 60)
 
+# The launcher's child processes and their logs (no DDS).
+add_executable(process_group_tests process_group_test.cpp)
+target_link_libraries(process_group_tests PRIVATE fleet_launch_lib GTest::gtest_main)
+gtest_discover_tests(process_group_tests DISCOVERY_TIMEOUT 60)
+
 # DDS integration tests: real daemon and agent processes, one domain id per test.
 add_executable(dds_integration_tests dds_integration_test.cpp)
 target_link_libraries(dds_integration_tests PRIVATE fleet_launch_lib GTest::gtest_main)
