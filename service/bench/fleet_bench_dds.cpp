@@ -29,6 +29,7 @@
 
 #include <unistd.h>
 
+#include "fleet/metrics/percentile.hpp"
 #include "fleet/dds/convert.hpp"
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dds/profiles.hpp"
@@ -56,12 +57,6 @@ std::string num(double v) {
   os.precision(17);
   os << v;
   return os.str();
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
 }
 
 long proc_kib(pid_t pid, const std::string& key) {

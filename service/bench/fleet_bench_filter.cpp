@@ -18,6 +18,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "fleet/metrics/percentile.hpp"
 #include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/metrics/run_metrics.hpp"
 #include "fleet/metrics/stopwatch.hpp"
@@ -30,13 +31,6 @@ namespace {
 
 using namespace fleet;
 using nlohmann::json;
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
-  return v[k];
-}
 
 double maximum(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 
