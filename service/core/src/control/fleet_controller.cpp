@@ -29,6 +29,15 @@ ControllerKind parse_controller(const std::string& name) {
 }
 
 namespace {
+
+/// An octagon circumscribing a disc of radius r at p (planning around an agent).
+Polygon disc_octagon(const Vec2& p, double r) {
+  const double R = r / std::cos(M_PI / 8.0);
+  std::vector<Vec2> v;
+  for (int k = 0; k < 8; ++k) v.push_back(p + R * Vec2(std::cos((k + 0.5) * M_PI / 4.0), std::sin((k + 0.5) * M_PI / 4.0)));
+  return Polygon(std::move(v));
+}
+
 // Random streams per agent index: initial plan, perturbation draws, replans.
 constexpr std::uint64_t kPlanStream = 0;
 constexpr std::uint64_t kPerturbStream = 1ULL << 32;
@@ -76,8 +85,9 @@ FleetController::FleetController(const WorldSpec& world, const ControllerParams&
     : world_(world), params_(params), options_(options), walls_(world.wall_map()) {
   options_.nominal.control_period = params.dt;
   planning_walls_ = std::make_unique<WallMap>(world.wall_map());
-  planner_ = std::make_unique<NominalPlanner>(*planning_walls_, world_.bounds,
-                                              PlannerOptions{params.planner_margin, params.planner_time_limit});
+  PlannerOptions planner{params.planner_margin, params.planner_time_limit};
+  planner.tries = options_.planner_tries;
+  planner_ = std::make_unique<NominalPlanner>(*planning_walls_, world_.bounds, planner);
   SafetyFilterParams fp;
   fp.barrier.gamma = params.barrier_gain;
   fp.barrier.dt = params.dt;
@@ -177,6 +187,21 @@ void FleetController::plan_to_goal(Agent& a, const Vec2& from) {
   a.mode = AgentMode::Navigating;
 }
 
+PlanResult FleetController::plan_goal_around(std::size_t i, const Vec2& position, const Vec2& goal,
+                                             const std::vector<std::pair<Vec2, double>>& discs) const {
+  std::vector<Polygon> shapes;
+  for (const WallSpec& w : world_.walls) shapes.push_back(w.shape);
+  for (const auto& [p, r] : discs)
+    if (is_finite(p) && std::isfinite(r) && r > 0.0) shapes.push_back(disc_octagon(p, r));
+  const WallMap walls(std::move(shapes));
+  PlannerOptions o{params_.planner_margin, params_.planner_time_limit};
+  o.tries = options_.planner_tries;
+  o.max_iterations = PlannerOptions{}.max_iterations / 10;  // a way past them, or none: the agent keeps its path
+  const Agent& a = agents_.at(i);
+  return NominalPlanner(walls, world_.bounds, o)
+      .plan(position, goal, a.spec.radius, derive_seed(options_.seed, kReplanStream + 65536ULL * a.index + a.replans));
+}
+
 void FleetController::replan_around_obstacles(const std::vector<AgentState>& states) {
   std::vector<std::pair<std::size_t, Vec2>> now;
   // An obstacle whose position is not finite cannot be planned around (its octagon
@@ -188,19 +213,14 @@ void FleetController::replan_around_obstacles(const std::vector<AgentState>& sta
   planned_obstacles_ = now;
   std::vector<Polygon> shapes;
   for (const WallSpec& w : world_.walls) shapes.push_back(w.shape);
-  for (const auto& [i, p] : now) {
-    // An octagon circumscribing the dead agent's disc.
-    const double r = agents_[i].spec.radius / std::cos(M_PI / 8.0);
-    std::vector<Vec2> v;
-    for (int k = 0; k < 8; ++k) v.push_back(p + r * Vec2(std::cos((k + 0.5) * M_PI / 4.0), std::sin((k + 0.5) * M_PI / 4.0)));
-    shapes.push_back(Polygon(std::move(v)));
-  }
+  for (const auto& [i, p] : now) shapes.push_back(disc_octagon(p, agents_[i].spec.radius));
   planning_walls_ = std::make_unique<WallMap>(std::move(shapes));
   // A tenth of the first plan's budget: a stale robot in a doorway blocks every path,
   // and each agent's search would run to the end of its budget at every change of the
   // obstacles (an agent whose detour is not found keeps its path; the robot that
   // blocked it is usually heard again soon).
   PlannerOptions around{params_.planner_margin, params_.planner_time_limit};
+  around.tries = options_.planner_tries;
   if (!now.empty()) around.max_iterations = PlannerOptions{}.max_iterations / 10;
   planner_ = std::make_unique<NominalPlanner>(*planning_walls_, world_.bounds, around);
   for (Agent& a : agents_)

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "fleet/geometry/segment.hpp"
+#include "fleet/random/derive_seed.hpp"
 
 namespace fleet {
 
@@ -31,6 +32,12 @@ const char* to_string(PlanStatus s) {
 }
 
 namespace {
+
+double path_length(const std::vector<Vec2>& path) {
+  double l = 0.0;
+  for (std::size_t k = 1; k < path.size(); ++k) l += (path[k] - path[k - 1]).norm();
+  return l;
+}
 
 // OMPL seeds every RNG it creates from one process-wide generator, so a
 // reproducible plan needs that generator reseeded and no concurrent planning.
@@ -150,6 +157,49 @@ std::vector<Vec2> NominalPlanner::shorten(const std::vector<Vec2>& path, double 
   return line_of_sight(out, clear);
 }
 
+std::vector<Vec2> NominalPlanner::rrt_connect(const Vec2& start, const Vec2& goal, double inflation,
+                                             std::uint64_t seed, std::uint64_t& iterations, bool& timed_out) const {
+  std::vector<Vec2> raw;
+  {
+    std::lock_guard<std::mutex> lock(ompl_mutex());
+    const auto level = ompl::msg::getLogLevel();
+    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);  // reseeding logs a spurious error
+    ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed % 4294967291ULL) + 1U);
+
+    auto space = std::make_shared<ob::RealVectorStateSpace>(2);
+    ob::RealVectorBounds b(2);
+    b.setLow(0, bounds_.min.x());
+    b.setLow(1, bounds_.min.y());
+    b.setHigh(0, bounds_.max.x());
+    b.setHigh(1, bounds_.max.y());
+    space->setBounds(b);
+    og::SimpleSetup ss(space);
+    const auto si = ss.getSpaceInformation();
+    ss.setStateValidityChecker(
+        [this, inflation](const ob::State* s) { return clearance(to_vec(s), inflation) >= inflation; });
+    si->setMotionValidator(std::make_shared<SegmentValidator>(si, *this, inflation));
+    ss.setPlanner(std::make_shared<og::RRTConnect>(si));
+    ob::ScopedState<> s(space), g(space);
+    s[0] = start.x();
+    s[1] = start.y();
+    g[0] = goal.x();
+    g[1] = goal.y();
+    ss.setStartAndGoalStates(s, g);
+    // Deterministic first: RRT-Connect asks once per iteration.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.time_limit);
+    ss.solve(ob::PlannerTerminationCondition([&] {
+      if (++iterations > options_.max_iterations) return true;
+      timed_out = std::chrono::steady_clock::now() > deadline;
+      return timed_out;
+    }));
+    const bool found = ss.haveExactSolutionPath();
+    if (found)
+      for (const ob::State* st : ss.getSolutionPath().getStates()) raw.push_back(to_vec(st));
+    ompl::msg::setLogLevel(level);
+  }
+  return raw;
+}
+
 PlanResult NominalPlanner::plan(const Vec2& start, const Vec2& goal, double radius,
                                 std::uint64_t seed) const {
   const auto t0 = std::chrono::steady_clock::now();
@@ -187,45 +237,24 @@ PlanResult NominalPlanner::plan(const Vec2& start, const Vec2& goal, double radi
 
   result.used_sampling = true;
   const double inflation = result.inflation;
-  std::vector<Vec2> raw;
   std::uint64_t iterations = 0;
   bool timed_out = false;
-  {
-    std::lock_guard<std::mutex> lock(ompl_mutex());
-    const auto level = ompl::msg::getLogLevel();
-    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);  // reseeding logs a spurious error
-    ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed % 4294967291ULL) + 1U);
-
-    auto space = std::make_shared<ob::RealVectorStateSpace>(2);
-    ob::RealVectorBounds b(2);
-    b.setLow(0, bounds_.min.x());
-    b.setLow(1, bounds_.min.y());
-    b.setHigh(0, bounds_.max.x());
-    b.setHigh(1, bounds_.max.y());
-    space->setBounds(b);
-    og::SimpleSetup ss(space);
-    const auto si = ss.getSpaceInformation();
-    ss.setStateValidityChecker(
-        [this, inflation](const ob::State* s) { return clearance(to_vec(s), inflation) >= inflation; });
-    si->setMotionValidator(std::make_shared<SegmentValidator>(si, *this, inflation));
-    ss.setPlanner(std::make_shared<og::RRTConnect>(si));
-    ob::ScopedState<> s(space), g(space);
-    s[0] = start.x();
-    s[1] = start.y();
-    g[0] = goal.x();
-    g[1] = goal.y();
-    ss.setStartAndGoalStates(s, g);
-    // Deterministic first: RRT-Connect asks once per iteration.
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.time_limit);
-    ss.solve(ob::PlannerTerminationCondition([&] {
-      if (++iterations > options_.max_iterations) return true;
-      timed_out = std::chrono::steady_clock::now() > deadline;
-      return timed_out;
-    }));
-    const bool found = ss.haveExactSolutionPath();
-    if (found)
-      for (const ob::State* st : ss.getSolutionPath().getStates()) raw.push_back(to_vec(st));
-    ompl::msg::setLogLevel(level);
+  std::vector<Vec2> raw = rrt_connect(start, goal, inflation, seed, iterations, timed_out);
+  if (raw.size() >= 2 && options_.tries > 1) {
+    // RRT-Connect finds a way, not the short way: round the wrong side of a shelf row,
+    // and line of sight cannot undo that. Further tries with their own seeds, keeping
+    // the shortest after shortening.
+    std::vector<Vec2> best = shorten(raw, inflation);
+    for (std::uint32_t k = 1; k < options_.tries; ++k) {
+      std::uint64_t it = 0;
+      bool late = false;
+      const std::vector<Vec2> again = rrt_connect(start, goal, inflation, derive_seed(seed, k), it, late);
+      if (again.size() < 2) continue;
+      std::vector<Vec2> shorter = shorten(again, inflation);
+      if (path_length(shorter) < path_length(best)) best = std::move(shorter);
+    }
+    result.waypoints = std::move(best);
+    return finish(PlanStatus::Ok, {});
   }
   if (raw.size() < 2) {
     std::ostringstream os;

@@ -44,6 +44,9 @@ struct FleetControllerOptions {
   /// budget; the real-time daemon sets one, SafetyFilterParams::time_budget_s).
   double filter_budget_s = 0.0;
   SolveClock filter_clock = nullptr;  ///< the budget's clock (steady clock when null)
+  /// RRT-Connect runs per sampled path, the shortest kept (PlannerOptions::tries; 1 in
+  /// the paper's games; lifelong warehouses ask for more).
+  std::uint32_t planner_tries = 1;
 };
 
 /// What the controller decided for one agent this tick.
@@ -82,6 +85,10 @@ class FleetController {
   /// same as set_goal when nothing else was planned for it in between).
   PlanResult plan_goal(std::size_t i, const Vec2& position, const Vec2& goal) const;
   void take_goal(std::size_t i, const Vec2& goal, const PlanResult& plan);
+  /// plan_goal around these discs (centre, radius; m) as well as the walls, for this one
+  /// query: a way past robots parked in it (a tenth of the planner's iterations).
+  PlanResult plan_goal_around(std::size_t i, const Vec2& position, const Vec2& goal,
+                              const std::vector<std::pair<Vec2, double>>& discs) const;
   /// A dead agent stays in the world as a static obstacle: no share of braking in
   /// the barrier rows, and, with `plan_around`, the others' nominal paths are
   /// replanned around it. An agent that has not shown up yet is an obstacle for the

@@ -18,6 +18,10 @@ struct PlannerOptions {
   /// unreachable goal's answer depend on the CPU; a real-time run replans around stale
   /// agents, and the fault simulator must replay bit for bit).
   std::uint64_t max_iterations = 200000;
+  /// RRT-Connect runs per sampled query (each with its own seed and iteration budget),
+  /// the shortest path after shortening kept: more finds the short way round a row of
+  /// shelves more often, at that many times the planning cost. 1: the paper's setting.
+  std::uint32_t tries = 1;
 };
 
 enum class PlanStatus { Ok, StartInvalid, GoalInvalid, Unreachable };
@@ -53,6 +57,9 @@ class NominalPlanner {
 
  private:
   std::vector<Vec2> shorten(const std::vector<Vec2>& path, double inflation) const;
+  /// One RRT-Connect query: the raw path, empty when none was found in the budget.
+  std::vector<Vec2> rrt_connect(const Vec2& start, const Vec2& goal, double inflation, std::uint64_t seed,
+                                std::uint64_t& iterations, bool& timed_out) const;
 
   const WallMap& walls_;
   Aabb bounds_;
