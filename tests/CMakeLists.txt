@@ -19,6 +19,7 @@ add_executable(core_tests
   core/barrier_constraints_test.cpp
   core/safety_filter_test.cpp
   core/simulator_test.cpp
+  core/lifelong_test.cpp
   core/orca_test.cpp
   core/nh_ttc_test.cpp
   core/mini_games_test.cpp

@@ -46,6 +46,9 @@ add_library(fleet_core STATIC
   src/sim/simulator.cpp
   src/sim/experiment.cpp
   src/sim/avoidance_factory.cpp
+  src/lifelong/dispatcher.cpp
+  src/lifelong/task_validation.cpp
+  src/lifelong/lifelong_run.cpp
   src/metrics/measured_safety.cpp
   src/metrics/run_metrics.cpp
   src/report/trajectory_csv.cpp
