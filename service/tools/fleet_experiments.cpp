@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "fleet/runtime/allocator_setup.hpp"
+#include "fleet/lifelong/lifelong_run.hpp"
 #include "fleet/report/line_plot.hpp"
 #include "fleet/report/markdown_sections.hpp"
 #include "fleet/scenario/mini_games.hpp"
@@ -45,6 +46,10 @@ struct Settings {
   int seeds = 10;
   int jobs = 2;
   QpSolverKind qp_solver = QpSolverKind::Auto;  ///< SBC and SPGP's safety-filter QP
+  // The lifelong warehouses: fleet sizes, loads (tasks per robot per s), simulated minutes.
+  std::vector<std::size_t> lifelong_sizes{25, 50, 100, 200};
+  std::vector<double> lifelong_loads{0.0025, 0.005, 0.01, 0.02};
+  double lifelong_minutes = 10.0;
 };
 
 /// The paper's Table I (../shared/REFERENCE.md): SR %, avg dV, path deviation.
@@ -308,19 +313,103 @@ std::string scalability(const Settings& st, const std::string& figures, json& ra
   return o.str();
 }
 
+/// Issue 23: lifelong warehouses (run_lifelong), fleet size x load x method, one seed
+/// each (a run of minutes averages over hundreds of tasks). Load is tasks per robot per
+/// simulated second, so that each column asks every fleet for the same work per robot.
+std::string lifelong(const Settings& st, const std::string& figures, json& raw) {
+  const std::vector<std::size_t>& sizes = st.lifelong_sizes;
+  const std::vector<double>& loads = st.lifelong_loads;
+  const std::vector<std::string> methods{"spgp", "orca"};
+  const double minutes = st.lifelong_minutes;
+  struct Cell {
+    std::size_t n;
+    double load;
+    std::string method;
+  };
+  std::vector<Cell> cells;
+  std::vector<Job> jobs;
+  const QpSolverKind qp_solver = st.qp_solver;
+  for (const std::string& m : methods)
+    for (const std::size_t n : sizes)
+      for (const double load : loads) {
+        cells.push_back({n, load, m});
+        jobs.push_back([n, load, m, qp_solver, minutes] {
+          LifelongOptions o;
+          o.controller.controller = parse_controller(m);
+          o.controller.qp_solver = qp_solver;
+          o.duration_s = 60.0 * minutes;
+          o.arrival_rate = load * static_cast<double>(n);
+          return lifelong_to_json(m, n, o.arrival_rate, 1, run_lifelong(make_lifelong_warehouse(n, 1), o)).dump();
+        });
+      }
+  const auto out = run_jobs(jobs, st.jobs, [&](std::size_t done, std::size_t total) {
+    std::fprintf(stderr, "\rlifelong: %zu/%zu runs", done, total);
+    if (done == total) std::fprintf(stderr, "\n");
+  });
+  std::vector<json> runs;
+  for (const std::string& o : out) runs.push_back(json::parse(o));
+  for (const json& j : runs) raw["lifelong"].push_back(j);
+  std::ostringstream o;
+  o << "Generated warehouses (`fleet_sim lifelong`, seed 1), " << fmt("%g", minutes)
+    << " simulated minutes each; tasks arrive as a Poisson stream at `load` tasks per robot per second (a pick, "
+       "then a station, 2 s dwell at each). Throughput: tasks completed per hour; latency from arrival to the end "
+       "of the last dwell, over the completed tasks; open: queued or under way at the end (a growing backlog is "
+       "a fleet past saturation); stalled: the longest any robot with somewhere to go did not come 0.1 m nearer. "
+       "SBC/SPGP safety-filter QP solver: "
+    << to_string(st.qp_solver) << ".\n\n"
+    << "| robots | load (/robot/s) | method | tasks/h | open | latency median / p95 / max (s) | idle (%) | "
+       "perturbations/h | collisions | stalled (s) | filter CPU p99 (ms) |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  LinePlot throughput{"Lifelong warehouse: throughput against fleet size", "robots", "tasks completed per hour", {}};
+  LinePlot latency{"Lifelong warehouse: SPGP task latency against load", "load (tasks per robot per hour)",
+                   "median latency (s)", {}};
+  std::map<std::string, PlotSeries> t_series, l_series;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const json& j = runs[k];
+    const Cell& c = cells[k];
+    o << "| " << c.n << " | " << fmt("%g", c.load) << " | " << c.method << " | "
+      << fmt("%.0f", j["throughput_per_hour"].get<double>()) << " | " << j["tasks_open"].get<std::uint64_t>() << " | "
+      << fmt("%.0f", j["latency_median_s"].get<double>()) << " / " << fmt("%.0f", j["latency_p95_s"].get<double>())
+      << " / " << fmt("%.0f", j["latency_max_s"].get<double>()) << " | "
+      << fmt("%.0f", 100.0 * j["idle_share"].get<double>()) << " | "
+      << fmt("%.0f", 3600.0 * j["perturbations"].get<double>() / j["simulated_s"].get<double>()) << " | "
+      << j["collisions"].get<std::uint64_t>() + j["wall_collisions"].get<std::uint64_t>() << " | "
+      << fmt("%.0f", j["longest_without_progress_s"].get<double>()) << " | "
+      << fmt("%.3f", j["filter_ms_p99"].get<double>()) << " |\n";
+    const std::string t_name = c.method + ", load " + fmt("%g", c.load);
+    PlotSeries& t = t_series.try_emplace(t_name, PlotSeries{t_name, {}, {}, {}}).first->second;
+    t.x.push_back(static_cast<double>(c.n));
+    t.y.push_back(j["throughput_per_hour"].get<double>());
+    if (c.method == "spgp" && j["latency_median_s"].get<double>() >= 0.0) {
+      const std::string l_name = std::to_string(c.n) + " robots";
+      PlotSeries& l = l_series.try_emplace(l_name, PlotSeries{l_name, {}, {}, {}}).first->second;
+      l.x.push_back(3600.0 * c.load);
+      l.y.push_back(j["latency_median_s"].get<double>());
+    }
+  }
+  for (const std::string& m : methods)
+    for (const double load : loads) throughput.series.push_back(t_series.at(m + ", load " + fmt("%g", load)));
+  for (const std::size_t n : sizes)
+    if (l_series.count(std::to_string(n) + " robots")) latency.series.push_back(l_series.at(std::to_string(n) + " robots"));
+  write_file(figures + "/lifelong_throughput.svg", render_line_plot(throughput));
+  write_file(figures + "/lifelong_latency.svg", render_line_plot(latency));
+  o << "\n![throughput](figures/lifelong_throughput.svg)\n![latency](figures/lifelong_latency.svg)\n";
+  return o.str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) try {
   fleet::configure_allocator();
-  CLI::App app{"The paper's experiments: Table I, the delta sweep and the scalability search"};
+  CLI::App app{"The paper's experiments: Table I, the delta sweep and the scalability search; lifelong warehouses"};
   Settings st;
   std::string doc = "docs/results.md", figures = "docs/figures", json_out;
-  std::vector<std::string> parts{"table1", "delta_sweep", "scalability"};
+  std::vector<std::string> parts{"table1", "delta_sweep", "scalability", "lifelong"};
   app.add_option("--doc", doc, "Markdown document whose generated regions are replaced");
   app.add_option("--figures", figures, "Directory for the SVG plots");
   app.add_option("--json", json_out, "Also write every run's metrics to this file");
   app.add_option("--only", parts, "Experiments to run")->delimiter(',')
-      ->check(CLI::IsMember({"table1", "delta_sweep", "scalability"}));
+      ->check(CLI::IsMember({"table1", "delta_sweep", "scalability", "lifelong"}));
   app.add_option("--scenarios-dir", st.scenarios_dir, "Where the 2-agent mini-game YAML files are");
   app.add_option("--games", st.games, "Mini-games")->delimiter(',')
       ->check(CLI::IsMember({"doorway", "intersection", "hallway", "l_corner"}));
@@ -334,6 +423,12 @@ int main(int argc, char** argv) try {
   app.add_option("--max-agents", st.max_agents, "Largest N the scalability search tries")
       ->check(CLI::Range(1, 1000));
   app.add_option("--seeds", st.seeds, "Seeds per configuration")->check(CLI::Range(1, 1000));
+  app.add_option("--lifelong-sizes", st.lifelong_sizes, "Lifelong: fleet sizes")->delimiter(',')
+      ->check(CLI::Range(1, 5000));
+  app.add_option("--lifelong-loads", st.lifelong_loads, "Lifelong: tasks per robot per simulated s")
+      ->delimiter(',')->check(CLI::Range(0.0, 10.0));
+  app.add_option("--lifelong-minutes", st.lifelong_minutes, "Lifelong: simulated minutes per run")
+      ->check(CLI::Range(0.05, 1440.0));
   app.add_option("--jobs", st.jobs, "Worker processes")->check(CLI::Range(1, 256));
   std::string qp_solver = "auto";
   app.add_option("--qp-solver", qp_solver, "SBC/SPGP safety-filter QP: auto or ipopt (every component)")
@@ -354,6 +449,7 @@ int main(int argc, char** argv) try {
       if (part == "table1") body = table_one(st, raw);
       if (part == "delta_sweep") body = delta_sweep(st, figures, raw);
       if (part == "scalability") body = scalability(st, figures, raw);
+      if (part == "lifelong") body = lifelong(st, figures, raw);
       text = replace_generated_section(text, part, body);
       // After each part, so that a later failure keeps the earlier results.
       write_file(doc, text);

@@ -3,6 +3,8 @@
 //       writes DIR/<scenario>_<controller>_s<seed>.{csv,json,svg}, prints metrics
 //   fleet_sim batch SCENARIO... [--controllers sbc,spgp,...] [--json FILE] [--seeds 10] [--markdown]
 //       many scenarios x controllers x seeds; progress on stderr, summary table
+//   fleet_sim lifelong [--agents 50] [--minutes 10] [--rate 0.1] [--controller spgp|orca] [--seed N] [--json FILE]
+//       a generated warehouse whose tasks keep arriving (lifelong_run.hpp); throughput, latency, verdict
 // Exit codes (tool_exit.hpp), as fleet_launch's: 0 the run succeeded (batch: every
 // run was made, whatever its outcome; the table reports failures); 1 a scenario
 // refused or an output not written; 2 bad command line; 3 the run failed (an agent
@@ -15,6 +17,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "fleet/lifelong/lifelong_run.hpp"
 #include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/report/svg_picture.hpp"
 #include "fleet/report/trajectory_csv.hpp"
@@ -48,6 +51,56 @@ void print_metrics(const std::string& label, const RunMetrics& m) {
                 "refused), largest %d agents\n",
                 m.qp_solver.c_str(), m.qp_solves, m.fast_solves, m.ipopt_components, m.ipopt_calls,
                 m.fast_rejected, m.largest_component);
+}
+
+int lifelong(std::size_t agents, double minutes, double rate, const std::string& controller,
+             const std::string& qp_solver, std::uint64_t seed, const std::string& json_out) {
+  const LifelongWorld w = make_lifelong_warehouse(agents, seed);
+  LifelongOptions o;
+  o.controller.controller = parse_controller(controller);
+  o.controller.qp_solver = parse_qp_solver(qp_solver);
+  o.controller.seed = seed;
+  o.duration_s = 60.0 * minutes;
+  o.arrival_rate = rate;
+  o.task_seed = seed;
+  std::printf("%s: %zu robots, %zu picks, %zu stations, %.0f m x %.0f m; %.3g tasks/s for %.1f min, %s\n",
+              w.scenario.name.c_str(), agents, w.picks.size(), w.stations.size(),
+              w.scenario.world.bounds.size().x(), w.scenario.world.bounds.size().y(), rate, minutes,
+              controller.c_str());
+  const LifelongResult r = run_lifelong(w, o);
+  std::printf("  tasks               %llu arrived, %llu completed, %llu open at the end, %llu refused, %llu abandoned\n",
+              static_cast<unsigned long long>(r.tasks_arrived), static_cast<unsigned long long>(r.tasks_completed),
+              static_cast<unsigned long long>(r.tasks_open), static_cast<unsigned long long>(r.tasks_refused),
+              static_cast<unsigned long long>(r.tasks_abandoned));
+  std::printf("  throughput          %.1f tasks per hour\n", r.throughput_per_hour);
+  std::printf("  latency             median %.1f s, p95 %.1f s, max %.1f s (acceptance to done); wait median %.1f s\n",
+              r.latency_median, r.latency_p95, r.latency_max, r.wait_median);
+  std::printf("  robots idle         %.1f %% of robot-time\n", 100.0 * r.idle_share);
+  std::printf("  deadlocks %llu, perturbations %llu (%.1f per hour)\n", static_cast<unsigned long long>(r.deadlocks),
+              static_cast<unsigned long long>(r.perturbations),
+              3600.0 * static_cast<double>(r.perturbations) / r.simulated_s);
+  std::printf("  collisions          %llu between robots, %llu with walls; min separation %.4f m, min wall "
+              "clearance %.4f m\n",
+              static_cast<unsigned long long>(r.collisions), static_cast<unsigned long long>(r.wall_collisions),
+              r.min_separation, r.min_wall_clearance);
+  std::printf("  without progress    longest %.1f s (%s); %zu reports over %.0f s; %llu new plans after %.0f s\n",
+              r.longest_without_progress_s, r.longest_without_progress.c_str(), r.stalls.size(), o.stall_report_s,
+              static_cast<unsigned long long>(r.stall_replans), o.replan_after_s);
+  std::printf("  cost per tick       filter CPU median %.3f ms, p99 %.3f, max %.3f; whole tick median %.3f, p99 %.3f; "
+              "largest component %d\n",
+              r.filter_ms_median, r.filter_ms_p99, r.filter_ms_max, r.tick_ms_median, r.tick_ms_p99,
+              r.largest_component);
+  std::printf("  wall time           %.1f s for %.1f simulated s (%.2fx real time)\n", r.wall_s, r.simulated_s,
+              r.simulated_s / r.wall_s);
+  if (!json_out.empty()) {
+    std::ofstream out(json_out);
+    out << lifelong_to_json(controller, agents, rate, seed, r).dump(2) << "\n";
+    if (!out) {
+      std::cerr << "cannot write " << json_out << "\n";
+      return tools::kExitInvalidInput;
+    }
+  }
+  return r.collisions == 0 && r.wall_collisions == 0 ? 0 : tools::kExitRunFailed;
 }
 
 Scenario load_or_exit(const std::string& file) {
@@ -201,10 +254,23 @@ int main(int argc, char** argv) try {
   batch_cmd->add_option("--json", json_out, "Write every run's metrics to this file");
   qp_solver_option(batch_cmd);
 
+  std::size_t lifelong_agents = 50;
+  double minutes = 10.0, rate = 0.1;
+  auto* lifelong_cmd = app.add_subcommand("lifelong", "A warehouse whose tasks keep arriving: throughput and verdict");
+  lifelong_cmd->add_option("--agents", lifelong_agents, "Robots")->check(CLI::Range(1, 5000));
+  lifelong_cmd->add_option("--minutes", minutes, "Simulated minutes")->check(CLI::Range(0.05, 1440.0));
+  lifelong_cmd->add_option("--rate", rate, "Tasks per simulated second (Poisson)")->check(CLI::Range(0.0, 1000.0));
+  lifelong_cmd->add_option("--controller", controller, "spgp, sbc, orca, nhttc or spgp_yield")
+      ->check(CLI::IsMember({"sbc", "spgp", "orca", "nhttc", "spgp_yield"}));
+  lifelong_cmd->add_option("--seed", seed, "The warehouse's, the tasks' and the controller's seed");
+  lifelong_cmd->add_option("--json", json_out, "Write the figures to this file");
+  qp_solver_option(lifelong_cmd);
+
   app.footer("Exit codes: 0 ok; 1 a scenario refused or an output not written; 2 bad command line; "
-             "3 the run failed (not every agent at its goal, or a collision; run only); 4 unexpected error.");
+             "3 the run failed (not every agent at its goal, or a collision; run and lifelong); 4 unexpected error.");
   if (const auto rc = fleet::tools::parse_command_line(app, argc, argv)) return *rc;
   if (*run_cmd) return run_one(file, controller, qp_solver, seed, out_dir);
+  if (*lifelong_cmd) return lifelong(lifelong_agents, minutes, rate, controller, qp_solver, seed, json_out);
   return batch(files, controllers, qp_solver, seeds, first_seed, markdown, json_out);
 } catch (...) {
   return fleet::tools::exit_code_of_current_exception("fleet_sim");

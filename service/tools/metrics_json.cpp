@@ -62,4 +62,20 @@ RunMetrics metrics_from_json(const nlohmann::json& j) {
   return m;
 }
 
+nlohmann::json lifelong_to_json(const std::string& controller, std::size_t agents, double rate, std::uint64_t seed,
+                   const LifelongResult& r) {
+  return nlohmann::json{{"world", "lifelong_warehouse"}, {"agents", agents}, {"controller", controller}, {"rate_per_s", rate},
+          {"seed", seed}, {"simulated_s", r.simulated_s}, {"wall_s", r.wall_s}, {"tasks_arrived", r.tasks_arrived},
+          {"tasks_completed", r.tasks_completed}, {"tasks_open", r.tasks_open}, {"tasks_refused", r.tasks_refused},
+          {"tasks_abandoned", r.tasks_abandoned}, {"throughput_per_hour", r.throughput_per_hour},
+          {"latency_median_s", r.latency_median}, {"latency_p95_s", r.latency_p95}, {"latency_max_s", r.latency_max},
+          {"wait_median_s", r.wait_median}, {"idle_share", r.idle_share}, {"deadlocks", r.deadlocks},
+          {"perturbations", r.perturbations}, {"collisions", r.collisions}, {"wall_collisions", r.wall_collisions},
+          {"min_separation_m", r.min_separation}, {"min_wall_clearance_m", r.min_wall_clearance},
+          {"longest_without_progress_s", r.longest_without_progress_s}, {"stall_reports", r.stalls.size()}, {"stall_replans", r.stall_replans},
+          {"filter_ms_median", r.filter_ms_median}, {"filter_ms_p99", r.filter_ms_p99},
+          {"filter_ms_max", r.filter_ms_max}, {"tick_ms_median", r.tick_ms_median}, {"tick_ms_p99", r.tick_ms_p99},
+          {"largest_component", r.largest_component}};
+}
+
 }  // namespace fleet

@@ -1,7 +1,9 @@
 #pragma once
-// RunMetrics as JSON, the record format of fleet_sim --json and fleet_experiments.
+// RunMetrics (and a lifelong run's figures) as JSON, the record format of fleet_sim
+// --json and fleet_experiments.
 #include <nlohmann/json.hpp>
 
+#include "fleet/lifelong/lifelong_run.hpp"
 #include "fleet/metrics/run_metrics.hpp"
 
 namespace fleet {
@@ -11,5 +13,8 @@ nlohmann::json metrics_to_json(const RunMetrics& m);
 /// what a non-finite value was written as); throws nlohmann::json::exception on
 /// a missing or mistyped field.
 RunMetrics metrics_from_json(const nlohmann::json& j);
+/// A lifelong run's figures with what it ran: world, agents, controller, rate (tasks/s), seed.
+nlohmann::json lifelong_to_json(const std::string& controller, std::size_t agents, double rate, std::uint64_t seed,
+                                const LifelongResult& r);
 
 }  // namespace fleet
