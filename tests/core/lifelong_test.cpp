@@ -183,9 +183,9 @@ TEST(LifelongRun, IsDeterministic) {
   EXPECT_EQ(a.longest_without_progress, b.longest_without_progress);
 }
 
-// Three robots sent to one station at once: it is a place one holds at a time, and the
-// others wait for it 2 m away; before, a crowd round a station kept the robot at it
-// from settling (and from leaving) for minutes.
+// Twelve robots sent to one station at once: it is a place one holds at a time, and the
+// others wait for it 2 m away; with stops not held, a crowd round the station keeps the
+// robot at it from settling (and from leaving) for minutes.
 TEST(LifelongRun, RobotsSentToOneStationTakeTurns) {
   const LifelongWorld w = make_lifelong_warehouse(12, 1);
   LifelongOptions o = quick(4.0, 0.0);
@@ -197,6 +197,12 @@ TEST(LifelongRun, RobotsSentToOneStationTakeTurns) {
   EXPECT_EQ(r.tasks_completed, 12u);
   EXPECT_EQ(r.collisions, 0u);
   EXPECT_LT(r.longest_without_progress_s, 60.0) << r.longest_without_progress;
+  o.hold_stops_from = 0.0;  // the crowd it replaced
+  const LifelongResult crowd = run_lifelong(w, o);
+  std::printf("stops not held: %llu of 12 done, longest without progress %.1f s (%s)\n",
+              static_cast<unsigned long long>(crowd.tasks_completed), crowd.longest_without_progress_s,
+              crowd.longest_without_progress.c_str());
+  EXPECT_LT(crowd.tasks_completed, 12u);
 }
 
 TEST(LifelongRun, RefusesAGivenTaskWithAStopInAShelfAndServesTheRest) {
@@ -268,8 +274,9 @@ double length(const std::vector<Vec2>& path) {
 }
 
 // One RRT-Connect try in a warehouse often goes round the far end of a shelf row: from a
-// pick to a station 20 m away by the short way, single tries planned 45-79 m. The
-// shortest of 24 (the lifelong runs' setting) finds the short way on every seed here.
+// pick to a station 19-20 m away by the short way, single tries planned 44.5-61.9 m on 5
+// of 8 seeds. The shortest of 24 (the lifelong runs' setting) finds the short way on every
+// seed here.
 TEST(LifelongWarehouse, TheShortestOfSeveralTriesGoesTheShortWayRoundTheShelves) {
   const LifelongWorld w = make_lifelong_warehouse(200, 1);
   const WallMap walls = w.scenario.world.wall_map();
@@ -282,6 +289,8 @@ TEST(LifelongWarehouse, TheShortestOfSeveralTriesGoesTheShortWayRoundTheShelves)
     const PlanResult a = single.plan(from, to, 0.2, seed), b = shortest.plan(from, to, 0.2, seed);
     ASSERT_TRUE(a.ok() && b.ok());
     long_ways += length(a.waypoints) > 30.0;
+    std::printf("seed %llu: one try %.1f m, the shortest of 24 %.1f m\n", static_cast<unsigned long long>(seed),
+                length(a.waypoints), length(b.waypoints));
     EXPECT_LT(length(b.waypoints), 22.0) << "seed " << seed;
     EXPECT_LE(length(b.waypoints), length(a.waypoints) + 1e-9) << "seed " << seed;
   }

@@ -22,14 +22,13 @@ namespace fleet {
 
 namespace {
 constexpr double kPerimeter = 0.1;  ///< m, the thickness of the walls round the warehouse
-constexpr double kApproach = 2.0;     ///< m from a stop at which a robot takes it, or waits for it
 constexpr double kParkedRange = 3.0;  ///< m: robots at rest this near are planned round after a stall
 constexpr double kParkedSpeed = 0.05; ///< m/s: "at rest"
 constexpr double kHomeClearOfStops = 1.0;  ///< m between a home and any pick or station
 constexpr std::uint64_t kHomeStream = 1ULL << 41;
-/// RRT-Connect tries per path: in a generated warehouse about 7 in 10 single tries go
-/// round the far end of a shelf row (measured: 20 m queries planned 45-79 m long); the
-/// shortest of 24 misses the short way about once in 5000, at about 0.6 ms a try.
+/// RRT-Connect tries per path: in a generated warehouse a single try often goes round
+/// the far end of a shelf row (a 19-20 m trip planned 44.5-61.9 m on 5 of 8 seeds:
+/// LifelongWarehouse.TheShortestOfSeveralTries...); about 0.6 ms a try.
 constexpr std::uint32_t kPlannerTries = 24;
 }  // namespace
 
@@ -188,7 +187,6 @@ class LifelongRun {
     std::string error;
     if (!controller_.set_goal(i, states_[i].position, to, &error)) {
       if (to_stop) {
-        release(i);
         board_.abandon(i, "unreachable from " + ids_[i] + ": " + error, now);
         if (std::getenv("FLEET_LIFELONG_TRACE")) std::fprintf(stderr, "abandoned at %.1f s: %s\n", now, error.c_str());
         ++res_.tasks_abandoned;
@@ -259,10 +257,10 @@ class LifelongRun {
       r.progress_at = now;
     }
     if (!r.travelling) return;
-    // A stop is a place one robot holds at a time, from kApproach metres away: the next
-    // one waits there, out of its way (a crowd round a station kept the robot at it
+    // A stop is a place one robot holds at a time, from hold_stops_from metres away: the
+    // next one waits there, out of its way (a crowd round a station kept the robot at it
     // from ever settling, and from leaving).
-    if (r.to_stop && !held_.count(i) && (states_[i].position - r.target).norm() <= kApproach) {
+    if (r.to_stop && !held_.count(i) && (states_[i].position - r.target).norm() <= o_.hold_stops_from) {
       const auto [at, free] = holder_.emplace(place_of(r.target), i);
       if (free) {
         held_[i] = at->first;
@@ -335,7 +333,8 @@ class LifelongRun {
     positions_.resize(states_.size());
     for (std::size_t i = 0; i < states_.size(); ++i) positions_[i] = states_[i].position;
     grid_.build(positions_, 2.0 * r_max_ + 0.5);
-    std::set<std::pair<std::size_t, std::size_t>> now_overlapping;
+    std::set<std::pair<std::size_t, std::size_t>>& now_overlapping = overlapping_now_;
+    now_overlapping.clear();
     for (std::size_t i = 0; i < states_.size(); ++i) {
       const double ri = w_.scenario.agents[i].radius;
       grid_.query(positions_[i], 2.0 * r_max_ + 0.5, i, near_);
@@ -423,7 +422,7 @@ class LifelongRun {
   NeighbourGrid grid_;
   std::vector<Vec2> positions_;
   std::vector<std::size_t> near_;
-  std::set<std::pair<std::size_t, std::size_t>> overlapping_;
+  std::set<std::pair<std::size_t, std::size_t>> overlapping_, overlapping_now_;  ///< pairs overlapping: last tick, this tick
   std::set<std::size_t> wall_overlapping_;
   std::map<Place, std::size_t> holder_;  ///< place -> the robot driving to it or at it
   std::map<std::size_t, Place> held_;    ///< robot -> the place it holds

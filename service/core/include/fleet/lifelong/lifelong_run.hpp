@@ -40,6 +40,9 @@ struct LifelongOptions {
   /// (straight-line distance) for this long is reported (once per episode).
   double stall_report_s = 60.0;
   double progress_step = 0.1;     ///< m
+  /// m from a stop at which a robot takes it for itself, or waits while another holds it
+  /// (0: stops are not held).
+  double hold_stops_from = 2.0;
   /// Without progress this long (and again after each further such interval), a robot
   /// plans its way anew from where it is (0: never).
   double replan_after_s = 30.0;
