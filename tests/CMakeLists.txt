@@ -32,6 +32,7 @@ add_executable(core_tests
   core/coordinator_budget_test.cpp
   core/pseudo_goal_test.cpp
   core/coordinator_goal_journal_test.cpp
+  core/coordinator_tasks_test.cpp
   core/failover_role_test.cpp
   core/lockstep_standby_test.cpp
 )

@@ -278,6 +278,7 @@ void FleetRun::poll(double seconds) {
     commander_term_ = d.term();
     ++budget_.diagnostics;
     budget_.ticks = d.ticks();
+    daemon_tick_ = std::max(daemon_tick_, d.tick());
     budget_.overruns = d.overruns();
     budget_.on_time_ratio = d.on_time_ratio();
     budget_.max_compute_ms = std::max(budget_.max_compute_ms, d.compute_ms());

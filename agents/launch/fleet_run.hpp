@@ -188,6 +188,10 @@ class FleetRun {
   /// state to receiving the command computed from it, on the agent's clock.
   RunTiming timing() const;
 
+  /// The newest tick the commanding daemon's diagnostics named (0 before any): the
+  /// fleet's clock is this times the control period.
+  std::uint64_t daemon_tick() const { return daemon_tick_; }
+
   /// The recorder's participant. Secured lockstep, start_all() may replace it (a
   /// discovery that stalled): take it after start_all() there.
   dds::FleetParticipant& participant() { return *observer_; }
@@ -201,6 +205,7 @@ class FleetRun {
   dds::Reader<msg::AgentStatus> statuses_;
   dds::Reader<msg::TickDiagnostics> diagnostics_;
   RunTiming budget_;
+  std::uint64_t daemon_tick_ = 0;
   std::vector<double> compute_ms_;  ///< of the diagnostics received
   pid_t daemon_ = -1, standby_ = -1;
   std::string commander_;

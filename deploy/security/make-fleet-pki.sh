@@ -167,20 +167,20 @@ grants() {  # grants NAME
   local name="$1" own=""
   case "$name" in
     daemon|daemon-*)
-      rule publish "fleet/world fleet/agent_status fleet/diagnostics" "-"
+      rule publish "fleet/world fleet/agent_status fleet/diagnostics fleet/task_reply fleet/task_status" "-"
       rule publish "fleet/agent_command" "agent/*"
       # A standby reads the agents' commands (the commander's plans it certifies against).
       rule subscribe "fleet/agent_info fleet/agent_state fleet/agent_command" "agent/*"
       # ... and the other daemons' diagnostics (who commands) and statuses (their goals).
-      rule subscribe "fleet/goal_request fleet/diagnostics fleet/agent_status" "-" ;;
+      rule subscribe "fleet/goal_request fleet/task_request fleet/diagnostics fleet/agent_status" "-" ;;
     agent-*|swarm-*)
       for id in $(cat "$OUT/identities/$name/agent_ids"); do own+=" agent/$id"; done
       rule publish "fleet/agent_info fleet/agent_state" "$own"
       rule subscribe "fleet/agent_command" "$own"
       rule subscribe "fleet/world" "-" ;;
     operator-*)
-      rule publish "fleet/goal_request" "-"
-      rule subscribe "fleet/world fleet/agent_status fleet/diagnostics" "-"
+      rule publish "fleet/goal_request fleet/task_request" "-"
+      rule subscribe "fleet/world fleet/agent_status fleet/diagnostics fleet/task_reply fleet/task_status" "-"
       rule subscribe "fleet/agent_info fleet/agent_state" "agent/*" ;;
   esac
 }

@@ -47,6 +47,7 @@ add_library(fleet_core STATIC
   src/sim/experiment.cpp
   src/sim/avoidance_factory.cpp
   src/lifelong/dispatcher.cpp
+  src/lifelong/task_runner.cpp
   src/lifelong/task_validation.cpp
   src/lifelong/lifelong_run.cpp
   src/metrics/measured_safety.cpp

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "fleet/dds/teardown_guard.hpp"
 #include "fleet_view.hpp"
@@ -14,7 +15,7 @@ namespace fleet::ctl {
 
 enum ExitCode : int {
   kExitOk = 0,
-  kExitRejected = 1,  ///< the daemon rejected the goal
+  kExitRejected = 1,  ///< the daemon rejected the goal or task request
   kExitUsage = 2,     ///< bad usage or input: nothing was sent
   kExitNoAnswer = 3,  ///< no daemon within --wait, or no answer within --timeout
   kExitFailure = 4,   ///< DDS or credentials failure
@@ -23,6 +24,14 @@ enum ExitCode : int {
 struct GoalArgs {
   std::string id, x, y;  ///< as typed: checked before anything is sent
   double timeout = 5.0;  ///< s for the daemon's answer, once it is found
+};
+
+struct TaskAddArgs {
+  std::vector<std::string> stops;  ///< "X,Y" or "X,Y,DWELL", as typed
+  std::string id, agent;           ///< id "": one is made up
+  int priority = 0;
+  bool repeat = false;
+  double timeout = 5.0;
 };
 
 struct WatchArgs {
@@ -34,6 +43,9 @@ struct WatchArgs {
 int run_agents(const CtlOptions& o, bool json, bool all, const std::atomic<bool>& stop);
 int run_goal(const CtlOptions& o, const GoalArgs& g, const std::atomic<bool>& stop);
 int run_watch(const CtlOptions& o, const WatchArgs& w, const std::atomic<bool>& stop);
+int run_task_add(const CtlOptions& o, const TaskAddArgs& a, const std::atomic<bool>& stop);
+int run_task_cancel(const CtlOptions& o, const std::string& id, double timeout, const std::atomic<bool>& stop);
+int run_task_list(const CtlOptions& o, bool json, const std::atomic<bool>& stop);
 int run_world(const CtlOptions& o, bool json, const std::atomic<bool>& stop);
 
 /// Waits for the daemon; on failure says so on stderr (exit kExitNoAnswer).

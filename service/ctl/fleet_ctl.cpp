@@ -1,5 +1,6 @@
 // fleet_ctl: the operator's command line for a running fleet_daemon over DDS: list
-// the agents, send a goal, watch statuses and diagnostics, print the map.
+// the agents, send a goal, add, list and cancel tasks, watch statuses and diagnostics,
+// print the map.
 #include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -18,7 +19,7 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 
 constexpr const char* kFooter =
-    "Exit codes: 0 ok; 1 goal rejected by the daemon; 2 bad usage or input (nothing sent); "
+    "Exit codes: 0 ok; 1 goal or task request rejected by the daemon; 2 bad usage or input (nothing sent); "
     "3 no daemon within --wait, or no answer within --timeout; 4 DDS or credentials failure.\n"
     "Transports come from FASTRTPS_DEFAULT_PROFILES_FILE, as for fleet_daemon "
     "(e.g. deploy/fastdds/local_host.xml).";
@@ -75,6 +76,26 @@ int main(int argc, char** argv) {
   watching->add_option("--count", watch.count, "Exit after N lines (or redraws)");
   watching->add_option("--interval", watch.interval, "Seconds between diagnostics lines")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
+  TaskAddArgs task;
+  std::string cancel_id;
+  double cancel_timeout = 5.0;
+  CLI::App* tasks = app.add_subcommand("task", "Tasks: ordered stops an agent visits (docs/operations.md, \"Tasks\")");
+  tasks->require_subcommand(1);
+  CLI::App* task_add = tasks->add_subcommand("add", "Queue a task and print the daemon's answer");
+  task_add->add_option("--stop", task.stops, "A stop X,Y or X,Y,DWELL (metres, metres, seconds); repeat in order")
+      ->required()->take_all();
+  task_add->add_option("--id", task.id, "Task id (default: made up, printed in the answer)");
+  task_add->add_option("--agent", task.agent, "The agent that must do it (default: the nearest free one)");
+  task_add->add_option("--priority", task.priority, "Higher first")->capture_default_str();
+  task_add->add_flag("--repeat", task.repeat, "A patrol: after the last stop, the first again, until cancelled");
+  task_add->add_option("--timeout", task.timeout, "Seconds to wait for the answer once the daemon is found")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  CLI::App* task_list = tasks->add_subcommand("list", "Every task the daemon holds: state, agent, stop, reason");
+  task_list->add_flag("--json", json, "A JSON array instead of a table");
+  CLI::App* task_cancel = tasks->add_subcommand("cancel", "Cancel a queued or active task");
+  task_cancel->add_option("ID", cancel_id, "Task id")->required();
+  task_cancel->add_option("--timeout", cancel_timeout, "Seconds to wait for the answer once the daemon is found")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   CLI::App* world = app.add_subcommand("world", "Print the map the daemon serves: bounds and walls");
   world->add_flag("--json", json, "JSON instead of text");
   try {
@@ -89,6 +110,9 @@ int main(int argc, char** argv) {
     if (agents->parsed()) return run_agents(o, json, all, g_stop);
     if (go->parsed()) return run_goal(o, goal, g_stop);
     if (watching->parsed()) return run_watch(o, watch, g_stop);
+    if (task_add->parsed()) return run_task_add(o, task, g_stop);
+    if (task_list->parsed()) return run_task_list(o, json, g_stop);
+    if (task_cancel->parsed()) return run_task_cancel(o, cancel_id, cancel_timeout, g_stop);
     return run_world(o, json, g_stop);
   } catch (const UsageError& e) {
     std::cerr << "fleet_ctl: " << e.what() << "\n";

@@ -102,6 +102,7 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
   // Secured, each agent's states have a reader of their own (agent_state_reader).
   if (!participant_.secured()) state_reader_ = participant_.state_reader(gate_);
   goal_reader_ = participant_.goal_reader(gate_);
+  task_desk_ = std::make_unique<TaskDesk>(participant_, core_);
   if (options_.failover.enabled) {
     peers_ = participant_.diagnostics_reader();  // the newest of each daemon
     commander_statuses_ = participant_.status_reader();
@@ -135,6 +136,13 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
     core_.restore_goals(goals);
     spdlog::info("goal journal {}: {} accepted goals to restore, each with its agent's first state", journal->path(),
                  goals.size());
+    skipped.clear();
+    const std::vector<JournaledTask> tasks = journal->tasks(&skipped);
+    for (const std::string& why : skipped) spdlog::warn("task journal {}: {}: left out", journal->path(), why);
+    core_.set_task_journal(journal);
+    const std::size_t open = core_.restore_tasks(tasks);
+    spdlog::info("task journal {}: {} tasks recorded, {} of them not ended and queued again", journal->path(),
+                 tasks.size(), open);
   } else {
     spdlog::info("no goal journal (--journal): the goals this daemon accepts do not outlive it");
   }
@@ -369,6 +377,7 @@ void CoordinatorNode::drain_inputs(double wall_now) {
     }
   }
   while (goal_reader_.take(goal)) handle_goal(goal);
+  task_desk_->drain(publishes_statuses());
   if (options_.failover.enabled) hear_peers(wall_now);
   if (web_)
     web_->goals().drain([this](const std::string& id, const Vec2& g) {
@@ -530,6 +539,7 @@ void CoordinatorNode::run_tick() {
     status_writer_.write(st);
     mirror(st);
   }
+  if (publishes_statuses()) task_desk_->publish();
   msg::TickDiagnostics d;
   d.coordinator(options_.name);
   d.tick(t.tick);

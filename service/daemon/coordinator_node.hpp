@@ -15,6 +15,7 @@
 #include "fleet/dds/ros2_mirror.hpp"
 #include "fleet/journal/sqlite_goal_journal.hpp"
 #include "fleet/scenario/scenario.hpp"
+#include "task_desk.hpp"
 #include "web_view.hpp"
 
 namespace fleet {
@@ -123,6 +124,7 @@ class CoordinatorNode {
   std::vector<dds::Writer<msg::AgentCommand>> commands_;  ///< by the core's agent index
   std::unique_ptr<dds::Ros2Mirror> ros2_;  ///< with --ros2-names
   std::unique_ptr<DaemonWebView> web_;     ///< with --http
+  std::unique_ptr<TaskDesk> task_desk_;    ///< the task topics
   SqliteGoalJournal* journal_ = nullptr;   ///< with --journal
   std::uint64_t web_goals_ = 0;            ///< goals from the web view so far
   dds::Reader<msg::AgentInfo> info_reader_;

@@ -67,6 +67,9 @@ int main(int argc, char** argv) {
   app.add_option("--qp-solver", qp_solver, "SBC/SPGP safety-filter QP: auto (certified fast path) or ipopt")
       ->check(CLI::IsMember({"auto", "ipopt"}));
   app.add_option("--seed", o.coordinator.controller.seed, "Random seed (pseudo-goals, planning)");
+  app.add_option("--planner-tries", o.coordinator.controller.planner_tries,
+                 "RRT-Connect runs per path, the shortest kept (a warehouse's shelf rows: 24, as fleet_sim lifelong)")
+      ->check(CLI::Range(1, 100))->capture_default_str();
   app.add_option("--stale-after", o.coordinator.stale_after, "Seconds without a state before an agent is stale");
   app.add_option("--lockstep-timeout", o.coordinator.lockstep_timeout, "Seconds a lockstep tick waits for a state");
   app.add_option("--lockstep-pace", o.coordinator.lockstep_pace,

@@ -133,7 +133,7 @@ TEST_F(Journal, AFileThatIsNotAJournalIsRefusedAndLeftAsItWas) {
   std::filesystem::remove(file);
   { SqliteGoalJournal j(file, "doorway"); }
   sql("PRAGMA user_version = 7;");
-  EXPECT_EQ(refusal("doorway"), "goal journal " + file + ": is in format 7, newer than this daemon's (1)");
+  EXPECT_EQ(refusal("doorway"), "goal journal " + file + ": is in format 7, newer than this daemon's (2)");
 }
 
 TEST_F(Journal, AFileThatCannotBeCreatedIsNamed) {
@@ -155,6 +155,68 @@ TEST_F(Journal, RowsThatAreNotGoalsAreLeftOutWithTheReason) {
   ASSERT_EQ(g.size(), 1u);
   EXPECT_EQ(g[0].agent_id, "a");
   EXPECT_EQ(skipped, (std::vector<std::string>{"agent 'b': x or y is not a number", "a row with an empty agent id"}));
+}
+
+// Issue 23: tasks in the same file, where each stands, read back by the next process.
+TEST_F(Journal, TheNextProcessReadsEveryTaskWhereItStood) {
+  Task patrol{"patrol-1", {{Vec2(1.0 / 3.0, -2.5), 1.5}, {Vec2(4, 1e-9), 0.0}}, true, 3, "b"};
+  Task pick{"t7", {{Vec2(-1, 2), 2.0}}, false, 0, ""};
+  {
+    SqliteGoalJournal j(file, "doorway");
+    std::string error;
+    ASSERT_TRUE(j.record_task({patrol, TaskState::Queued, 0, 0, "", ""}, &error)) << error;
+    ASSERT_TRUE(j.record_task({pick, TaskState::Queued, 0, 0, "", ""}, &error)) << error;
+    ASSERT_TRUE(j.record_task({patrol, TaskState::Active, 1, 4, "b", ""}, &error)) << error;
+    ASSERT_TRUE(j.record_task({pick, TaskState::Cancelled, 0, 0, "a", "unreachable from a"}, &error)) << error;
+    ASSERT_TRUE(j.record({"a", Vec2(3, -2), "goal request 2"}, &error)) << error;
+  }
+  SqliteGoalJournal j(file, "doorway");
+  const std::vector<JournaledTask> t = j.tasks();
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_EQ(t[0].task.id, "patrol-1") << "in the order first accepted";
+  ASSERT_EQ(t[0].task.stops.size(), 2u);
+  EXPECT_EQ(t[0].task.stops[0].position, Vec2(1.0 / 3.0, -2.5)) << "coordinates round-trip exactly";
+  EXPECT_EQ(t[0].task.stops[0].dwell_s, 1.5);
+  EXPECT_EQ(t[0].task.stops[1].position, Vec2(4, 1e-9));
+  EXPECT_TRUE(t[0].task.repeat);
+  EXPECT_EQ(t[0].task.priority, 3);
+  EXPECT_EQ(t[0].task.agent, "b");
+  EXPECT_EQ(t[0].state, TaskState::Active);
+  EXPECT_EQ(t[0].stop, 1u);
+  EXPECT_EQ(t[0].laps, 4u);
+  EXPECT_EQ(t[0].agent, "b");
+  EXPECT_EQ(t[1].state, TaskState::Cancelled);
+  EXPECT_EQ(t[1].reason, "unreachable from a");
+  EXPECT_EQ(j.goals().size(), 1u) << "goals and tasks side by side";
+}
+
+TEST_F(Journal, AFormatOneJournalGainsTheTasksTableAndKeepsItsGoals) {
+  sql("CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);"
+      "CREATE TABLE goals(agent_id TEXT PRIMARY KEY, x REAL NOT NULL, y REAL NOT NULL, request TEXT NOT NULL,"
+      " accepted_at TEXT NOT NULL, seq INTEGER NOT NULL);"
+      "INSERT INTO meta VALUES('world', 'doorway');"
+      "INSERT INTO goals VALUES('a', 1, 2, 'goal request 1', '2026-12-01T00:00:00Z', 1);"
+      "PRAGMA application_id = 1179404116; PRAGMA user_version = 1;");
+  SqliteGoalJournal j(file, "doorway");
+  ASSERT_EQ(j.goals().size(), 1u);
+  std::string error;
+  EXPECT_TRUE(j.record_task({Task{"t1", {{Vec2(0, 0), 0.0}}, false, 0, ""}, TaskState::Queued, 0, 0, "", ""}, &error))
+      << error;
+  EXPECT_EQ(j.tasks().size(), 1u);
+}
+
+TEST_F(Journal, TaskRowsThatAreNotTasksAreLeftOutWithTheReason) {
+  { SqliteGoalJournal j(file, "doorway"); }
+  sql("INSERT INTO tasks VALUES('t1', '1 2 0;3 x 1', 0, 0, '', 'queued', 0, 0, '', '', '', 1);"
+      "INSERT INTO tasks VALUES('t2', '1 2 0', 0, 0, '', 'lost', 0, 0, '', '', '', 2);"
+      "INSERT INTO tasks VALUES('t3', '1 2 0', 0, 0, '', 'done', 0, 0, 'a', '', '', 3);");
+  SqliteGoalJournal j(file, "doorway");
+  std::vector<std::string> skipped;
+  const std::vector<JournaledTask> t = j.tasks(&skipped);
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].task.id, "t3");
+  EXPECT_EQ(skipped, (std::vector<std::string>{"task 't1': its stops are not \"x y dwell\" numbers",
+                                               "task 't2': unknown state 'lost'"}));
 }
 
 }  // namespace

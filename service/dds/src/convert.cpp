@@ -20,6 +20,52 @@ CommandIn command_in(const msg::AgentCommand& c) {
   return in;
 }
 
+Task task_from_msg(const msg::TaskRequest& m) {
+  Task t;
+  t.id = m.task_id();
+  for (const msg::TaskStop& s : m.stops()) t.stops.push_back({from_msg(s.position()), s.dwell()});
+  t.repeat = m.repeat();
+  t.priority = m.priority();
+  t.agent = m.agent_id();
+  return t;
+}
+
+msg::TaskRequest task_to_msg(const Task& t) {
+  msg::TaskRequest m;
+  m.action(msg::TASK_ADD);
+  m.task_id(t.id);
+  for (const TaskStop& s : t.stops) {
+    msg::TaskStop stop;
+    stop.position(to_msg(s.position));
+    stop.dwell(s.dwell_s);
+    m.stops().push_back(stop);
+  }
+  m.repeat(t.repeat);
+  m.priority(t.priority);
+  m.agent_id(t.agent);
+  return m;
+}
+
+msg::TaskState to_msg(TaskState s) {
+  switch (s) {
+    case TaskState::Queued: return msg::TASK_QUEUED;
+    case TaskState::Active: return msg::TASK_ACTIVE;
+    case TaskState::Done: return msg::TASK_DONE;
+    case TaskState::Cancelled: return msg::TASK_CANCELLED;
+  }
+  return msg::TASK_CANCELLED;
+}
+
+std::string task_state_name(msg::TaskState s) {
+  switch (s) {
+    case msg::TASK_QUEUED: return "queued";
+    case msg::TASK_ACTIVE: return "active";
+    case msg::TASK_DONE: return "done";
+    case msg::TASK_CANCELLED: return "cancelled";
+  }
+  return "unknown";
+}
+
 msg::AgentMode to_msg(AgentMode m) {
   switch (m) {
     case AgentMode::Idle: return msg::MODE_IDLE;

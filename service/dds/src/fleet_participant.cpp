@@ -78,6 +78,9 @@ edds::TypeSupport type_of(TopicId t) {
     case TopicId::GoalRequest: return edds::TypeSupport(new msg::GoalRequestPubSubType());
     case TopicId::AgentStatus: return edds::TypeSupport(new msg::AgentStatusPubSubType());
     case TopicId::Diagnostics: return edds::TypeSupport(new msg::TickDiagnosticsPubSubType());
+    case TopicId::TaskRequest: return edds::TypeSupport(new msg::TaskRequestPubSubType());
+    case TopicId::TaskReply: return edds::TypeSupport(new msg::TaskReplyPubSubType());
+    case TopicId::TaskStatus: return edds::TypeSupport(new msg::TaskStatusPubSubType());
   }
   throw std::logic_error("unknown topic");
 }
@@ -294,7 +297,8 @@ FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int c
   // its readers (an agent gets only its own commands).
   participant_->register_content_filter_factory(kIdSetFilterClass, &filter_factory_);
   for (const auto t : {TopicId::World, TopicId::AgentInfo, TopicId::AgentState, TopicId::AgentCommand,
-                       TopicId::GoalRequest, TopicId::AgentStatus, TopicId::Diagnostics}) {
+                       TopicId::GoalRequest, TopicId::AgentStatus, TopicId::Diagnostics, TopicId::TaskRequest,
+                       TopicId::TaskReply, TopicId::TaskStatus}) {
     edds::TypeSupport type = type_of(t);
     // No XTypes TypeInformation (PID 0x75) in endpoint announcements: Cyclone DDS 0.10
     // rejects Fast DDS 2.9's encoding of it and with it the whole endpoint, and nothing

@@ -16,6 +16,9 @@ const char* topic_name(TopicId t) {
     case TopicId::GoalRequest: return "fleet/goal_request";
     case TopicId::AgentStatus: return "fleet/agent_status";
     case TopicId::Diagnostics: return "fleet/diagnostics";
+    case TopicId::TaskRequest: return "fleet/task_request";
+    case TopicId::TaskReply: return "fleet/task_reply";
+    case TopicId::TaskStatus: return "fleet/task_status";
   }
   return "fleet/unknown";
 }
@@ -26,7 +29,8 @@ namespace {
 /// streams (states, commands) only need the newest sample of each agent.
 bool transient_local(TopicId t) {
   return t == TopicId::World || t == TopicId::GoalRequest || t == TopicId::AgentStatus || t == TopicId::AgentInfo ||
-         t == TopicId::Diagnostics;  // a tool that joins sees the latest tick's budget at once
+         t == TopicId::Diagnostics ||  // a tool that joins sees the latest tick's budget at once
+         t == TopicId::TaskStatus;     // fleet_ctl task list sees every task at once
 }
 
 int clamp_capacity(int capacity) { return std::clamp(capacity, 1, kMaxCapacity); }
@@ -81,6 +85,8 @@ void apply(Qos& q, TopicId t) {
 int max_instances(TopicId t, int capacity) {
   if (t == TopicId::World) return 1;  // not keyed
   if (t == TopicId::Diagnostics) return kDiagnosticsInstances;
+  if (t == TopicId::TaskRequest || t == TopicId::TaskReply) return kTaskRequesters;
+  if (t == TopicId::TaskStatus) return kTaskStatusInstances;
   const int agents = clamp_capacity(capacity);
   return t == TopicId::AgentStatus ? agents + kRejectedStatusSlots : agents;
 }

@@ -2,7 +2,11 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
+#include <iomanip>
 #include <memory>
+#include <optional>
+#include <sstream>
 #include <stdexcept>
 
 namespace fleet {
@@ -10,7 +14,7 @@ namespace fleet {
 namespace {
 /// Marks the file as ours (PRAGMA application_id), and its layout's version.
 constexpr int kApplicationId = 0x464c4754;  // "FLGT"
-constexpr int kFormat = 1;
+constexpr int kFormat = 2;  // 2: the tasks table
 /// ms a record waits for another writer's lock before it fails.
 constexpr int kRecordWaitMs = 50;
 
@@ -81,9 +85,13 @@ SqliteGoalJournal::SqliteGoalJournal(const std::string& path, const std::string&
         "CREATE TABLE IF NOT EXISTS goals(agent_id TEXT PRIMARY KEY, x REAL NOT NULL, y REAL NOT "
         "NULL,"
         " request TEXT NOT NULL, accepted_at TEXT NOT NULL, seq INTEGER NOT NULL);"
-        "PRAGMA application_id = 1179404116; PRAGMA user_version = 1;",
+        "CREATE TABLE IF NOT EXISTS tasks(task_id TEXT PRIMARY KEY, stops TEXT NOT NULL, repeat INTEGER NOT NULL,"
+        " priority INTEGER NOT NULL, agent TEXT NOT NULL, state TEXT NOT NULL, stop INTEGER NOT NULL,"
+        " laps INTEGER NOT NULL, doer TEXT NOT NULL, reason TEXT NOT NULL, updated_at TEXT NOT NULL,"
+        " seq INTEGER NOT NULL);"
+        "PRAGMA application_id = 1179404116; PRAGMA user_version = 2;",
         "cannot be set up");
-    static_assert(kApplicationId == 1179404116 && kFormat == 1, "the set-up above writes these");
+    static_assert(kApplicationId == 1179404116 && kFormat == 2, "the set-up above writes these");
     Statement get = prepare(db_, "SELECT value FROM meta WHERE key = 'world'");
     if (sqlite3_step(get.get()) == SQLITE_ROW) {
       const std::string theirs = text(get.get(), 0);
@@ -142,6 +150,103 @@ bool SqliteGoalJournal::record(const JournaledGoal& g, std::string* error) {
   }
   ++records_;
   return true;
+}
+
+namespace {
+/// Stops as text: "x y dwell" per stop, ';' between, every number round-trip exact.
+std::string stops_text(const std::vector<TaskStop>& stops) {
+  std::ostringstream os;
+  os << std::setprecision(17);
+  for (std::size_t k = 0; k < stops.size(); ++k)
+    os << (k ? ";" : "") << stops[k].position.x() << ' ' << stops[k].position.y() << ' ' << stops[k].dwell_s;
+  return os.str();
+}
+
+bool parse_stops(const std::string& text, std::vector<TaskStop>& out) {
+  std::istringstream is(text);
+  std::string one;
+  while (std::getline(is, one, ';')) {
+    std::istringstream ss(one);
+    double x, y, dwell;
+    if (!(ss >> x >> y >> dwell)) return false;
+    out.push_back({Vec2(x, y), dwell});
+  }
+  return !out.empty();
+}
+
+std::optional<TaskState> state_named(const std::string& s) {
+  for (const TaskState t : {TaskState::Queued, TaskState::Active, TaskState::Done, TaskState::Cancelled})
+    if (s == to_string(t)) return t;
+  return std::nullopt;
+}
+
+void bind_text(sqlite3_stmt* s, int at, const std::string& v) {
+  sqlite3_bind_text(s, at, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+}
+}  // namespace
+
+bool SqliteGoalJournal::record_task(const JournaledTask& t, std::string* error) {
+  try {
+    Statement s = prepare(
+        db_,
+        "INSERT INTO tasks(task_id, stops, repeat, priority, agent, state, stop, laps, doer, reason, updated_at, seq) "
+        "VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), "
+        "(SELECT coalesce(max(seq), 0) + 1 FROM tasks)) "
+        "ON CONFLICT(task_id) DO UPDATE SET state = excluded.state, stop = excluded.stop, laps = excluded.laps, "
+        "doer = excluded.doer, reason = excluded.reason, updated_at = excluded.updated_at");
+    bind_text(s.get(), 1, t.task.id);
+    bind_text(s.get(), 2, stops_text(t.task.stops));
+    sqlite3_bind_int(s.get(), 3, t.task.repeat ? 1 : 0);
+    sqlite3_bind_int(s.get(), 4, t.task.priority);
+    bind_text(s.get(), 5, t.task.agent);
+    bind_text(s.get(), 6, to_string(t.state));
+    sqlite3_bind_int64(s.get(), 7, static_cast<sqlite3_int64>(t.stop));
+    sqlite3_bind_int64(s.get(), 8, static_cast<sqlite3_int64>(t.laps));
+    bind_text(s.get(), 9, t.agent);
+    bind_text(s.get(), 10, t.reason);
+    if (sqlite3_step(s.get()) != SQLITE_DONE) throw std::runtime_error(sqlite3_errmsg(db_));
+  } catch (const std::exception& e) {
+    if (error) *error = path_ + ": " + e.what();
+    return false;
+  }
+  ++records_;
+  return true;
+}
+
+std::vector<JournaledTask> SqliteGoalJournal::tasks(std::vector<std::string>* skipped) const {
+  std::vector<JournaledTask> out;
+  Statement s = prepare(db_,
+                        "SELECT task_id, stops, repeat, priority, agent, state, stop, laps, doer, reason FROM tasks "
+                        "ORDER BY seq");
+  int rc;
+  while ((rc = sqlite3_step(s.get())) == SQLITE_ROW) {
+    JournaledTask t;
+    t.task.id = text(s.get(), 0);
+    const std::optional<TaskState> state = state_named(text(s.get(), 5));
+    std::string why;
+    if (t.task.id.empty())
+      why = "a task row with an empty id";
+    else if (!parse_stops(text(s.get(), 1), t.task.stops))
+      why = "task '" + t.task.id + "': its stops are not \"x y dwell\" numbers";
+    else if (!state)
+      why = "task '" + t.task.id + "': unknown state '" + text(s.get(), 5) + "'";
+    if (!why.empty()) {
+      if (skipped) skipped->push_back(why);
+      continue;
+    }
+    t.task.repeat = sqlite3_column_int(s.get(), 2) != 0;
+    t.task.priority = sqlite3_column_int(s.get(), 3);
+    t.task.agent = text(s.get(), 4);
+    t.state = *state;
+    t.stop = static_cast<std::size_t>(std::max<sqlite3_int64>(0, sqlite3_column_int64(s.get(), 6)));
+    t.laps = static_cast<std::uint64_t>(std::max<sqlite3_int64>(0, sqlite3_column_int64(s.get(), 7)));
+    t.agent = text(s.get(), 8);
+    t.reason = text(s.get(), 9);
+    out.push_back(std::move(t));
+  }
+  if (rc != SQLITE_DONE)
+    throw std::runtime_error("task journal " + path_ + ": cannot be read: " + sqlite3_errmsg(db_));
+  return out;
 }
 
 std::vector<JournaledGoal> SqliteGoalJournal::goals(std::vector<std::string>* skipped) const {

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fleet/lifelong/task_validation.hpp"
 #include "fleet/realtime/possible_futures.hpp"
 
 namespace fleet {
@@ -504,6 +505,12 @@ GoalDecision Coordinator::decide_goal(const std::string& id, const std::string& 
   const std::size_t i = it->second;
   Slot& s = slots_[i];
   bool accepted = false;
+  if (const Task* t = tasks_.board().task_of(i)) {
+    // The task would send it elsewhere at its next stop: one master at a time.
+    s.reason = request + " rejected: agent '" + id + "' is doing task '" + t->id + "' (cancel the task first)";
+    log(LogLevel::Info, "agent '" + id + "': " + s.reason);
+    return {Kind::Rejected, s.reason};
+  }
   if (!is_finite(goal)) {
     s.reason = request + " rejected: goal is not finite";
   } else if (const PlanResult plan = controller_.plan_goal(i, s.state.position, goal); !plan.ok()) {
@@ -515,12 +522,171 @@ GoalDecision Coordinator::decide_goal(const std::string& id, const std::string& 
     return {GoalDecision::Kind::Rejected, s.reason};
   } else {
     controller_.take_goal(i, goal, plan);
+    tasks_.forget_trip(i);
     restored_.erase(id);
     accepted = true;
     s.reason = request + " accepted: goal " + fmt_point(goal);
   }
   log(LogLevel::Info, "agent '" + id + "': " + s.reason);
   return {accepted ? Kind::Accepted : Kind::Rejected, s.reason};
+}
+
+std::string Coordinator::task_route_problem(const Task& task) const {
+  if (slots_.empty()) return "no agent in the fleet to check it with";
+  std::size_t i = 0;
+  if (!task.agent.empty()) {
+    const auto it = index_.find(task.agent);
+    if (it == index_.end()) return "agent '" + task.agent + "' is not in the fleet";
+    i = it->second;
+  }
+  const AgentSpec& spec = controller_.spec(i);
+  double radius = spec.radius;
+  if (task.agent.empty())
+    for (std::size_t j = 0; j < slots_.size(); ++j) radius = std::max(radius, controller_.spec(j).radius);
+  const std::string geometry = task_problem(task, scenario_.world, walls_, radius, scenario_.controller.planner_margin);
+  if (!geometry.empty()) return geometry;
+  // Each leg, as the planner sees it (the first from the last stop, as a patrol goes round).
+  for (std::size_t k = 0; k < task.stops.size(); ++k) {
+    if (k == 0 && (!task.repeat || task.stops.size() == 1)) continue;
+    const Vec2& from = task.stops[k == 0 ? task.stops.size() - 1 : k - 1].position;
+    const PlanResult plan = controller_.plan_goal(i, from, task.stops[k].position);
+    if (!plan.ok())
+      return "stop " + std::to_string(k + 1) + " " + fmt_point(task.stops[k].position) + " is unreachable from stop " +
+             std::to_string(k == 0 ? task.stops.size() : k) + ": " + plan.message;
+  }
+  return "";
+}
+
+TaskDecision Coordinator::add_task(Task task, const std::string& request) {
+  const std::string id = task.id;
+  std::string why = task_route_problem(task);
+  const double now = static_cast<double>(latest_tick_) * scenario_.controller.dt;
+  std::vector<std::string> known;
+  for (const auto& [served, i] : index_) known.push_back(served);
+  if (why.empty() && tasks_.board().status(id)) why = "task '" + id + "' exists already";
+  if (why.empty() && task_journal_) {
+    JournaledTask j{task, TaskState::Queued, 0, 0, "", ""};
+    if (std::string error; !task_journal_->record_task(j, &error)) {
+      why = "the task journal could not record it: " + error;
+      log(LogLevel::Error, "task '" + id + "': " + request + " rejected: " + why);
+      return {false, request + " rejected: " + why};
+    }
+  }
+  if (why.empty()) why = tasks_.add(std::move(task), now, known);
+  if (!why.empty()) {
+    log(LogLevel::Info, request + " rejected: " + why);
+    return {false, request + " rejected: " + why};
+  }
+  tasks_used_ = true;
+  just_journaled_ = id;
+  collect_task_changes();
+  const std::string reason = request + " accepted: task '" + id + "' queued";
+  log(LogLevel::Info, reason);
+  return {true, reason};
+}
+
+TaskDecision Coordinator::cancel_task(const std::string& id, const std::string& request) {
+  std::vector<AgentState> states;
+  for (const Slot& s : slots_) states.push_back(s.state);
+  const double now = static_cast<double>(latest_tick_) * scenario_.controller.dt;
+  const std::string why = tasks_.cancel(id, now, controller_, states);
+  if (!why.empty()) return {false, request + " rejected: " + why};
+  task_notes_[id] = "cancelled by " + request;
+  collect_task_changes();
+  log(LogLevel::Info, "task '" + id + "' cancelled by " + request);
+  return {true, request + " accepted: task '" + id + "' cancelled"};
+}
+
+std::size_t Coordinator::restore_tasks(const std::vector<JournaledTask>& tasks) {
+  std::size_t restored = 0;
+  std::vector<std::string> known;
+  for (const auto& [served, i] : index_) known.push_back(served);
+  for (const JournaledTask& j : tasks) {
+    if (j.state == TaskState::Done || j.state == TaskState::Cancelled) continue;
+    std::string why = task_problem(j.task, scenario_.world, walls_, slots_.empty() ? 0.0 : controller_.spec(0).radius,
+                                   scenario_.controller.planner_margin);
+    std::vector<std::string> named = known;  // a joiner it names may not have joined yet
+    if (!j.task.agent.empty()) named.push_back(j.task.agent);
+    if (why.empty()) why = tasks_.add(j.task, 0.0, named, j.stop, j.laps);
+    if (!why.empty()) {
+      log(LogLevel::Warn, "task '" + j.task.id + "' not restored from the task journal: " + why);
+      continue;
+    }
+    ++restored;
+    tasks_used_ = true;
+  }
+  return restored;
+}
+
+void Coordinator::journal_task(const std::string& id) {
+  if (!task_journal_) return;
+  const TaskStatus* s = tasks_.board().status(id);
+  const Task* t = tasks_.board().task(id);
+  if (!s || !t) return;
+  JournaledTask j{*t, s->state, s->stop, s->laps, s->agent, task_reason(id)};
+  if (std::string error; !task_journal_->record_task(j, &error))
+    log(LogLevel::Error, "task '" + id + "': the task journal could not record its progress: " + error);
+}
+
+void Coordinator::collect_task_changes() {
+  for (std::string& id : tasks_.take_changed()) {
+    if (id != just_journaled_) journal_task(id);
+    just_journaled_.clear();
+    task_changes_.push_back(std::move(id));
+  }
+  for (std::string& id : tasks_.forget_ended(kTasksKeptEnded)) {
+    task_notes_.erase(id);
+    tasks_forgotten_.push_back(std::move(id));
+  }
+}
+
+std::vector<std::string> Coordinator::take_task_changes() {
+  collect_task_changes();
+  std::vector<std::string> out;
+  out.swap(task_changes_);
+  return out;
+}
+
+std::vector<std::string> Coordinator::take_forgotten_tasks() {
+  std::vector<std::string> out;
+  out.swap(tasks_forgotten_);
+  return out;
+}
+
+std::string Coordinator::task_reason(const std::string& id) const {
+  const std::string abandoned = tasks_.board().reason(id);
+  if (!abandoned.empty()) return abandoned;
+  const auto it = task_notes_.find(id);
+  return it == task_notes_.end() ? "" : it->second;
+}
+
+bool Coordinator::task_stalled(const std::string& id) const {
+  const TaskStatus* s = tasks_.board().status(id);
+  if (!s || s->state != TaskState::Active) return false;
+  const auto it = index_.find(s->agent);
+  return it != index_.end() && tasks_.stalled(it->second);
+}
+
+void Coordinator::run_tasks(std::uint64_t k) {
+  if (!tasks_used_) return;
+  const double now = static_cast<double>(k) * scenario_.controller.dt;
+  for (; homes_set_ < slots_.size(); ++homes_set_) tasks_.set_home(homes_set_, controller_.spec(homes_set_).start);
+  std::vector<AgentState> states;
+  std::vector<char> available(slots_.size(), 0);
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    const Slot& s = slots_[i];
+    states.push_back(s.state);
+    // Heard from, and not driving to an operator's goal (a robot going home is free).
+    available[i] = s.have_state && !s.stale && !s.unheard &&
+                   (tasks_.idle(i) || !controller_.has_goal(i) || controller_.arrived(i, s.state));
+  }
+  tasks_.advance(now, controller_, states);
+  tasks_.dispatch(now, controller_, states, available);
+  collect_task_changes();
+  for (const StallReport& r : tasks_.take_stalls())
+    log(LogLevel::Warn, "agent '" + r.agent + "'" + (r.task.empty() ? " on its way home" : " doing task '" + r.task + "'") +
+                            ": no progress since " + std::to_string(r.since) + " s, at " + fmt_point(r.position) +
+                            ", to " + fmt_point(r.target));
 }
 
 void Coordinator::restore_goals(const std::vector<JournaledGoal>& goals) {
@@ -880,6 +1046,7 @@ void Coordinator::compute(std::uint64_t k, double tick_start, double due_at) {
   }
   if (!options_.lockstep) predict(k, states);
   latest_tick_ = k;
+  run_tasks(k);
   const FleetTick& t = controller_.tick(static_cast<double>(k) * dt, states);
   out_.tick = k;
   out_.commands.clear();

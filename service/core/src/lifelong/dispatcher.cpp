@@ -16,6 +16,11 @@ const char* to_string(TaskState s) {
 }
 
 std::string Dispatcher::add(Task task, double now, const std::vector<std::string>& known_agents) {
+  return resume(std::move(task), now, known_agents, 0, 0);
+}
+
+std::string Dispatcher::resume(Task task, double now, const std::vector<std::string>& known_agents,
+                               std::size_t resume_stop, std::uint64_t laps) {
   if (task.id.empty()) return "a task needs an id";
   if (tasks_.count(task.id)) return "task '" + task.id + "' exists already";
   if (task.stops.empty()) return "task '" + task.id + "' has no stops";
@@ -25,6 +30,8 @@ std::string Dispatcher::add(Task task, double now, const std::vector<std::string
   e.status.id = task.id;
   e.status.arrived_s = now;
   e.order = accepted_++;
+  e.first_stop = resume_stop % task.stops.size();
+  e.status.laps = laps;
   e.task = std::move(task);
   const std::string id = e.task.id;
   // Into the queue in the rule's order: higher priority first, then acceptance.
@@ -38,6 +45,21 @@ std::string Dispatcher::add(Task task, double now, const std::vector<std::string
 void Dispatcher::finish(Entry& e, TaskState state, double now) {
   e.status.state = state;
   e.status.finished_s = now;
+  ended_.push_back(e.task.id);
+}
+
+const Task* Dispatcher::task(const std::string& id) const {
+  const auto it = tasks_.find(id);
+  return it == tasks_.end() ? nullptr : &it->second.task;
+}
+
+std::vector<std::string> Dispatcher::forget_ended(std::size_t keep) {
+  std::vector<std::string> out;
+  if (ended_.size() <= keep) return out;
+  out.assign(ended_.begin(), ended_.end() - static_cast<std::ptrdiff_t>(keep));
+  ended_.erase(ended_.begin(), ended_.end() - static_cast<std::ptrdiff_t>(keep));
+  for (const std::string& id : out) tasks_.erase(id);
+  return out;
 }
 
 std::string Dispatcher::cancel(const std::string& id, double now) {
@@ -65,7 +87,7 @@ std::vector<TaskAssignment> Dispatcher::assign(const std::vector<DispatchAgent>&
   for (std::size_t i = 0; i < agents.size(); ++i) taken[i] = !agents[i].free || active_.count(i);
   for (auto q = queue_.begin(); q != queue_.end();) {
     Entry& e = tasks_.at(*q);
-    const Vec2 first = e.task.stops.front().position;
+    const Vec2 first = e.task.stops[e.first_stop].position;
     std::size_t best = agents.size();
     double best_d = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < agents.size(); ++i) {
@@ -84,9 +106,9 @@ std::vector<TaskAssignment> Dispatcher::assign(const std::vector<DispatchAgent>&
     active_[best] = e.task.id;
     e.status.state = TaskState::Active;
     e.status.agent = agents[best].id;
-    e.status.stop = 0;
+    e.status.stop = e.first_stop;
     e.status.assigned_s = now;
-    out.push_back({e.task.id, best, e.task.stops.front()});
+    out.push_back({e.task.id, best, e.task.stops[e.first_stop]});
     q = queue_.erase(q);
   }
   return out;

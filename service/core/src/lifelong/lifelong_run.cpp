@@ -10,7 +10,7 @@
 
 #include "fleet/dynamics/double_integrator.hpp"
 #include "fleet/geometry/neighbour_grid.hpp"
-#include "fleet/lifelong/dispatcher.hpp"
+#include "fleet/lifelong/task_runner.hpp"
 #include "fleet/lifelong/task_validation.hpp"
 #include "fleet/metrics/percentile.hpp"
 #include "fleet/metrics/stopwatch.hpp"
@@ -22,8 +22,6 @@ namespace fleet {
 
 namespace {
 constexpr double kPerimeter = 0.1;  ///< m, the thickness of the walls round the warehouse
-constexpr double kParkedRange = 3.0;  ///< m: robots at rest this near are planned round after a stall
-constexpr double kParkedSpeed = 0.05; ///< m/s: "at rest"
 constexpr double kHomeClearOfStops = 1.0;  ///< m between a home and any pick or station
 constexpr std::uint64_t kHomeStream = 1ULL << 41;
 /// RRT-Connect tries per path: in a generated warehouse a single try often goes round
@@ -113,44 +111,54 @@ LifelongWorld make_lifelong_warehouse(std::size_t agents, std::uint64_t seed, do
 }
 
 namespace {
-
 constexpr std::uint64_t kTaskStream = 1ULL << 40;
+}  // namespace
 
-/// What one robot is doing, as the run sees it.
-struct Robot {
-  Vec2 target{0.0, 0.0};
-  bool travelling = false;     ///< has somewhere to go (a stop, or home)
-  bool to_stop = false;        ///< that place is its task's stop
-  double dwell_until = -1.0;   ///< dwelling at a stop until then (s)
-  double best = 0.0;           ///< nearest it came to target, m
-  double progress_at = 0.0;    ///< s, when it last came progress_step nearer
-  bool reported = false;
-  bool waiting = false;        ///< its next stop is another robot's: it stays where it is until freed
-  int replans = 0;             ///< new plans for lack of progress, this episode
-};
+std::vector<std::pair<double, Task>> lifelong_tasks(const LifelongWorld& w, double rate, double duration_s,
+                                                    std::uint64_t seed, double dwell_s) {
+  std::vector<std::pair<double, Task>> out;
+  if (!(rate > 0.0)) return out;
+  std::mt19937_64 rng(derive_seed(seed, kTaskStream));
+  std::exponential_distribution<double> gap(rate);
+  std::uniform_int_distribution<std::size_t> pick(0, w.picks.size() - 1), station(0, w.stations.size() - 1);
+  for (double t = gap(rng); t < duration_s; t += gap(rng)) {
+    Task task;
+    task.id = "t" + std::to_string(out.size() + 1);
+    task.stops = {{w.picks[pick(rng)], dwell_s}, {w.stations[station(rng)], dwell_s}};
+    out.push_back({t, std::move(task)});
+  }
+  return out;
+}
 
-/// A task's stop as a place one robot holds at a time (the key: its position).
-using Place = std::pair<double, double>;
-Place place_of(const Vec2& p) { return {p.x(), p.y()}; }
+namespace {
 
 FleetControllerOptions with_planner_tries(FleetControllerOptions o) {
   if (o.planner_tries < 2) o.planner_tries = kPlannerTries;
   return o;
 }
 
+TaskRunnerOptions runner_options(const LifelongOptions& o) {
+  TaskRunnerOptions r;
+  r.stall_report_s = o.stall_report_s;
+  r.progress_step = o.progress_step;
+  r.hold_stops_from = o.hold_stops_from;
+  r.replan_after_s = o.replan_after_s;
+  return r;
+}
+
 class LifelongRun {
  public:
   LifelongRun(const LifelongWorld& w, const LifelongOptions& o)
       : w_(w), o_(o), walls_(w.scenario.world.wall_map()),
-        controller_(w.scenario.world, w.scenario.controller, with_planner_tries(o.controller)) {
+        controller_(w.scenario.world, w.scenario.controller, with_planner_tries(o.controller)),
+        runner_(runner_options(o)) {
     for (const AgentSpec& a : w.scenario.agents) {
       std::string error;
-      controller_.add_agent(a, false, &error);
+      runner_.set_home(controller_.add_agent(a, false, &error), a.start);
       ids_.push_back(a.id);
       states_.push_back({a.start, Vec2::Zero()});
       r_max_ = std::max(r_max_, a.radius);
     }
-    robots_.resize(states_.size());
     draw_arrivals();
   }
 
@@ -166,43 +174,10 @@ class LifelongRun {
 
  private:
   void draw_arrivals() {
-    std::mt19937_64 rng(derive_seed(o_.task_seed, kTaskStream));
-    std::exponential_distribution<double> gap(o_.arrival_rate > 0.0 ? o_.arrival_rate : 1.0);
-    std::uniform_int_distribution<std::size_t> pick(0, w_.picks.size() - 1), station(0, w_.stations.size() - 1);
-    for (double t = gap(rng); o_.arrival_rate > 0.0 && t < o_.duration_s; t += gap(rng)) {
-      Task task;
-      task.id = "t" + std::to_string(arrivals_.size() + 1);
-      task.stops = {{w_.picks[pick(rng)], o_.dwell_s}, {w_.stations[station(rng)], o_.dwell_s}};
-      arrivals_.push_back({t, std::move(task)});
-    }
+    arrivals_ = lifelong_tasks(w_, o_.arrival_rate, o_.duration_s, o_.task_seed, o_.dwell_s);
     arrivals_.insert(arrivals_.end(), o_.tasks.begin(), o_.tasks.end());
     std::stable_sort(arrivals_.begin(), arrivals_.end(),
                      [](const auto& a, const auto& b) { return a.first < b.first; });
-  }
-
-  /// Robot i drives to `to`: a stop of its task, or home. It gives up the place it held.
-  void go(std::size_t i, const Vec2& to, bool to_stop, double now) {
-    Robot& r = robots_[i];
-    release(i);
-    std::string error;
-    if (!controller_.set_goal(i, states_[i].position, to, &error)) {
-      if (to_stop) {
-        board_.abandon(i, "unreachable from " + ids_[i] + ": " + error, now);
-        if (std::getenv("FLEET_LIFELONG_TRACE")) std::fprintf(stderr, "abandoned at %.1f s: %s\n", now, error.c_str());
-        ++res_.tasks_abandoned;
-        reassign_ = true;
-      }
-      r.travelling = false;
-      return;
-    }
-    r = Robot{to, true, to_stop, -1.0, (states_[i].position - to).norm(), now, false};
-  }
-
-  void release(std::size_t i) {
-    const auto h = held_.find(i);
-    if (h == held_.end()) return;
-    holder_.erase(h->second);
-    held_.erase(h);
   }
 
   void accept_arrivals(double now) {
@@ -210,122 +185,20 @@ class LifelongRun {
       Task& task = arrivals_[next_arrival_].second;
       ++res_.tasks_arrived;
       std::string why = task_problem(task, w_.scenario.world, walls_, r_max_, w_.scenario.controller.planner_margin);
-      if (why.empty()) why = board_.add(std::move(task), now, ids_);
-      if (!why.empty()) {
-        ++res_.tasks_refused;
-        continue;
-      }
-      reassign_ = true;
+      if (why.empty()) why = runner_.add(std::move(task), now, ids_);
+      if (!why.empty()) ++res_.tasks_refused;
     }
   }
 
-  void dispatch(double now) {
-    if (!reassign_) return;
-    reassign_ = false;
-    std::vector<DispatchAgent> agents(states_.size());
-    for (std::size_t i = 0; i < agents.size(); ++i)
-      agents[i] = {ids_[i], states_[i].position, board_.task_of(i) == nullptr};
-    for (const TaskAssignment& a : board_.assign(agents, now)) go(a.agent, a.stop.position, true, now);
-  }
-
-  /// After the tick: stops reached, dwells over, progress.
-  void advance(std::size_t i, double now) {
-    Robot& r = robots_[i];
-    if (r.dwell_until >= 0.0) {
-      if (now < r.dwell_until) return;
-      r.dwell_until = -1.0;
-      const Task* task = board_.task_of(i);
-      const std::string id = task ? task->id : "";
-      if (const auto next = board_.stop_done(i, now)) {
-        go(i, next->position, true, now);
-      } else {
-        ++res_.tasks_completed;
-        if (const TaskStatus* s = board_.status(id)) {
-          latencies_.push_back(now - s->arrived_s);
-          waits_.push_back(s->assigned_s - s->arrived_s);
-        }
-        go(i, w_.scenario.agents[i].start, false, now);
-        reassign_ = true;
-      }
-      return;
+  /// Completed tasks' latencies, from the statuses that changed.
+  void account_tasks() {
+    for (const std::string& id : runner_.take_changed()) {
+      const TaskStatus* s = runner_.board().status(id);
+      if (!s || s->state != TaskState::Done) continue;
+      latencies_.push_back(s->finished_s - s->arrived_s);
+      waits_.push_back(s->assigned_s - s->arrived_s);
     }
-    if (r.waiting) {
-      if (holder_.count(place_of(r.target))) return;
-      r.waiting = false;
-      std::string error;
-      controller_.set_goal(i, states_[i].position, r.target, &error);
-      r.progress_at = now;
-    }
-    if (!r.travelling) return;
-    // A stop is a place one robot holds at a time, from hold_stops_from metres away: the
-    // next one waits there, out of its way (a crowd round a station kept the robot at it
-    // from ever settling, and from leaving).
-    if (r.to_stop && !held_.count(i) && (states_[i].position - r.target).norm() <= o_.hold_stops_from) {
-      const auto [at, free] = holder_.emplace(place_of(r.target), i);
-      if (free) {
-        held_[i] = at->first;
-      } else {
-        r.waiting = true;
-        std::string error;
-        controller_.set_goal(i, states_[i].position, states_[i].position, &error);
-        return;
-      }
-    }
-    if (controller_.arrived(i, states_[i])) {
-      r.travelling = false;
-      if (r.to_stop) {
-        const Task* t = board_.task_of(i);
-        const TaskStatus* s = t ? board_.status(t->id) : nullptr;
-        r.dwell_until = now + (t && s ? t->stops[s->stop].dwell_s : 0.0);
-      }
-      return;
-    }
-    const double d = (states_[i].position - r.target).norm();
-    if (d < r.best - o_.progress_step) {
-      r.best = d;
-      r.progress_at = now;
-      r.reported = false;
-      r.replans = 0;
-    }
-    const double without = now - r.progress_at;
-    if (o_.replan_after_s > 0.0 && without >= o_.replan_after_s * static_cast<double>(r.replans + 1) &&
-        !controller_.perturbing(i)) {
-      ++r.replans;
-      ++res_.stall_replans;
-      replan_past_parked(i, r.target);
-    }
-    if (without > res_.longest_without_progress_s) {
-      res_.longest_without_progress_s = without;
-      char buf[128];
-      std::snprintf(buf, sizeof buf, "%s from %.1f s to %.1f s", ids_[i].c_str(), r.progress_at, now);
-      res_.longest_without_progress = buf;
-    }
-    if (without > o_.stall_report_s && !r.reported) {
-      r.reported = true;
-      const Task* t = board_.task_of(i);
-      res_.stalls.push_back({ids_[i], r.to_stop && t ? t->id : "", r.progress_at, now});
-      if (std::getenv("FLEET_LIFELONG_TRACE"))
-        std::fprintf(stderr, "%.1f s: %s without progress since %.1f s at (%.2f, %.2f), %.3f m/s, to (%.2f, %.2f)%s\n",
-                     now, ids_[i].c_str(), r.progress_at, states_[i].position.x(), states_[i].position.y(),
-                     states_[i].velocity.norm(), r.target.x(), r.target.y(), controller_.perturbing(i) ? ", perturbing" : "");
-    }
-  }
-
-  /// Stuck for a while (a robot parked at an aisle's mouth on the corner its path
-  /// hugs, a crowd): a new plan from where it is, round the robots at rest within
-  /// kParkedRange as if they were walls; failing that, a plain new plan (its own seed).
-  void replan_past_parked(std::size_t i, const Vec2& target) {
-    grid_.query(states_[i].position, kParkedRange, i, near_);
-    std::vector<std::pair<Vec2, double>> parked;
-    for (const std::size_t j : near_)
-      if (states_[j].velocity.norm() < kParkedSpeed) parked.push_back({states_[j].position, controller_.spec(j).radius});
-    const PlanResult plan = controller_.plan_goal_around(i, states_[i].position, target, parked);
-    if (plan.ok()) {
-      controller_.take_goal(i, target, plan);
-      return;
-    }
-    std::string error;
-    controller_.set_goal(i, states_[i].position, target, &error);
+    for (StallReport& r : runner_.take_stalls()) res_.stalls.push_back(std::move(r));
   }
 
   /// The verdict on the robots' states of this tick.
@@ -362,7 +235,7 @@ class LifelongRun {
 
   void step(double now, double dt) {
     accept_arrivals(now);
-    dispatch(now);
+    runner_.dispatch(now, controller_, states_);
     const Stopwatch tick_clock;
     const FleetTick& t = controller_.tick(now, states_);
     tick_ms_.push_back(1e3 * tick_clock.cpu_s());
@@ -378,15 +251,20 @@ class LifelongRun {
     ++res_.ticks;
     const double after = now + dt;
     measure();
-    for (std::size_t i = 0; i < states_.size(); ++i) {
-      if (board_.task_of(i) == nullptr) idle_robot_ticks_ += 1;
-      advance(i, after);
-    }
+    for (std::size_t i = 0; i < states_.size(); ++i) idle_robot_ticks_ += !runner_.busy(i);
+    runner_.advance(after, controller_, states_);
+    account_tasks();
   }
 
   void finish(double end) {
     res_.simulated_s = end;
-    for (const TaskStatus& s : board_.list())
+    const TaskRunner::Totals& t = runner_.totals();
+    res_.tasks_completed = t.completed;
+    res_.tasks_abandoned = t.abandoned;
+    res_.stall_replans = t.stall_replans;
+    res_.longest_without_progress_s = t.longest_without_progress_s;
+    res_.longest_without_progress = t.longest_without_progress;
+    for (const TaskStatus& s : runner_.board().list())
       res_.tasks_open += s.state == TaskState::Queued || s.state == TaskState::Active;
     res_.throughput_per_hour = end > 0.0 ? 3600.0 * static_cast<double>(res_.tasks_completed) / end : 0.0;
     if (!latencies_.empty()) {
@@ -408,13 +286,11 @@ class LifelongRun {
   LifelongOptions o_;
   WallMap walls_;
   FleetController controller_;
-  Dispatcher board_;
+  TaskRunner runner_;
   std::vector<std::string> ids_;
   std::vector<AgentState> states_;
-  std::vector<Robot> robots_;
   std::vector<std::pair<double, Task>> arrivals_;
   std::size_t next_arrival_ = 0;
-  bool reassign_ = false;
   double r_max_ = 0.0;
   LifelongResult res_;
   std::vector<double> latencies_, waits_, filter_ms_, tick_ms_;
@@ -424,8 +300,6 @@ class LifelongRun {
   std::vector<std::size_t> near_;
   std::set<std::pair<std::size_t, std::size_t>> overlapping_, overlapping_now_;  ///< pairs overlapping: last tick, this tick
   std::set<std::size_t> wall_overlapping_;
-  std::map<Place, std::size_t> holder_;  ///< place -> the robot driving to it or at it
-  std::map<std::size_t, Place> held_;    ///< robot -> the place it holds
 };
 
 }  // namespace

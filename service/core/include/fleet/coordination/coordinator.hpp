@@ -18,6 +18,8 @@
 #include "fleet/control/fleet_controller.hpp"
 #include "fleet/coordination/goal_journal.hpp"
 #include "fleet/coordination/safety_watch.hpp"
+#include "fleet/lifelong/task_journal.hpp"
+#include "fleet/lifelong/task_runner.hpp"
 #include "fleet/realtime/command_validity.hpp"
 #include "fleet/realtime/committed_future.hpp"
 #include "fleet/realtime/plan_verifier.hpp"
@@ -140,6 +142,12 @@ struct GoalDecision {
   std::string reason;
 };
 
+/// The outcome of a task request (add or cancel).
+struct TaskDecision {
+  bool accepted = false;
+  std::string reason;  ///< "<request> accepted: ..." or "<request> rejected: why"
+};
+
 /// What the caller's loop does next.
 struct LoopStep {
   bool run_tick = false;  ///< run a tick now (begin_tick ... end_tick)
@@ -190,6 +198,33 @@ class Coordinator {
   /// one that cannot be planned any more is dropped with a warning (the agent keeps the
   /// scenario's goal). A goal decided here before then supersedes it.
   void restore_goals(const std::vector<JournaledGoal>& goals);
+  /// A task (docs/operations.md, "Tasks"), from DDS or the web view; `request` names
+  /// it in the reason. Refused, changing nothing, when a stop is not finite, outside
+  /// the world, in or against a wall, or unreachable (the planner, from the previous
+  /// stop, for the named agent or the first served one), the agent it names is not
+  /// served, its id is taken, or the journal cannot record it. Accepted tasks go to
+  /// free agents by the Dispatcher's rule as the ticks run.
+  TaskDecision add_task(Task task, const std::string& request);
+  /// Cancels a queued or active task; an active one's agent drives home.
+  TaskDecision cancel_task(const std::string& id, const std::string& request);
+  /// Tasks accepted or moving on from now on are recorded in `journal` (null: none).
+  void set_task_journal(TaskJournal* journal) { task_journal_ = journal; }
+  /// Tasks a previous coordinator accepted (its journal): those that had not ended are
+  /// queued again, each resuming at the stop it was at. Returns how many; a task whose
+  /// stops no longer pass add_task's checks is left out with a warning.
+  std::size_t restore_tasks(const std::vector<JournaledTask>& tasks);
+  const TaskRunner& tasks() const { return tasks_; }
+  /// Ids of the tasks whose status changed since the last call (each also journaled).
+  std::vector<std::string> take_task_changes();
+  /// Ended tasks forgotten since the last call: beyond kTasksKeptEnded of them, the
+  /// oldest leave memory (the journal keeps them).
+  std::vector<std::string> take_forgotten_tasks();
+  static constexpr std::size_t kTasksKeptEnded = 1000;
+  /// Why task `id` ended, or its refusal-free note ("" when nothing to say).
+  std::string task_reason(const std::string& id) const;
+  /// The agent of an active task has gone `stall_report_s` without progress.
+  bool task_stalled(const std::string& id) const;
+
   /// Real time: a plan another daemon sent agent `id` (a standby watches the commanding
   /// daemon's commands): the robot may take it, so it joins the robot's futures, and this
   /// coordinator's plans are certified against it too (docs/math.md, "Standby"). False
@@ -317,6 +352,19 @@ class Coordinator {
   bool fleet_ready(double now, std::uint64_t& first_tick, bool* restarted = nullptr) const;
   double waiting_logged_ = -1e9;  ///< s of the last "waits for every robot" line
   void status_of(std::size_t i, std::uint64_t k, AgentMode mode);
+  /// At the start of tick k: the tasks move on with the newest states (TaskRunner).
+  void run_tasks(std::uint64_t k);
+  /// Why task stops cannot be driven (empty: they can): task_problem, then the planner.
+  std::string task_route_problem(const Task& task) const;
+  void journal_task(const std::string& id);
+  void collect_task_changes();
+  std::vector<std::string> task_changes_, tasks_forgotten_;
+  std::string just_journaled_;  ///< the task add_task recorded itself
+  TaskRunner tasks_;
+  TaskJournal* task_journal_ = nullptr;
+  bool tasks_used_ = false;
+  std::size_t homes_set_ = 0;
+  std::map<std::string, std::string> task_notes_;  ///< task id -> why it ended (abandoned, cancelled)
   /// Alarms: what the safety watch saw in a state, and runs of braking fallbacks.
   void raise(const std::vector<SafetyViolation>& seen);
   /// Logs, rate-limited, the components the filter's time budget left unsolved.

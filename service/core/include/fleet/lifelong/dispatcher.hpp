@@ -35,6 +35,10 @@ class Dispatcher {
   /// duplicate or empty id, no stops, or an agent not in `known_agents` when it names
   /// one. The stops' geometry is the caller's to check (task_problem).
   std::string add(Task task, double now, const std::vector<std::string>& known_agents);
+  /// The same for a task taken back from a journal: when assigned it starts at stop
+  /// `resume_stop` (reduced modulo the stops), `laps` rounds done.
+  std::string resume(Task task, double now, const std::vector<std::string>& known_agents, std::size_t resume_stop,
+                     std::uint64_t laps);
   /// Cancels a queued or active task: "" or why not (unknown id, already ended). An
   /// active task's agent is free from then on (the caller stops it).
   std::string cancel(const std::string& id, double now);
@@ -54,6 +58,10 @@ class Dispatcher {
   std::vector<TaskStatus> list() const;
   /// Why a cancelled task ended ("" for one the operator cancelled).
   std::string reason(const std::string& id) const;
+  const Task* task(const std::string& id) const;
+  /// Forgets the oldest ended tasks beyond `keep` of them (a shift's history would
+  /// grow without bound); returns their ids.
+  std::vector<std::string> forget_ended(std::size_t keep);
   std::size_t queued() const { return queue_.size(); }
 
  private:
@@ -61,11 +69,13 @@ class Dispatcher {
     Task task;
     TaskStatus status;
     std::size_t order = 0;
+    std::size_t first_stop = 0;  ///< where it starts when assigned
     std::string reason;
   };
   void finish(Entry& e, TaskState state, double now);
 
   std::map<std::string, Entry> tasks_;
+  std::vector<std::string> ended_;                  ///< ended ids, in the order they ended
   std::vector<std::string> queue_;                  ///< queued ids, in the rule's order
   std::map<std::size_t, std::string> active_;       ///< agent index -> task id
   std::size_t accepted_ = 0;

@@ -12,6 +12,7 @@
 
 #include "fleet/control/fleet_controller.hpp"
 #include "fleet/lifelong/task.hpp"
+#include "fleet/lifelong/task_runner.hpp"
 #include "fleet/scenario/scenario.hpp"
 
 namespace fleet {
@@ -27,6 +28,13 @@ struct LifelongWorld {
 /// `agents` robots on `area_per_agent` m^2 of free floor each; throws
 /// std::invalid_argument as generate_scenario does.
 LifelongWorld make_lifelong_warehouse(std::size_t agents, std::uint64_t seed, double area_per_agent = 6.0);
+
+/// The task stream of a lifelong run: Poisson arrivals at `rate` per s over
+/// `duration_s`, each "pick at a shelf, then drop at a station" (both drawn uniformly,
+/// `dwell_s` at each), ids t1, t2, ... with the simulated s each arrives at. The same
+/// seed gives the same stream (run_lifelong's, and fleet_lifelong's over DDS).
+std::vector<std::pair<double, Task>> lifelong_tasks(const LifelongWorld& world, double rate, double duration_s,
+                                                    std::uint64_t seed, double dwell_s);
 
 struct LifelongOptions {
   /// planner_tries below 2 is raised to 24: one RRT-Connect path in a warehouse often
@@ -49,14 +57,6 @@ struct LifelongOptions {
   /// Tasks given besides the stream (arrival_rate 0: these only), with the simulated s
   /// each arrives at.
   std::vector<std::pair<double, Task>> tasks;
-};
-
-/// One robot that went too long without progress (FLEET_LIFELONG_TRACE=1 prints each
-/// on stderr as it is reported, with where the robot is and where it goes).
-struct StallReport {
-  std::string agent, task;  ///< task "" : on its way home
-  double since = 0.0;       ///< s, its last progress
-  double at = 0.0;          ///< s, when reported
 };
 
 struct LifelongResult {

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "FleetMsgs.h"
+#include "fleet/lifelong/task.hpp"
 #include "fleet/scenario/scenario.hpp"
 #include "fleet/realtime/agent_loop.hpp"
 #include "fleet/sim/agent_mode.hpp"
@@ -25,6 +26,14 @@ std::string mode_name(msg::AgentMode m);
 CommandIn command_in(const msg::AgentCommand& c);
 msg::Time now_msg();
 double to_seconds(const msg::Time& t);
+
+/// A TaskRequest's task (TASK_ADD): its id, stops, repeat, priority and agent, as sent
+/// (the coordinator checks them).
+Task task_from_msg(const msg::TaskRequest& m);
+msg::TaskRequest task_to_msg(const Task& t);
+msg::TaskState to_msg(TaskState s);
+/// "queued", "active", "done", "cancelled" (TaskState's words).
+std::string task_state_name(msg::TaskState s);
 
 msg::World world_to_msg(const std::string& name, const WorldSpec& w, double dt);
 /// Throws std::invalid_argument naming the problem (non-finite vertex, bad bounds).

@@ -221,6 +221,12 @@ class FleetParticipant {
   Writer<msg::GoalRequest> goal_writer() { return writer<msg::GoalRequest>(TopicId::GoalRequest); }
   Writer<msg::AgentStatus> status_writer() { return writer<msg::AgentStatus>(TopicId::AgentStatus); }
   Writer<msg::TickDiagnostics> diagnostics_writer() { return writer<msg::TickDiagnostics>(TopicId::Diagnostics); }
+  Writer<msg::TaskRequest> task_request_writer() { return writer<msg::TaskRequest>(TopicId::TaskRequest); }
+  Writer<msg::TaskReply> task_reply_writer() { return writer<msg::TaskReply>(TopicId::TaskReply); }
+  Writer<msg::TaskStatus> task_status_writer() { return writer<msg::TaskStatus>(TopicId::TaskStatus); }
+  Reader<msg::TaskRequest> task_request_reader() { return reader<msg::TaskRequest>(TopicId::TaskRequest); }
+  Reader<msg::TaskReply> task_reply_reader() { return reader<msg::TaskReply>(TopicId::TaskReply); }
+  Reader<msg::TaskStatus> task_status_reader() { return reader<msg::TaskStatus>(TopicId::TaskStatus); }
 
   Reader<msg::World> world_reader() { return reader<msg::World>(TopicId::World); }
   Reader<msg::AgentInfo> info_reader() { return reader<msg::AgentInfo>(TopicId::AgentInfo); }

@@ -13,7 +13,18 @@
 
 namespace fleet::dds {
 
-enum class TopicId { World, AgentInfo, AgentState, AgentCommand, GoalRequest, AgentStatus, Diagnostics };
+enum class TopicId {
+  World,
+  AgentInfo,
+  AgentState,
+  AgentCommand,
+  GoalRequest,
+  AgentStatus,
+  Diagnostics,
+  TaskRequest,  ///< keyed by requester
+  TaskReply,    ///< keyed by requester
+  TaskStatus,   ///< keyed by task id
+};
 
 const char* topic_name(TopicId t);
 
@@ -27,6 +38,11 @@ inline constexpr int kToolParticipants = 32;
 /// Status instances beyond one per agent: rejections of ids that have no slot
 /// (unknown ids, a full fleet). The daemon keeps at most this many undelivered.
 inline constexpr int kRejectedStatusSlots = 64;
+/// Requesters (tool processes) whose task requests and replies a reader keeps apart.
+inline constexpr int kTaskRequesters = 256;
+/// Task statuses a reader or writer holds: the daemon keeps the open tasks and the
+/// newest 1000 ended ones (Coordinator::kTasksKeptEnded) and unregisters older ones.
+inline constexpr int kTaskStatusInstances = 20000;
 /// Coordinators whose tick diagnostics a reader keeps apart (one instance each).
 inline constexpr int kDiagnosticsInstances = 8;
 
