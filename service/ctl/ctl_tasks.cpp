@@ -5,13 +5,13 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "ctl_commands.hpp"
 #include "ctl_format.hpp"
 #include "ctl_input.hpp"
 #include "fleet/dds/convert.hpp"
+#include "fleet/dds/task_json.hpp"
 
 namespace fleet::ctl {
 
@@ -140,14 +140,9 @@ int run_task_list(const CtlOptions& o, bool json, const std::atomic<bool>& stop)
     std::stable_sort(rows.begin(), rows.end(),
                      [](const msg::TaskStatus* a, const msg::TaskStatus* b) { return a->accepted_at() < b->accepted_at(); });
     if (json) {
-      nlohmann::json out = nlohmann::json::array();
-      for (const msg::TaskStatus* t : rows)
-        out.push_back({{"id", t->task_id()}, {"state", dds::task_state_name(t->state())}, {"agent", t->agent_id()},
-                       {"stop", t->stop() + 1}, {"stops", t->stops()}, {"target", {t->target().x(), t->target().y()}},
-                       {"laps", t->laps()}, {"repeat", t->repeat()}, {"priority", t->priority()},
-                       {"accepted_at", t->accepted_at()}, {"assigned_at", t->assigned_at()},
-                       {"finished_at", t->finished_at()}, {"stalled", t->stalled()}, {"reason", t->reason()}});
-      std::cout << out.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+      std::vector<msg::TaskStatus> sorted;
+      for (const msg::TaskStatus* t : rows) sorted.push_back(*t);
+      std::cout << dds::task_statuses_json(sorted) << "\n";
       return kExitOk;
     }
     std::ostringstream os;

@@ -379,10 +379,17 @@ void CoordinatorNode::drain_inputs(double wall_now) {
   while (goal_reader_.take(goal)) handle_goal(goal);
   task_desk_->drain(publishes_statuses());
   if (options_.failover.enabled) hear_peers(wall_now);
-  if (web_)
+  if (web_) {
     web_->goals().drain([this](const std::string& id, const Vec2& g) {
       return decide_goal(id, "web goal " + std::to_string(++web_goals_), g);
     });
+    // A standby's answer would contradict the commander's: it has no tasks to show.
+    web_->tasks().drain([this](const http::TaskCall& c) {
+      if (!publishes_statuses()) return http::TaskOutcome{http::TaskOutcome::Kind::Rejected,
+                                                          "this daemon stands by: tasks are the commander's", "[]"};
+      return task_desk_->decide(c, ++web_tasks_);
+    });
+  }
   report_refused();
 }
 
@@ -452,6 +459,11 @@ void CoordinatorNode::decide_role(double wall_now) {
     spdlog::warn("failover: took over command in term {} (ownership strength {}): {}; {} robots perturbing towards "
                  "the commander's pseudo-goals",
                  role_.term(), role_.strength(), role_.why(), perturbing);
+    // The tasks the commander journaled, if we share its journal file (docs/operations.md, "Tasks").
+    if (journal_) {
+      const std::size_t open = core_.restore_tasks(journal_->tasks());
+      if (open > 0) spdlog::info("failover: {} open tasks taken from the task journal {}", open, journal_->path());
+    }
   }
   else
     spdlog::warn("failover: stepped down to standby in term {} (ownership strength {}): {}", role_.term(),

@@ -127,6 +127,7 @@ class CoordinatorNode {
   std::unique_ptr<TaskDesk> task_desk_;    ///< the task topics
   SqliteGoalJournal* journal_ = nullptr;   ///< with --journal
   std::uint64_t web_goals_ = 0;            ///< goals from the web view so far
+  std::uint64_t web_tasks_ = 0;            ///< task requests from the web view so far
   dds::Reader<msg::AgentInfo> info_reader_;
   dds::Reader<msg::AgentState> state_reader_;  ///< every agent's states (not secured)
   std::map<std::string, dds::Reader<msg::AgentState>> agent_states_;  ///< secured: one reader per agent

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "fleet/dds/convert.hpp"
+#include "fleet/dds/task_json.hpp"
 
 namespace fleet {
 
@@ -88,6 +89,24 @@ msg::TaskStatus TaskDesk::status_of(const std::string& id) const {
   if (m.stalled()) reason = "its agent has made no progress for a minute or more" + (reason.empty() ? "" : "; " + reason);
   m.reason(reason);
   return m;
+}
+
+std::string TaskDesk::list_json() const {
+  std::vector<msg::TaskStatus> all;
+  for (const TaskStatus& s : core_.tasks().board().list()) all.push_back(status_of(s.id));
+  return dds::task_statuses_json(all);
+}
+
+http::TaskOutcome TaskDesk::decide(const http::TaskCall& call, std::uint64_t n) {
+  using Kind = http::TaskOutcome::Kind;
+  const std::string request = "web task request " + std::to_string(n);
+  TaskDecision d;
+  switch (call.kind) {
+    case http::TaskCall::Kind::List: return {Kind::Accepted, "", list_json()};
+    case http::TaskCall::Kind::Add: d = add(call.task, request); break;
+    case http::TaskCall::Kind::Cancel: d = cancel(call.id, request); break;
+  }
+  return {d.accepted ? Kind::Accepted : Kind::Rejected, d.reason, ""};
 }
 
 void TaskDesk::publish() {

@@ -7,6 +7,7 @@
 
 #include "fleet/coordination/coordinator.hpp"
 #include "fleet/dds/fleet_participant.hpp"
+#include "fleet/http/task_inbox.hpp"
 
 namespace fleet {
 
@@ -26,6 +27,10 @@ class TaskDesk {
   /// A task from another front end (the web view), decided alike.
   TaskDecision add(Task task, const std::string& request);
   TaskDecision cancel(const std::string& id, const std::string& request);
+  /// Every task the core holds, as GET /api/tasks gives them (dds/task_json.hpp).
+  std::string list_json() const;
+  /// Decides a call from the web view (`n` numbers it in the reasons: "web task 3").
+  http::TaskOutcome decide(const http::TaskCall& call, std::uint64_t n);
 
  private:
   void answer(const msg::TaskRequest& r);

@@ -81,7 +81,7 @@ std::string read_token_file(const std::string& path) {
 DaemonWebView::DaemonWebView(const Scenario& scenario, const WebViewOptions& options)
     : view_(world_json(scenario, false)) {
   const http::ViewServerOptions o = server_options(options);
-  server_ = std::make_unique<http::ViewServer>(view_, goals_, o, &metrics_);
+  server_ = std::make_unique<http::ViewServer>(view_, goals_, o, &metrics_, &tasks_);
   if (o.host != "127.0.0.1" && o.host != "localhost" && o.host != "::1")
     spdlog::warn("web view listens on {}, not on loopback: anyone who can reach it can watch the fleet", o.host);
   if (options.token_file.empty())

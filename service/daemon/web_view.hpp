@@ -30,11 +30,13 @@ class DaemonWebView {
   http::LiveView& view() { return view_; }
   http::GoalInbox& goals() { return goals_; }
   http::MetricsBoard& metrics() { return metrics_; }
+  http::TaskInbox& tasks() { return tasks_; }
 
  private:
   http::LiveView view_;
   http::GoalInbox goals_;
   http::MetricsBoard metrics_;
+  http::TaskInbox tasks_{64, "task requests"};
   std::unique_ptr<http::ViewServer> server_;  ///< last: stops before the view and inbox go
 };
 

@@ -4,7 +4,6 @@ pkg_check_modules(HTTPLIB QUIET IMPORTED_TARGET cpp-httplib)
 fleet_require(HTTPLIB_FOUND libcpp-httplib-dev)
 add_library(fleet_http STATIC
   src/live_view.cpp
-  src/goal_inbox.cpp
   src/run_library.cpp
   src/view_server.cpp
   src/metrics.cpp

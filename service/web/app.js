@@ -644,22 +644,21 @@
 
   function tokenValue() { return el.token.value.trim(); }
 
-  async function sendGoal(agentId, x, y) {
+  // POSTs `body` (JSON) to `path` with the token; resolves to the server's JSON reply
+  // {accepted, reason, ...} with http_status, or to why it was not sent.
+  async function postWithToken(path, body, what) {
     const token = tokenValue();
-    if (!token) return { accepted: false, reason: 'no API token: enter it in the panel (or open the page with #token=...) to send goals', http_status: 0 };
+    if (!token) return { accepted: false, reason: 'no API token: enter it in the panel (or open the page with #token=...) to send ' + what, http_status: 0 };
     if (!/^[\x21-\x7e]+$/.test(token)) return { accepted: false, reason: 'the token has characters an HTTP header cannot carry', http_status: 0 };
-    if (typeof agentId !== 'string' || agentId === '') return { accepted: false, reason: 'no agent given', http_status: 0 };
-    x = Number(x); y = Number(y);
-    if (!isNum(x) || !isNum(y)) return { accepted: false, reason: 'the goal must be two finite numbers', http_status: 0 };
     const ctrl = typeof AbortController === 'function' ? new AbortController() : null;
     const timer = ctrl ? setTimeout(() => ctrl.abort(), GOAL_TIMEOUT_MS) : 0;
     try {
-      const res = await fetch('api/goal', {
+      const res = await fetch(path, {
         method: 'POST',
         cache: 'no-store',
         credentials: 'same-origin',
         headers: { 'Content-Type': 'application/json', 'Authorization': 'Bearer ' + token },
-        body: JSON.stringify({ agent: agentId, x: x, y: y }),
+        body: JSON.stringify(body),
         signal: ctrl ? ctrl.signal : undefined,
       });
       const text = await res.text();
@@ -681,16 +680,97 @@
     }
   }
 
+  async function sendGoal(agentId, x, y) {
+    if (typeof agentId !== 'string' || agentId === '') return { accepted: false, reason: 'no agent given', http_status: 0 };
+    x = Number(x); y = Number(y);
+    if (!isNum(x) || !isNum(y)) return { accepted: false, reason: 'the goal must be two finite numbers', http_status: 0 };
+    return postWithToken('api/goal', { agent: agentId, x: x, y: y }, 'goals');
+  }
+
+  function showReply(out, reply) {
+    const ok = reply.accepted === true;
+    out.className = ok ? 'accepted' : 'rejected';
+    out.textContent = (ok ? 'accepted: ' : (reply.http_status ? 'rejected (' + reply.http_status + '): ' : 'not sent: ')) + reply.reason;
+  }
+
   // sendGoal with its reply shown in #goal-result
   async function sendGoalShown(agentId, x, y) {
     const out = el.goalResult;
     out.className = 'pending';
     out.textContent = 'sending goal (' + Number(x).toFixed(2) + ', ' + Number(y).toFixed(2) + ') to ' + short(agentId, 40) + '…';
     const reply = await sendGoal(agentId, x, y);
-    const ok = reply.accepted === true;
-    out.className = ok ? 'accepted' : 'rejected';
-    out.textContent = (ok ? 'accepted: ' : (reply.http_status ? 'rejected (' + reply.http_status + '): ' : 'not sent: ')) + reply.reason;
+    showReply(out, reply);
     return reply;
+  }
+
+  // ---------------------------------------------------------------- tasks
+
+  // One stop per line: "x, y" or "x, y, dwell" (metres, metres, seconds).
+  function parseStops(text) {
+    const stops = [];
+    const lines = String(text).split('\n').map((l) => l.trim()).filter((l) => l !== '');
+    for (let k = 0; k < lines.length; ++k) {
+      const parts = lines[k].split(/[\s,]+/).filter((p) => p !== '').map(Number);
+      if (parts.length < 2 || parts.length > 3 || !parts.every(isNum))
+        return { error: 'stop ' + (k + 1) + ': "' + short(lines[k], 40) + '" is not x, y or x, y, dwell' };
+      stops.push(parts);
+    }
+    if (!stops.length) return { error: 'a task needs at least one stop (x, y per line)' };
+    if (stops.length > 100) return { error: 'a task has at most 100 stops' };
+    return { stops: stops };
+  }
+
+  async function addTask(ev) {
+    if (ev) ev.preventDefault();
+    const parsed = parseStops(el.taskStops.value);
+    if (parsed.error) { showReply(el.taskResult, { accepted: false, reason: parsed.error, http_status: 0 }); return null; }
+    const body = { stops: parsed.stops, repeat: el.taskRepeat.checked };
+    if (el.taskId.value.trim()) body.id = el.taskId.value.trim();
+    if (el.taskAgent.value.trim()) body.agent = el.taskAgent.value.trim();
+    el.taskResult.className = 'pending';
+    el.taskResult.textContent = 'sending the task…';
+    const reply = await postWithToken('api/tasks', body, 'tasks');
+    showReply(el.taskResult, reply);
+    refreshTasks();
+    return reply;
+  }
+
+  async function cancelTask(id) {
+    const reply = await postWithToken('api/tasks/' + encodeURIComponent(id) + '/cancel', {}, 'tasks');
+    showReply(el.taskResult, reply);
+    refreshTasks();
+    return reply;
+  }
+
+  async function refreshTasks() {
+    let list = null;
+    try {
+      const res = await fetch('api/tasks', { cache: 'no-store' });
+      if (res.ok) list = await res.json();
+    } catch (e) { /* the next refresh tries again */ }
+    if (!Array.isArray(list)) return;
+    const body = el.tasksBody;
+    while (body.firstChild) body.removeChild(body.firstChild);
+    setText(el.taskCount, '(' + list.length + ')');
+    for (const t of list.slice().reverse()) {
+      if (!t || typeof t.id !== 'string') continue;
+      const tr = html('tr');
+      tr.dataset.id = t.id;
+      tr.appendChild(html('td', '', short(t.id, 24)));
+      tr.appendChild(html('td', t.stalled ? 'stalled' : '', String(t.state) + (t.stalled ? ' (no progress)' : '')));
+      tr.appendChild(html('td', '', t.agent ? short(t.agent, 16) : '–'));
+      tr.appendChild(html('td', 'num', t.stop + '/' + t.stops + (t.repeat ? ' ×' + t.laps : '')));
+      tr.appendChild(html('td', '', short(t.reason || '', 80)));
+      const td = html('td');
+      if (t.state === 'queued' || t.state === 'active') {
+        const b = html('button', 'cancel', 'cancel');
+        b.type = 'button';
+        b.addEventListener('click', () => cancelTask(t.id));
+        td.appendChild(b);
+      }
+      tr.appendChild(td);
+      body.appendChild(tr);
+    }
   }
 
   function mapPoint(ev) {
@@ -1117,10 +1197,14 @@
       selectedPath: 'selected-path', goalsLayer: 'layer-goals', agentsLayer: 'layer-agents', overlay: 'layer-overlay',
       error: 'error', connection: 'connection', worldName: 'world-name', clock: 'clock', liveLink: 'live-link',
       diagnostics: 'diagnostics', agentCount: 'agent-count', selection: 'selection', token: 'token',
-      goalResult: 'goal-result', runs: 'runs', files: 'replay-files', replayControls: 'replay-controls',
+      goalResult: 'goal-result', taskForm: 'task-form', taskStops: 'task-stops', taskId: 'task-id',
+      taskAgent: 'task-agent', taskRepeat: 'task-repeat', taskResult: 'task-result', taskCount: 'task-count',
+      runs: 'runs', files: 'replay-files', replayControls: 'replay-controls',
       play: 'play', slider: 'time-slider', speed: 'speed', time: 'time', cursor: 'cursor', hint: 'hint',
     })) el[k] = $(id);
     el.agentsBody = $('agents').tBodies[0];
+    el.tasksBody = $('tasks').tBodies[0];
+    el.taskForm.addEventListener('submit', addTask);
     if (typeof IntersectionObserver === 'function') {
       rowObserver = new IntersectionObserver((entries) => {
         for (const e of entries) {
@@ -1176,11 +1260,16 @@
     } else {
       startLive();
       loadRuns(null);
+      refreshTasks();
+      setInterval(refreshTasks, 2000);
     }
   }
 
   window.fleetView = {
     sendGoal: (agentId, x, y) => sendGoalShown(agentId, x, y),
+    addTask: () => addTask(null),
+    cancelTask: (id) => cancelTask(String(id)),
+    refreshTasks: refreshTasks,
     seek: seek,
     replayTicks: () => (state.replay ? state.replay.nT : 0),
     replayTime: () => (state.replay && state.replay.tick >= 0 ? state.replay.times[state.replay.tick] : null),

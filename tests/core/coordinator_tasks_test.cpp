@@ -206,6 +206,7 @@ TEST_F(Tasks, TasksTheJournalHeldResumeAtTheirStopAndEndedOnesStayEnded) {
   next.begin_tick(0.0);
   next.end_tick(0.0);
   ASSERT_EQ(s->state, TaskState::Active);
+  EXPECT_EQ(s->agent, "r1") << "an active task resumes with the robot that had it";
   EXPECT_EQ(s->stop, 2u);
   EXPECT_EQ(next.controller().spec(next.index_of(s->agent)).goal, w.picks[2]);
 }

@@ -228,6 +228,76 @@ TEST_F(CtlTest, BadInputExitsTwoAndSendsNothing) {
       << "more goals than one reached the daemon: " << log;
 }
 
+// Issue 23: tasks through fleet_ctl. The daemon's reasons come back with exit 1; a
+// robot doing a task refuses an operator's goal until the task is cancelled.
+TEST_F(CtlTest, TasksAreAddedListedAndCancelledWithTheDaemonsReasons) {
+  start_fleet(129, "tasks");
+  const CtlResult bad_wall = ctl({"task", "add", "--id", "w", "--stop", "0,2"});
+  EXPECT_EQ(bad_wall.code, 1) << describe(bad_wall);
+  EXPECT_TRUE(contains(bad_wall.out, " rejected: task 'w', stop 1: (0, 2) is inside or against a wall"))
+      << describe(bad_wall);
+  const CtlResult bad_agent = ctl({"task", "add", "--id", "g", "--stop", "3,2", "--agent", "ghost"});
+  EXPECT_EQ(bad_agent.code, 1) << describe(bad_agent);
+  EXPECT_TRUE(contains(bad_agent.out, " rejected: agent 'ghost' is not in the fleet")) << describe(bad_agent);
+  const CtlResult add = ctl({"task", "add", "--id", "patrol", "--agent", "a", "--repeat", "--stop", "3,-2,0.5",
+                             "--stop", "3,2,0.5"});
+  EXPECT_EQ(add.code, 0) << describe(add);
+  EXPECT_TRUE(contains(add.out, " accepted: task 'patrol' queued")) << describe(add);
+  const CtlResult again = ctl({"task", "add", "--id", "patrol", "--stop", "3,2"});
+  EXPECT_EQ(again.code, 1) << describe(again);
+  EXPECT_TRUE(contains(again.out, " rejected: task 'patrol' exists already")) << describe(again);
+  CtlResult list;
+  EXPECT_TRUE(run_->poll_until([&] {
+    list = ctl({"task", "list", "--json"});
+    return contains(list.out, R"("id":"patrol")") && contains(list.out, R"("laps":1)");
+  }, 60.0)) << "a did not go round the patrol once: " << describe(list);
+  EXPECT_TRUE(contains(list.out, R"("state":"active")")) << describe(list);
+  EXPECT_TRUE(contains(list.out, R"("agent":"a")")) << describe(list);
+  const CtlResult goal = ctl({"goal", "a", "-3", "2"});
+  EXPECT_EQ(goal.code, 1) << describe(goal);
+  EXPECT_TRUE(contains(goal.out, " rejected: agent 'a' is doing task 'patrol' (cancel the task first)"))
+      << describe(goal);
+  const CtlResult cancel = ctl({"task", "cancel", "patrol"});
+  EXPECT_EQ(cancel.code, 0) << describe(cancel);
+  EXPECT_TRUE(contains(cancel.out, " accepted: task 'patrol' cancelled")) << describe(cancel);
+  const CtlResult twice = ctl({"task", "cancel", "patrol"});
+  EXPECT_EQ(twice.code, 1) << describe(twice);
+  EXPECT_TRUE(contains(twice.out, " rejected: task 'patrol' has already ended (cancelled)")) << describe(twice);
+  const CtlResult table = ctl({"task", "list"});
+  EXPECT_EQ(table.code, 0) << describe(table);
+  EXPECT_TRUE(contains(table.out, "patrol")) << describe(table);
+  EXPECT_TRUE(contains(table.out, "cancelled by task request ")) << describe(table);
+  EXPECT_TRUE(contains(table.out, "1 task\n")) << describe(table);
+  // a drives home (its start), then takes goals again.
+  EXPECT_TRUE(reaches(0, scenario_.agents[0].start, 30.0)) << "logs in " << dir_;
+  EXPECT_EQ(ctl({"goal", "a", "-3", "2"}).code, 0);
+}
+
+TEST_F(CtlTest, TaskBadInputExitsTwoAndSendsNothing) {
+  start_fleet(127, "task_input");
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{"task", "add"}, "--stop is required"},
+      {{"task", "add", "--stop", "1"}, "--stop 1 must be X,Y or X,Y,DWELL"},
+      {{"task", "add", "--stop", "1,2,3,4"}, "--stop 1 must be X,Y or X,Y,DWELL"},
+      {{"task", "add", "--stop", "1,2", "--stop", "a,2"}, "--stop 2 X must be a number"},
+      {{"task", "add", "--stop", "1,nan"}, "--stop 1 Y must be a finite number"},
+      {{"task", "add", "--stop", "1,2,-1"}, "--stop 1 DWELL must be >= 0 s"},
+      {{"task", "add", "--stop", "1,2", "--agent", std::string(201, 'x')}, "ID must be 1-200 bytes"},
+      {{"task", "cancel"}, "ID is required"},
+      {{"task"}, "A subcommand is required"},
+  };
+  for (const auto& [args, message] : bad) {
+    const CtlResult r = ctl(args);
+    EXPECT_EQ(r.code, 2) << args.size() << ": " << describe(r);
+    EXPECT_TRUE(contains(r.err, message)) << "expected '" << message << "': " << describe(r);
+    EXPECT_TRUE(r.out.empty()) << describe(r);
+    EXPECT_LT(r.seconds, 2.0) << "input is checked before DDS is joined: " << describe(r);
+  }
+  run_->shutdown();
+  EXPECT_EQ(read_text(dir_ + "/daemon.log").find("task request "), std::string::npos)
+      << "a task request reached the daemon";
+}
+
 TEST_F(CtlTest, AgentsWorldAndWatchShowTheFleet) {
   start_fleet(128, "views");
   const CtlResult table = ctl({"agents"});

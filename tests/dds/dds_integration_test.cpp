@@ -4,10 +4,14 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <thread>
 
 #include "dds_test_support.hpp"
 #include "fleet/dds/convert.hpp"
+#include "fleet/lifelong/lifelong_run.hpp"
+#include "fleet/scenario/scenario_writer.hpp"
+#include "task_feeder.hpp"
 #include "fleet/metrics/run_metrics.hpp"
 #include "fleet/sim/simulator.hpp"
 
@@ -268,6 +272,88 @@ TEST_F(DdsTest, AnAcceptedGoalSurvivesAKilledDaemon) {
   EXPECT_NE(log.find("goal journal " + dir + "/goals.sqlite: 1 accepted goals to restore"), std::string::npos) << log;
   EXPECT_NE(log.find("agent 'a': goal request "), std::string::npos) << log;
   EXPECT_NE(log.find(" restored from the goal journal: goal (-3, 2)"), std::string::npos) << log;
+}
+
+// Issue 23: an accepted task is journaled with where it stands. The daemon is killed
+// while the robot drives to the task's second stop; the one started after it takes the
+// task back at that stop, with that robot, and the robot finishes it.
+TEST_F(DdsTest, AnAcceptedTaskSurvivesAKilledDaemon) {
+  const std::string dir = scratch_dir("task_journal");
+  const std::string file = scenario_path("doorway");
+  const Scenario s = load_scenario(file);
+  FleetRunOptions o = options(file, 135, dir, /*lockstep=*/false);
+  o.daemon_args = {"--journal", dir + "/goals.sqlite"};
+  FleetRun run(s, o);
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 10 && run.latest_tick(1) >= 10; }, 60.0)) << dir;
+  const std::string ctl = "fleet_ctl --domain " + std::to_string(test_domain(135)) + " ";
+  const Exit add = run_program(ctl + "task add --id round --stop -3,2,0.5 --stop -3,-2,0.5", dir + "/ctl_add.log");
+  ASSERT_EQ(add.code, 0) << add.output;
+  EXPECT_NE(add.output.find(" accepted: task 'round' queued"), std::string::npos) << add.output;
+  // Someone drives to the second stop: its status names it as the goal.
+  std::string doer;
+  ASSERT_TRUE(run.poll_until([&] {
+    for (const AgentSpec& a : s.agents)
+      if (const msg::AgentStatus* st = run.status(a.id); st && st->goal().x() == -3 && st->goal().y() == -2) doer = a.id;
+    return !doer.empty();
+  }, 60.0)) << "no robot went on to the second stop; logs in " << dir;
+  run.stop_daemon(SIGKILL);
+  run.start_daemon();
+  const std::size_t i = doer == s.agents[0].id ? 0 : 1;
+  EXPECT_TRUE(run.poll_until([&] { return (run.latest(i).position - Vec2(-3, -2)).norm() < 0.1; }, 60.0))
+      << doer << " at (" << run.latest(i).position.x() << ", " << run.latest(i).position.y() << "); logs in " << dir;
+  Exit list{};
+  EXPECT_TRUE(run.poll_until([&] {
+    list = run_program(ctl + "task list --json", dir + "/ctl_list.log");
+    return list.output.find("\"state\":\"done\"") != std::string::npos;
+  }, 30.0)) << list.output;
+  EXPECT_NE(list.output.find("\"agent\":\"" + doer + "\""), std::string::npos) << list.output;
+  RunRecord r = run.record(run.settle());
+  run.shutdown();
+  EXPECT_EQ(compute_metrics(s, r, {}).collisions, 0);
+  const std::string log = read_text(dir + "/daemon.log");
+  EXPECT_NE(log.find("task journal " + dir + "/goals.sqlite: 1 tasks recorded, 1 of them not ended and queued again"),
+            std::string::npos)
+      << log;
+}
+
+// Issue 23, over DDS: a lifelong warehouse (fleet_lifelong's, small) in lockstep, its
+// task stream fed to the daemon by the fleet's clock. Every task is accepted, the ones
+// that arrive in the first half are done by the end, and no measured state overlaps.
+TEST_F(DdsTest, ALifelongWarehouseOverDdsDoesItsTasksWithoutACollision) {
+  const std::string dir = scratch_dir("lifelong");
+  const LifelongWorld w = make_lifelong_warehouse(6, 2);
+  const std::string file = dir + "/warehouse.yaml";
+  {
+    std::ofstream(file) << scenario_to_yaml(w.scenario);
+  }
+  const double minutes = 1.5, seconds = 60.0 * minutes;
+  auto stream = lifelong_tasks(w, 0.1, seconds / 2, 2, 1.0);
+  ASSERT_GE(stream.size(), 2u);
+  FleetRunOptions o = options(file, 136, dir);
+  o.daemon_args = {"--planner-tries", "24"};
+  FleetRun run(w.scenario, o);
+  run.start_all();
+  TaskFeeder feeder(run.participant(), stream);
+  ASSERT_TRUE(run.poll_until([&] { return run.daemon_tick() > 0 && feeder.matched(); }, 60.0)) << "logs in " << dir;
+  const double dt = w.scenario.controller.dt;
+  ASSERT_TRUE(run.poll_until([&] {
+    const double clock = static_cast<double>(run.daemon_tick()) * dt;
+    feeder.step(clock);
+    return clock >= seconds;
+  }, 300.0)) << "logs in " << dir;
+  EXPECT_EQ(feeder.sent(), stream.size());
+  EXPECT_EQ(feeder.accepted(), stream.size());
+  EXPECT_EQ(feeder.done(), stream.size()) << "every task arrived in the first half; logs in " << dir;
+  for (const auto& [id, t] : feeder.tasks()) {
+    EXPECT_TRUE(t.accepted) << id << ": " << t.reply;
+    EXPECT_GT(t.status.finished_at(), t.status.accepted_at()) << id;
+    EXPECT_FALSE(t.stalled_seen) << id;
+  }
+  const MeasuredSafety m = run.measured();
+  run.shutdown();
+  EXPECT_EQ(m.collisions, 0) << m.closest_pair << " " << m.closest_wall;
+  EXPECT_GT(m.states, 6u * 1000u);
 }
 
 /// An 8 x 6 m world with a doorway in x = 0, for the scenarios the tests write (their

@@ -294,5 +294,97 @@ TEST(ListenAddress, HostAndPortAreParsedAndNonsenseIsNamed) {
   EXPECT_NE(random_token(), random_token());
 }
 
+// Issue 23: tasks through the web view's API, decided by the daemon's loop (here a
+// stand-in that accepts stops left of x = 5 and lists what it accepted).
+TEST(ViewServerTasks, AreAddedListedAndCancelledWithTheTokenAndBadBodiesAreRefusedByName) {
+  LiveView view{R"({"name":"doorway","walls":[]})"};
+  GoalInbox goals;
+  TaskInbox tasks{8, "task requests"};
+  ViewServerOptions o;
+  o.port = 0;
+  o.token = kToken;
+  o.goal_timeout_s = 2.0;
+  ViewServer server(view, goals, o, nullptr, &tasks);
+  std::vector<Task> accepted;
+  std::atomic<bool> stop{false};
+  std::thread loop([&] {
+    while (!stop) {
+      tasks.drain([&](const TaskCall& c) {
+        if (c.kind == TaskCall::Kind::List) {
+          json list = json::array();
+          for (const Task& t : accepted) list.push_back({{"id", t.id}, {"stops", t.stops.size()}});
+          return TaskOutcome{TaskOutcome::Kind::Accepted, "", list.dump()};
+        }
+        if (c.kind == TaskCall::Kind::Cancel)
+          return TaskOutcome{TaskOutcome::Kind::Rejected, "web task request 2 rejected: no task '" + c.id + "'", ""};
+        for (const TaskStop& s : c.task.stops)
+          if (s.position.x() > 5.0) return TaskOutcome{TaskOutcome::Kind::Rejected, "rejected: stop inside a wall", ""};
+        accepted.push_back(c.task);
+        return TaskOutcome{TaskOutcome::Kind::Accepted, "accepted: task '" + c.task.id + "' queued", ""};
+      });
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  httplib::Client c("127.0.0.1", server.port());
+  c.set_read_timeout(5, 0);
+  httplib::Headers auth{{"Authorization", "Bearer " + kToken}};
+  auto post = [&](const std::string& path, const std::string& body, const httplib::Headers& h) {
+    return c.Post(path.c_str(), h, body, "application/json");
+  };
+  const std::string ok = R"({"id":"p1","stops":[[1,2],[3,-2,1.5]],"repeat":true,"agent":"a","priority":2})";
+  EXPECT_EQ(post("/api/tasks", ok, {})->status, 401);
+  auto r = post("/api/tasks", ok, auth);
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(json::parse(r->body)["reason"], "accepted: task 'p1' queued");
+  ASSERT_EQ(accepted.size(), 1u);
+  EXPECT_EQ(accepted[0].stops[1].position, Vec2(3, -2));
+  EXPECT_EQ(accepted[0].stops[1].dwell_s, 1.5);
+  EXPECT_TRUE(accepted[0].repeat);
+  EXPECT_EQ(accepted[0].agent, "a");
+  EXPECT_EQ(accepted[0].priority, 2);
+  r = post("/api/tasks", R"({"stops":[[1,2]]})", auth);
+  ASSERT_EQ(r->status, 200);
+  EXPECT_EQ(json::parse(r->body)["id"].get<std::string>().rfind("web-", 0), 0u) << "an id is made up";
+  EXPECT_EQ(post("/api/tasks", R"({"stops":[[9,2]]})", auth)->status, 422);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"[1,2]", "the body must be a JSON object"},
+      {R"({"stops":[]})", "'stops' must be an array of 1 to 100 stops"},
+      {R"({"stops":[[1]]})", "stop 1 must be [x, y] or [x, y, dwell]"},
+      {R"({"stops":[[1,2],[1,"y"]]})", "stop 2: y must be a finite number"},
+      {R"({"stops":[[1,2,1e999]]})", "the body must be a JSON object"},
+      {R"({"stops":[[1,2]],"repeat":"yes"})", "'repeat' must be true or false"},
+      {R"({"stops":[[1,2]],"agent":7})", "'agent' must be a string"},
+      {R"({"stops":[[1,2]],"priority":1.5})", "'priority' must be an integer"},
+  };
+  for (const auto& [body, reason] : bad) {
+    r = post("/api/tasks", body, auth);
+    EXPECT_EQ(r->status, 400) << body;
+    EXPECT_NE(r->body.find(reason), std::string::npos) << body << ": " << r->body;
+  }
+  EXPECT_EQ(accepted.size(), 2u) << "no bad body reached the loop";
+  const auto list = c.Get("/api/tasks");
+  ASSERT_EQ(list->status, 200);
+  EXPECT_EQ(json::parse(list->body).size(), 2u);
+  r = post("/api/tasks/zz/cancel", "{}", auth);
+  EXPECT_EQ(r->status, 422);
+  EXPECT_EQ(json::parse(r->body)["reason"], "web task request 2 rejected: no task 'zz'");
+  EXPECT_EQ(post("/api/tasks/zz/cancel", "{}", {})->status, 401);
+  stop = true;
+  loop.join();
+}
+
+TEST(ViewServerTasks, AServerWithoutATaskInboxSaysSo) {
+  LiveView view{R"({"name":"doorway","walls":[]})"};
+  GoalInbox goals;
+  ViewServerOptions o;
+  o.port = 0;
+  o.token = kToken;
+  ViewServer server(view, goals, o);
+  httplib::Client c("127.0.0.1", server.port());
+  const auto r = c.Get("/api/tasks");
+  EXPECT_EQ(r->status, 404);
+  EXPECT_NE(r->body.find("this daemon takes no tasks"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace fleet::http

@@ -57,6 +57,42 @@ bool coordinate(const nlohmann::json& body, const char* name, double& out, std::
   return true;
 }
 
+/// A task body's stops: [[x, y], [x, y, dwell], ...] (m, m, s), 1 to 100 of them.
+bool stops_of(const nlohmann::json& body, std::vector<TaskStop>& out, std::string& error) {
+  const auto it = body.find("stops");
+  if (it == body.end() || !it->is_array() || it->empty() || it->size() > 100) {
+    error = "'stops' must be an array of 1 to 100 stops [x, y] or [x, y, dwell] (metres, seconds)";
+    return false;
+  }
+  for (std::size_t k = 0; k < it->size(); ++k) {
+    const nlohmann::json& s = (*it)[k];
+    const std::string name = "stop " + std::to_string(k + 1);
+    if (!s.is_array() || s.size() < 2 || s.size() > 3) {
+      error = name + " must be [x, y] or [x, y, dwell]";
+      return false;
+    }
+    double v[3] = {0.0, 0.0, 0.0};
+    for (std::size_t c = 0; c < s.size(); ++c) {
+      if (!s[c].is_number() || !std::isfinite(s[c].get<double>())) {
+        error = name + ": " + (c == 2 ? "dwell" : c == 0 ? "x" : "y") + " must be a finite number";
+        return false;
+      }
+      v[c] = s[c].get<double>();
+    }
+    out.push_back({Vec2(v[0], v[1]), v[2]});
+  }
+  return true;
+}
+
+int status_of(TaskOutcome::Kind k) {
+  switch (k) {
+    case TaskOutcome::Kind::Accepted: return 200;
+    case TaskOutcome::Kind::Rejected: return 422;
+    case TaskOutcome::Kind::Unanswered: return 504;
+  }
+  return 500;
+}
+
 int status_of(GoalOutcome::Kind k) {
   switch (k) {
     case GoalOutcome::Kind::Accepted: return 200;
@@ -97,10 +133,12 @@ std::string random_token() {
   return t;
 }
 
-ViewServer::ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions options, const MetricsBoard* metrics)
+ViewServer::ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions options, const MetricsBoard* metrics,
+                       TaskInbox* tasks)
     : view_(view),
       goals_(goals),
       metrics_(metrics),
+      tasks_(tasks),
       o_(std::move(options)),
       runs_(o_.runs_dir),
       server_(std::make_unique<httplib::Server>()) {
@@ -138,6 +176,7 @@ ViewServer::ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions optio
 ViewServer::~ViewServer() {
   view_.close();  // ends the event streams
   goals_.close();
+  if (tasks_) tasks_->close();
   server_->stop();
   if (thread_.joinable()) thread_.join();
 }
@@ -163,6 +202,7 @@ void ViewServer::routes() {
     });
   route_events();
   route_goal();
+  route_tasks();
   route_runs();
   s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;
@@ -223,6 +263,62 @@ void ViewServer::route_goal() {
     if (!coordinate(body, "x", x, error) || !coordinate(body, "y", y, error)) return reply_goal(res, 400, false, error);
     const GoalOutcome out = goals_.submit(agent->get<std::string>(), Vec2(x, y), o_.goal_timeout_s);
     reply_goal(res, status_of(out.kind), out.kind == GoalOutcome::Kind::Accepted, out.reason);
+  });
+}
+
+void ViewServer::route_tasks() {
+  // Refused before anything reaches the daemon: no inbox, no or a wrong token.
+  auto refused = [this](const httplib::Request& req, httplib::Response& res) {
+    if (!tasks_) return reply_goal(res, 404, false, "this daemon takes no tasks"), true;
+    const std::string token = bearer(req);
+    if (token.empty())
+      return reply_goal(res, 401, false, "tasks need the token: header 'Authorization: Bearer TOKEN'"), true;
+    if (!same_secret(token, o_.token)) return reply_goal(res, 401, false, "wrong token"), true;
+    return false;
+  };
+  server_->Get("/api/tasks", [this](const httplib::Request&, httplib::Response& res) {
+    if (!tasks_) return reply_goal(res, 404, false, "this daemon takes no tasks");
+    const TaskOutcome out = tasks_->submit({TaskCall::Kind::List, {}, ""}, o_.goal_timeout_s);
+    if (out.kind != TaskOutcome::Kind::Accepted) return reply_goal(res, 504, false, out.reason);
+    res.set_content(out.list_json, "application/json");
+  });
+  server_->Post("/api/tasks", [this, refused](const httplib::Request& req, httplib::Response& res) {
+    if (refused(req, res)) return;
+    const auto body = nlohmann::json::parse(req.body, nullptr, false);
+    if (body.is_discarded() || !body.is_object())
+      return reply_goal(res, 400, false,
+                        R"(the body must be a JSON object {"stops": [[x, y, dwell], ...], "id": ..., "agent": ..., )"
+                        R"("repeat": false, "priority": 0})");
+    TaskCall call;
+    call.kind = TaskCall::Kind::Add;
+    std::string error;
+    if (!stops_of(body, call.task.stops, error)) return reply_goal(res, 400, false, error);
+    for (const char* field : {"id", "agent"}) {
+      const auto it = body.find(field);
+      if (it == body.end()) continue;
+      if (!it->is_string() || it->get_ref<const std::string&>().size() > kMaxAgentId)
+        return reply_goal(res, 400, false, std::string("'") + field + "' must be a string of at most " +
+                                               std::to_string(kMaxAgentId) + " bytes");
+      (std::string(field) == "id" ? call.task.id : call.task.agent) = it->get<std::string>();
+    }
+    if (call.task.id.empty()) call.task.id = "web-" + random_token().substr(0, 8);
+    if (const auto it = body.find("repeat"); it != body.end()) {
+      if (!it->is_boolean()) return reply_goal(res, 400, false, "'repeat' must be true or false");
+      call.task.repeat = it->get<bool>();
+    }
+    if (const auto it = body.find("priority"); it != body.end()) {
+      if (!it->is_number_integer() || it->get<long long>() < -1000000 || it->get<long long>() > 1000000)
+        return reply_goal(res, 400, false, "'priority' must be an integer (higher first)");
+      call.task.priority = it->get<int>();
+    }
+    const TaskOutcome out = tasks_->submit(call, o_.goal_timeout_s);
+    reply_json(res, status_of(out.kind),
+               {{"accepted", out.kind == TaskOutcome::Kind::Accepted}, {"id", call.task.id}, {"reason", out.reason}});
+  });
+  server_->Post(R"(/api/tasks/([^/]+)/cancel)", [this, refused](const httplib::Request& req, httplib::Response& res) {
+    if (refused(req, res)) return;
+    const TaskOutcome out = tasks_->submit({TaskCall::Kind::Cancel, {}, req.matches[1]}, o_.goal_timeout_s);
+    reply_goal(res, status_of(out.kind), out.kind == TaskOutcome::Kind::Accepted, out.reason);
   });
 }
 

@@ -187,19 +187,52 @@ void FleetController::plan_to_goal(Agent& a, const Vec2& from) {
   a.mode = AgentMode::Navigating;
 }
 
-PlanResult FleetController::plan_goal_around(std::size_t i, const Vec2& position, const Vec2& goal,
-                                             const std::vector<std::pair<Vec2, double>>& discs) const {
+namespace {
+/// A planner round discs, with the walls it holds (NominalPlanner keeps a reference).
+struct AroundPlanner {
+  WallMap walls;
+  NominalPlanner planner;
+  AroundPlanner(std::vector<Polygon> shapes, const Aabb& bounds, const PlannerOptions& o)
+      : walls(std::move(shapes)), planner(walls, bounds, o) {}
+};
+}  // namespace
+
+GoalPlan FleetController::begin_goal_plan_around(std::size_t i, const Vec2& position, const Vec2& goal,
+                                                 const std::vector<std::pair<Vec2, double>>& discs) const {
   std::vector<Polygon> shapes;
   for (const WallSpec& w : world_.walls) shapes.push_back(w.shape);
   for (const auto& [p, r] : discs)
     if (is_finite(p) && std::isfinite(r) && r > 0.0) shapes.push_back(disc_octagon(p, r));
-  const WallMap walls(std::move(shapes));
   PlannerOptions o{params_.planner_margin, params_.planner_time_limit};
   o.tries = options_.planner_tries;
   o.max_iterations = PlannerOptions{}.max_iterations / 10;  // a way past them, or none: the agent keeps its path
+  auto around = std::make_shared<AroundPlanner>(std::move(shapes), world_.bounds, o);
   const Agent& a = agents_.at(i);
-  return NominalPlanner(walls, world_.bounds, o)
-      .plan(position, goal, a.spec.radius, derive_seed(options_.seed, kReplanStream + 65536ULL * a.index + a.replans));
+  GoalPlan p;
+  p.steps = around->planner.begin_plan(position, goal, a.spec.radius,
+                                       derive_seed(options_.seed, kReplanStream + 65536ULL * a.index + a.replans));
+  p.planner = &around->planner;
+  p.own = std::move(around);
+  return p;
+}
+
+PlanResult FleetController::plan_goal_around(std::size_t i, const Vec2& position, const Vec2& goal,
+                                             const std::vector<std::pair<Vec2, double>>& discs) const {
+  GoalPlan p = begin_goal_plan_around(i, position, goal, discs);
+  step_goal_plan(p, p.steps.tries);
+  return std::move(p.steps.result);
+}
+
+GoalPlan FleetController::begin_goal_plan(std::size_t i, const Vec2& position, const Vec2& goal) const {
+  const Agent& a = agents_.at(i);
+  GoalPlan p;
+  p.steps = planner_->begin_plan(position, goal, a.spec.radius,
+                                 derive_seed(options_.seed, kReplanStream + 65536ULL * a.index + a.replans));
+  return p;
+}
+
+void FleetController::step_goal_plan(GoalPlan& p, std::uint32_t tries) const {
+  (p.planner ? *p.planner : *planner_).step_plan(p.steps, tries);
 }
 
 void FleetController::replan_around_obstacles(const std::vector<AgentState>& states) {

@@ -95,6 +95,12 @@ namespace {
 
 /// The controller's options with the filter's time budget: a share of the period in
 /// real time, none in lockstep (a lockstep run must not depend on the machine's speed).
+TaskRunnerOptions task_options(const CoordinatorOptions& options) {
+  TaskRunnerOptions t;
+  t.plan_tries_per_tick = options.lockstep ? 0 : Coordinator::kTaskPlanTriesPerTick;
+  return t;
+}
+
 FleetControllerOptions controller_options(const Scenario& scenario, const CoordinatorOptions& options) {
   FleetControllerOptions c = options.controller;
   c.filter_budget_s = options.lockstep ? 0.0 : std::max(0.0, options.filter_budget) * scenario.controller.dt;
@@ -104,7 +110,8 @@ FleetControllerOptions controller_options(const Scenario& scenario, const Coordi
 }  // namespace
 
 Coordinator::Coordinator(const Scenario& scenario, CoordinatorOptions options, LogSink log)
-    : scenario_(scenario),
+    : tasks_(task_options(options)),
+      scenario_(scenario),
       options_(options),
       log_(std::move(log)),
       controller_(scenario.world, scenario.controller, controller_options(scenario, options)),
@@ -603,11 +610,17 @@ std::size_t Coordinator::restore_tasks(const std::vector<JournaledTask>& tasks) 
   for (const auto& [served, i] : index_) known.push_back(served);
   for (const JournaledTask& j : tasks) {
     if (j.state == TaskState::Done || j.state == TaskState::Cancelled) continue;
+    if (tasks_.board().status(j.task.id)) continue;  // held already (a takeover after a restart)
     std::string why = task_problem(j.task, scenario_.world, walls_, slots_.empty() ? 0.0 : controller_.spec(0).radius,
                                    scenario_.controller.planner_margin);
-    std::vector<std::string> named = known;  // a joiner it names may not have joined yet
-    if (!j.task.agent.empty()) named.push_back(j.task.agent);
-    if (why.empty()) why = tasks_.add(j.task, 0.0, named, j.stop, j.laps);
+    // An active task resumes with the robot that had it (it is on its way there, or
+    // dwells there); a joiner it names may not have joined yet.
+    Task task = j.task;
+    if (j.state == TaskState::Active && !j.agent.empty()) task.agent = j.agent;
+    std::vector<std::string> named = known;
+    if (!task.agent.empty()) named.push_back(task.agent);
+    if (why.empty()) why = tasks_.add(task, 0.0, named, j.stop, j.laps);
+    if (why.empty() && j.state == TaskState::Active) resuming_.insert(task.agent);
     if (!why.empty()) {
       log(LogLevel::Warn, "task '" + j.task.id + "' not restored from the task journal: " + why);
       continue;
@@ -678,10 +691,15 @@ void Coordinator::run_tasks(std::uint64_t k) {
     states.push_back(s.state);
     // Heard from, and not driving to an operator's goal (a robot going home is free).
     available[i] = s.have_state && !s.stale && !s.unheard &&
-                   (tasks_.idle(i) || !controller_.has_goal(i) || controller_.arrived(i, s.state));
+                   (tasks_.idle(i) || !controller_.has_goal(i) || controller_.arrived(i, s.state) ||
+                    resuming_.count(controller_.spec(i).id));
   }
   tasks_.advance(now, controller_, states);
   tasks_.dispatch(now, controller_, states, available);
+  for (auto r = resuming_.begin(); r != resuming_.end();) {
+    const auto it = index_.find(*r);
+    r = it != index_.end() && tasks_.busy(it->second) ? resuming_.erase(r) : std::next(r);
+  }
   collect_task_changes();
   for (const StallReport& r : tasks_.take_stalls())
     log(LogLevel::Warn, "agent '" + r.agent + "'" + (r.task.empty() ? " on its way home" : " doing task '" + r.task + "'") +

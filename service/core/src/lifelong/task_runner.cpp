@@ -1,5 +1,6 @@
 #include "fleet/lifelong/task_runner.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -73,7 +74,7 @@ std::string TaskRunner::cancel(const std::string& id, double now, FleetControlle
 void TaskRunner::forget_trip(std::size_t i) {
   if (busy(i)) return;
   release(i);
-  robot(i) = Robot{};
+  robot(i) = Robot{};  // a pending plan with it: step_plans skips the robot
 }
 
 void TaskRunner::release(std::size_t i) {
@@ -83,24 +84,87 @@ void TaskRunner::release(std::size_t i) {
   held_.erase(h);
 }
 
+void TaskRunner::leg_failed(std::size_t i, const std::string& error, bool to_stop, double now, FleetController& c) {
+  if (to_stop) {
+    const Task* t = board_.task_of(i);
+    if (t) changed(t->id);
+    board_.abandon(i, "unreachable from " + c.spec(i).id + ": " + error, now);
+    if (tracing()) std::fprintf(stderr, "abandoned at %.1f s: %s\n", now, error.c_str());
+    ++totals_.abandoned;
+    reassign_ = true;
+  }
+  robot(i).travelling = false;
+}
+
 void TaskRunner::go(std::size_t i, const Vec2& to, bool to_stop, double now, FleetController& c,
                     const std::vector<AgentState>& states) {
   Robot& r = robot(i);
   release(i);
+  if (o_.plan_tries_per_tick > 0) {
+    r = Robot{to, false, to_stop, -1.0, (states[i].position - to).norm(), now, false};
+    r.plan_target = to;
+    r.plan_to_stop = to_stop;
+    start_plan(i, c.begin_goal_plan(i, states[i].position, to), now, c, states);
+    return;
+  }
   std::string error;
   if (!c.set_goal(i, states[i].position, to, &error)) {
-    if (to_stop) {
-      const Task* t = board_.task_of(i);
-      if (t) changed(t->id);
-      board_.abandon(i, "unreachable from " + c.spec(i).id + ": " + error, now);
-      if (tracing()) std::fprintf(stderr, "abandoned at %.1f s: %s\n", now, error.c_str());
-      ++totals_.abandoned;
-      reassign_ = true;
-    }
-    r.travelling = false;
+    leg_failed(i, error, to_stop, now, c);
     return;
   }
   r = Robot{to, true, to_stop, -1.0, (states[i].position - to).norm(), now, false};
+}
+
+void TaskRunner::start_plan(std::size_t i, GoalPlan p, double now, FleetController& c,
+                            const std::vector<AgentState>& states) {
+  Robot& r = robot(i);
+  r.plan = std::move(p);
+  r.planning = true;
+  if (r.plan.steps.done()) {
+    finish_plan(i, now, c, states);
+    return;
+  }
+  plan_queue_.push_back(i);
+}
+
+void TaskRunner::step_plans(double now, FleetController& c, const std::vector<AgentState>& states) {
+  std::uint32_t budget = o_.plan_tries_per_tick;
+  while (budget > 0 && !plan_queue_.empty()) {
+    const std::size_t i = plan_queue_.front();
+    Robot& r = robot(i);
+    if (!r.planning) {  // superseded (a cancel, an operator's goal)
+      plan_queue_.erase(plan_queue_.begin());
+      continue;
+    }
+    const std::uint32_t n = std::min(budget, r.plan.steps.tries - r.plan.steps.next_try);
+    c.step_goal_plan(r.plan, n);
+    budget -= n;
+    if (!r.plan.steps.done()) break;
+    plan_queue_.erase(plan_queue_.begin());
+    finish_plan(i, now, c, states);
+  }
+}
+
+void TaskRunner::finish_plan(std::size_t i, double now, FleetController& c, const std::vector<AgentState>& states) {
+  Robot& r = robot(i);
+  r.planning = false;
+  const PlanResult& plan = r.plan.steps.result;
+  if (plan.ok()) {
+    c.take_goal(i, r.plan_target, plan);
+    r.travelling = true;
+    if (!r.plan_replan) {
+      r.best = (states[i].position - r.plan_target).norm();
+      r.progress_at = now;
+    }
+  } else if (r.plan_replan && r.plan_around) {
+    // No way past the parked robots: a plain new plan (its own seed).
+    r.plan_around = false;
+    start_plan(i, c.begin_goal_plan(i, states[i].position, r.plan_target), now, c, states);
+    return;
+  } else if (!r.plan_replan) {
+    leg_failed(i, plan.message, r.plan_to_stop, now, c);
+  }
+  r.plan = GoalPlan{};
 }
 
 void TaskRunner::go_home(std::size_t i, double now, FleetController& c, const std::vector<AgentState>& states) {
@@ -132,6 +196,7 @@ void TaskRunner::dispatch(double now, FleetController& c, const std::vector<Agen
 }
 
 void TaskRunner::advance(double now, FleetController& c, const std::vector<AgentState>& states) {
+  if (o_.plan_tries_per_tick > 0) step_plans(now, c, states);
   for (std::size_t i = 0; i < states.size() && i < c.size(); ++i) advance_one(i, now, c, states);
 }
 
@@ -155,12 +220,16 @@ void TaskRunner::advance_one(std::size_t i, double now, FleetController& c, cons
   }
   if (r.waiting) {
     if (holder_.count({r.target.x(), r.target.y()})) return;
+    if (o_.plan_tries_per_tick > 0) {
+      go(i, r.target, r.to_stop, now, c, states);
+      return;
+    }
     r.waiting = false;
     std::string error;
     c.set_goal(i, states[i].position, r.target, &error);
     r.progress_at = now;
   }
-  if (!r.travelling) return;
+  if (r.planning || !r.travelling) return;
   // A stop is a place one robot holds at a time, from hold_stops_from metres away: the
   // next one waits there, out of its way (a crowd round a station kept the robot at it
   // from ever settling, and from leaving).
@@ -196,7 +265,7 @@ void TaskRunner::advance_one(std::size_t i, double now, FleetController& c, cons
       !c.perturbing(i)) {
     ++r.replans;
     ++totals_.stall_replans;
-    replan_past_parked(i, r.target, c, states);
+    replan_past_parked(i, r.target, now, c, states);
   }
   if (without > totals_.longest_without_progress_s) {
     totals_.longest_without_progress_s = without;
@@ -220,12 +289,20 @@ void TaskRunner::advance_one(std::size_t i, double now, FleetController& c, cons
 /// Stuck for a while (a robot parked at an aisle's mouth on the corner its path hugs, a
 /// crowd): a new plan from where it is, round the robots at rest within kParkedRange as
 /// if they were walls; failing that, a plain new plan (its own seed).
-void TaskRunner::replan_past_parked(std::size_t i, const Vec2& target, FleetController& c,
+void TaskRunner::replan_past_parked(std::size_t i, const Vec2& target, double now, FleetController& c,
                                     const std::vector<AgentState>& states) {
   std::vector<std::pair<Vec2, double>> parked;
   for (std::size_t j = 0; j < states.size(); ++j) {
     if (j == i || (states[j].position - states[i].position).norm() > kParkedRange) continue;
     if (states[j].velocity.norm() < kParkedSpeed) parked.push_back({states[j].position, c.spec(j).radius});
+  }
+  if (o_.plan_tries_per_tick > 0) {
+    Robot& r = robot(i);
+    r.plan_target = target;
+    r.plan_to_stop = r.to_stop;
+    r.plan_replan = r.plan_around = true;
+    start_plan(i, c.begin_goal_plan_around(i, states[i].position, target, parked), now, c, states);
+    return;
   }
   const PlanResult plan = c.plan_goal_around(i, states[i].position, target, parked);
   if (plan.ok()) {

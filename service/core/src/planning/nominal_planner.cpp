@@ -200,74 +200,87 @@ std::vector<Vec2> NominalPlanner::rrt_connect(const Vec2& start, const Vec2& goa
   return raw;
 }
 
-PlanResult NominalPlanner::plan(const Vec2& start, const Vec2& goal, double radius,
-                                std::uint64_t seed) const {
+namespace {
+std::string where(const Vec2& p) {
+  std::ostringstream os;
+  os << "(" << p.x() << ", " << p.y() << ")";
+  return os.str();
+}
+}  // namespace
+
+PlanSteps NominalPlanner::begin_plan(const Vec2& start, const Vec2& goal, double radius, std::uint64_t seed) const {
   const auto t0 = std::chrono::steady_clock::now();
-  PlanResult result;
+  PlanSteps p;
+  p.start = start;
+  p.goal = goal;
+  p.radius = radius;
+  p.seed = seed;
+  PlanResult& result = p.result;
   auto finish = [&](PlanStatus status, std::string message) {
     result.status = status;
     result.message = std::move(message);
-    result.planning_time =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return result;
+    result.planning_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return p;
   };
-  auto where = [](const Vec2& p) {
-    std::ostringstream os;
-    os << "(" << p.x() << ", " << p.y() << ")";
-    return os.str();
-  };
-
   if (!is_finite(start)) return finish(PlanStatus::StartInvalid, "start is not finite");
   if (!is_finite(goal)) return finish(PlanStatus::GoalInvalid, "goal is not finite");
   const double range = radius + options_.margin;
   const double start_clear = clearance(start, range);
   const double goal_clear = clearance(goal, range);
   if (start_clear < radius)
-    return finish(PlanStatus::StartInvalid,
-                  "start " + where(start) + " is inside a wall or out of bounds");
+    return finish(PlanStatus::StartInvalid, "start " + where(start) + " is inside a wall or out of bounds");
   if (goal_clear < radius)
-    return finish(PlanStatus::GoalInvalid,
-                  "goal " + where(goal) + " is inside a wall or out of bounds");
+    return finish(PlanStatus::GoalInvalid, "goal " + where(goal) + " is inside a wall or out of bounds");
   result.inflation = std::min({range, start_clear, goal_clear});
-
   if (segment_clear(start, goal, result.inflation)) {
     result.waypoints = {start, goal};
     return finish(PlanStatus::Ok, {});
   }
-
   result.used_sampling = true;
+  p.tries = std::max<std::uint32_t>(1, options_.tries);
+  result.status = PlanStatus::Unreachable;  // until a try finds a way
+  result.planning_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return p;
+}
+
+void NominalPlanner::step_plan(PlanSteps& p, std::uint32_t tries) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  PlanResult& result = p.result;
   const double inflation = result.inflation;
-  std::uint64_t iterations = 0;
-  bool timed_out = false;
-  std::vector<Vec2> raw = rrt_connect(start, goal, inflation, seed, iterations, timed_out);
-  if (raw.size() >= 2 && options_.tries > 1) {
+  for (std::uint32_t n = 0; n < tries && !p.done(); ++n) {
+    const std::uint32_t k = p.next_try++;
+    std::uint64_t iterations = 0;
+    bool timed_out = false;
+    const std::vector<Vec2> raw =
+        rrt_connect(p.start, p.goal, inflation, k == 0 ? p.seed : derive_seed(p.seed, k), iterations, timed_out);
+    if (k == 0 && raw.size() < 2) {
+      // The first try decides reachability: no further tries.
+      std::ostringstream os;
+      os << "goal " << where(p.goal) << " is unreachable from " << where(p.start) << " for radius " << p.radius
+         << " m (no path within "
+         << (timed_out ? std::to_string(iterations) + " iterations, the " + std::to_string(options_.time_limit) +
+                             " s time limit"
+                       : std::to_string(options_.max_iterations) + " iterations")
+         << ")";
+      result.message = os.str();
+      p.next_try = p.tries;
+      break;
+    }
+    if (raw.size() < 2) continue;
     // RRT-Connect finds a way, not the short way: round the wrong side of a shelf row,
     // and line of sight cannot undo that. Further tries with their own seeds, keeping
     // the shortest after shortening.
-    std::vector<Vec2> best = shorten(raw, inflation);
-    for (std::uint32_t k = 1; k < options_.tries; ++k) {
-      std::uint64_t it = 0;
-      bool late = false;
-      const std::vector<Vec2> again = rrt_connect(start, goal, inflation, derive_seed(seed, k), it, late);
-      if (again.size() < 2) continue;
-      std::vector<Vec2> shorter = shorten(again, inflation);
-      if (path_length(shorter) < path_length(best)) best = std::move(shorter);
-    }
-    result.waypoints = std::move(best);
-    return finish(PlanStatus::Ok, {});
+    std::vector<Vec2> shorter = shorten(raw, inflation);
+    if (k == 0 || path_length(shorter) < path_length(result.waypoints)) result.waypoints = std::move(shorter);
+    result.status = PlanStatus::Ok;
   }
-  if (raw.size() < 2) {
-    std::ostringstream os;
-    os << "goal " << where(goal) << " is unreachable from " << where(start)
-       << " for radius " << radius << " m (no path within "
-       << (timed_out ? std::to_string(iterations) + " iterations, the " +
-                           std::to_string(options_.time_limit) + " s time limit"
-                     : std::to_string(options_.max_iterations) + " iterations")
-       << ")";
-    return finish(PlanStatus::Unreachable, os.str());
-  }
-  result.waypoints = shorten(raw, inflation);
-  return finish(PlanStatus::Ok, {});
+  result.planning_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+PlanResult NominalPlanner::plan(const Vec2& start, const Vec2& goal, double radius, std::uint64_t seed) const {
+  PlanSteps p = begin_plan(start, goal, radius, seed);
+  step_plan(p, p.tries);
+  return std::move(p.result);
 }
 
 }  // namespace fleet

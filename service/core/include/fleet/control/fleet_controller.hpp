@@ -67,6 +67,15 @@ struct FleetTick {
   int deadlocks = 0;  ///< deadlocks declared this tick
 };
 
+/// A goal's path planned a few tries at a time (FleetController::begin_goal_plan): the
+/// tries of one path spread over ticks in real time. Finished, its result goes to
+/// take_goal as plan_goal's would.
+struct GoalPlan {
+  PlanSteps steps;
+  std::shared_ptr<const void> own;          ///< a plan round discs: its planner and walls
+  const NominalPlanner* planner = nullptr;  ///< that planner (nullptr: the controller's)
+};
+
 class FleetController {
  public:
   FleetController(const WorldSpec& world, const ControllerParams& params,
@@ -89,6 +98,13 @@ class FleetController {
   /// query: a way past robots parked in it (a tenth of the planner's iterations).
   PlanResult plan_goal_around(std::size_t i, const Vec2& position, const Vec2& goal,
                               const std::vector<std::pair<Vec2, double>>& discs) const;
+  /// plan_goal and plan_goal_around in steps: the same path once every try has run
+  /// (step_goal_plan until steps.done()), if nothing else was planned for agent i
+  /// meanwhile (its seed counts its plans).
+  GoalPlan begin_goal_plan(std::size_t i, const Vec2& position, const Vec2& goal) const;
+  GoalPlan begin_goal_plan_around(std::size_t i, const Vec2& position, const Vec2& goal,
+                                  const std::vector<std::pair<Vec2, double>>& discs) const;
+  void step_goal_plan(GoalPlan& p, std::uint32_t tries) const;
   /// A dead agent stays in the world as a static obstacle: no share of braking in
   /// the barrier rows, and, with `plan_around`, the others' nominal paths are
   /// replanned around it. An agent that has not shown up yet is an obstacle for the

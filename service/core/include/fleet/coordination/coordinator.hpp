@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -210,7 +211,8 @@ class Coordinator {
   /// Tasks accepted or moving on from now on are recorded in `journal` (null: none).
   void set_task_journal(TaskJournal* journal) { task_journal_ = journal; }
   /// Tasks a previous coordinator accepted (its journal): those that had not ended are
-  /// queued again, each resuming at the stop it was at. Returns how many; a task whose
+  /// queued again, each resuming at the stop it was at; an active one with the robot
+  /// that had it, whatever goal that robot has now. Returns how many; a task whose
   /// stops no longer pass add_task's checks is left out with a warning.
   std::size_t restore_tasks(const std::vector<JournaledTask>& tasks);
   const TaskRunner& tasks() const { return tasks_; }
@@ -220,6 +222,9 @@ class Coordinator {
   /// oldest leave memory (the journal keeps them).
   std::vector<std::string> take_forgotten_tasks();
   static constexpr std::size_t kTasksKeptEnded = 1000;
+  /// Real time: RRT-Connect tries per tick for the tasks' legs and replans (about 1.2 ms
+  /// each in a 200-robot warehouse here; lockstep plans each path whole).
+  static constexpr std::uint32_t kTaskPlanTriesPerTick = 6;
   /// Why task `id` ended, or its refusal-free note ("" when nothing to say).
   std::string task_reason(const std::string& id) const;
   /// The agent of an active task has gone `stall_report_s` without progress.
@@ -360,7 +365,8 @@ class Coordinator {
   void collect_task_changes();
   std::vector<std::string> task_changes_, tasks_forgotten_;
   std::string just_journaled_;  ///< the task add_task recorded itself
-  TaskRunner tasks_;
+  std::set<std::string> resuming_;  ///< robots whose restored active task waits for them
+  TaskRunner tasks_;  ///< real time: plans spread over ticks (kTaskPlanTriesPerTick)
   TaskJournal* task_journal_ = nullptr;
   bool tasks_used_ = false;
   std::size_t homes_set_ = 0;

@@ -33,6 +33,11 @@ struct TaskRunnerOptions {
   /// Without progress this long (and again after each further such interval), a robot
   /// plans its way anew from where it is (0: never).
   double replan_after_s = 30.0;
+  /// RRT-Connect tries run per call of advance() (a tick), over every robot's pending
+  /// plan in turn; a robot whose plan is pending keeps its current path meanwhile. 0:
+  /// each plan whole when it is asked for (in process, where a tick has no deadline;
+  /// in real time a shortest-of-24 plan, about 30 ms, held up the tick it fell in).
+  std::uint32_t plan_tries_per_tick = 0;
 };
 
 /// One robot that went too long without progress.
@@ -99,6 +104,11 @@ class TaskRunner {
     bool reported = false;
     bool waiting = false;        ///< its next stop is another robot's: it stays put until freed
     int replans = 0;             ///< new plans for lack of progress, this episode
+    // A plan being made a few tries a tick (plan_tries_per_tick), and what it is for.
+    bool planning = false;
+    GoalPlan plan;
+    Vec2 plan_target{0.0, 0.0};
+    bool plan_to_stop = false, plan_replan = false, plan_around = false;
   };
   using Place = std::pair<double, double>;  ///< a stop, by its position
 
@@ -109,8 +119,15 @@ class TaskRunner {
   void go_home(std::size_t i, double now, FleetController& c, const std::vector<AgentState>& states);
   void release(std::size_t i);
   void advance_one(std::size_t i, double now, FleetController& c, const std::vector<AgentState>& states);
-  void replan_past_parked(std::size_t i, const Vec2& target, FleetController& c,
+  void replan_past_parked(std::size_t i, const Vec2& target, double now, FleetController& c,
                           const std::vector<AgentState>& states);
+  /// plan_tries_per_tick: plan `p` for robot i pends (or, done at once, is taken).
+  void start_plan(std::size_t i, GoalPlan p, double now, FleetController& c, const std::vector<AgentState>& states);
+  /// Runs this call's tries over the pending plans; takes the ones that finish.
+  void step_plans(double now, FleetController& c, const std::vector<AgentState>& states);
+  void finish_plan(std::size_t i, double now, FleetController& c, const std::vector<AgentState>& states);
+  /// The leg to `to` could not be planned: a stop's task is abandoned.
+  void leg_failed(std::size_t i, const std::string& error, bool to_stop, double now, FleetController& c);
   void changed(const std::string& id);
 
   TaskRunnerOptions o_;
@@ -119,6 +136,7 @@ class TaskRunner {
   std::vector<std::optional<Vec2>> homes_;
   std::map<Place, std::size_t> holder_;  ///< place -> the robot driving to it or at it
   std::map<std::size_t, Place> held_;    ///< robot -> the place it holds
+  std::vector<std::size_t> plan_queue_;  ///< robots with a pending plan, oldest first
   bool reassign_ = false;
   double last_dispatch_ = -1e18;
   std::vector<std::string> changed_;

@@ -39,6 +39,18 @@ struct PlanResult {
   bool ok() const { return status == PlanStatus::Ok; }
 };
 
+/// A query whose RRT-Connect tries run a few at a time (real time: one path's tries
+/// spread over ticks, so that no tick holds them all). NominalPlanner::plan is
+/// begin_plan, then every try, then `result`: the same path for the same seed.
+struct PlanSteps {
+  PlanResult result;        ///< the checks' outcome; while sampling, the shortest path so far
+  Vec2 start{0.0, 0.0}, goal{0.0, 0.0};
+  double radius = 0.0;
+  std::uint64_t seed = 0;
+  std::uint32_t next_try = 0, tries = 0;  ///< tries run, and due
+  bool done() const { return next_try >= tries; }
+};
+
 class NominalPlanner {
  public:
   /// `walls` must outlive the planner.
@@ -49,6 +61,11 @@ class NominalPlanner {
   /// closer than that (but not inside), the margin shrinks to what they allow, so
   /// replanning from anywhere an agent can be works. Same inputs and seed, same path.
   PlanResult plan(const Vec2& start, const Vec2& goal, double radius, std::uint64_t seed) const;
+  /// The checks of plan() (and the straight line): done at once unless it must sample.
+  PlanSteps begin_plan(const Vec2& start, const Vec2& goal, double radius, std::uint64_t seed) const;
+  /// Runs up to `tries` more of the query's tries (about 1.2 ms each in a generated
+  /// warehouse of 200 robots on this machine).
+  void step_plan(PlanSteps& p, std::uint32_t tries) const;
 
   /// Clearance of point p from walls and bounds, capped at `range` (negative inside).
   double clearance(const Vec2& p, double range) const;

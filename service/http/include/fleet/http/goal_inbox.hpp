@@ -2,15 +2,12 @@
 // Goals sent from the web view, handed to the daemon's loop, which decides them
 // exactly as it decides a GoalRequest from DDS (fleet_ctl goal): the web thread
 // waits for that decision, so the page shows the daemon's own reason.
-#include <condition_variable>
 #include <cstddef>
-#include <deque>
 #include <functional>
-#include <memory>
-#include <mutex>
 #include <string>
 
 #include "fleet/geometry/vec2.hpp"
+#include "fleet/http/loop_inbox.hpp"
 
 namespace fleet::http {
 
@@ -23,6 +20,7 @@ struct GoalOutcome {
   };
   Kind kind = Kind::Unanswered;
   std::string reason;
+  static GoalOutcome unanswered(std::string why) { return {Kind::Unanswered, std::move(why)}; }
 };
 
 class GoalInbox {
@@ -30,27 +28,25 @@ class GoalInbox {
   using Decide = std::function<GoalOutcome(const std::string& agent_id, const Vec2& goal)>;
 
   /// At most `capacity` goals wait at once; more are Unanswered at once.
-  explicit GoalInbox(std::size_t capacity = 64) : capacity_(capacity) {}
+  explicit GoalInbox(std::size_t capacity = 64) : inbox_(capacity, "goals") {}
 
   /// A web thread: queues a goal (world frame, m) and waits up to `timeout_s`.
-  GoalOutcome submit(const std::string& agent_id, const Vec2& goal, double timeout_s);
+  GoalOutcome submit(const std::string& agent_id, const Vec2& goal, double timeout_s) {
+    return inbox_.submit({agent_id, goal}, timeout_s);
+  }
   /// The daemon's loop: decides every queued goal.
-  void drain(const Decide& decide);
+  void drain(const Decide& decide) {
+    inbox_.drain([&](const Goal& g) { return decide(g.agent_id, g.goal); });
+  }
   /// Answers every waiting goal Unanswered, and every later one.
-  void close();
+  void close() { inbox_.close(); }
 
  private:
-  struct Pending {
+  struct Goal {
     std::string agent_id;
-    Vec2 goal;
-    bool decided = false;
-    GoalOutcome outcome;
+    Vec2 goal{0.0, 0.0};
   };
-  const std::size_t capacity_;
-  std::mutex m_;
-  std::condition_variable decided_;
-  std::deque<std::shared_ptr<Pending>> queue_;
-  bool closed_ = false;
+  LoopInbox<Goal, GoalOutcome> inbox_;
 };
 
 }  // namespace fleet::http

@@ -1,8 +1,8 @@
 #pragma once
 // The daemon's live web view (docs/operations.md): the page's static files, a JSON
-// API under /api/, server-sent events a few times a second, goals from the page,
-// and, given a MetricsBoard, /metrics for Prometheus. Reading is open; sending a goal
-// needs the token ("Authorization: Bearer TOKEN"). Binds to loopback unless told
+// API under /api/, server-sent events a few times a second, goals and tasks from the
+// page, and, given a MetricsBoard, /metrics for Prometheus. Reading is open; sending a
+// goal or a task, or cancelling one, needs the token ("Authorization: Bearer TOKEN"). Binds to loopback unless told
 // otherwise.
 #include <atomic>
 #include <memory>
@@ -13,6 +13,7 @@
 #include "fleet/http/live_view.hpp"
 #include "fleet/http/metrics.hpp"
 #include "fleet/http/run_library.hpp"
+#include "fleet/http/task_inbox.hpp"
 
 namespace httplib {
 class Server;
@@ -41,8 +42,10 @@ std::string random_token();
 class ViewServer {
  public:
   /// Binds and starts serving; throws std::runtime_error naming the address when it cannot.
-  /// With `metrics` (it must outlive the server), GET /metrics serves them for Prometheus.
-  ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions options, const MetricsBoard* metrics = nullptr);
+  /// With `metrics` (it must outlive the server), GET /metrics serves them for Prometheus;
+  /// with `tasks`, /api/tasks lists, adds and cancels tasks (docs/operations.md, "Tasks").
+  ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions options, const MetricsBoard* metrics = nullptr,
+             TaskInbox* tasks = nullptr);
   ~ViewServer();
   ViewServer(const ViewServer&) = delete;
   ViewServer& operator=(const ViewServer&) = delete;
@@ -56,10 +59,12 @@ class ViewServer {
   void route_goal();
   void route_events();
   void route_runs();
+  void route_tasks();
 
   LiveView& view_;
   GoalInbox& goals_;
   const MetricsBoard* metrics_;
+  TaskInbox* tasks_;
   ViewServerOptions o_;
   RunLibrary runs_;
   std::unique_ptr<httplib::Server> server_;
