@@ -297,5 +297,47 @@ TEST(LifelongWarehouse, TheShortestOfSeveralTriesGoesTheShortWayRoundTheShelves)
   EXPECT_GT(long_ways, 0) << "no single try went the long way: the query shows nothing";
 }
 
+// Real time plans a path a few tries per tick (TaskRunnerOptions::plan_tries_per_tick):
+// the tries in steps give the very path the whole plan gives.
+TEST(PlanSteps, TriesInStepsGiveTheSamePathAsTheWholePlan) {
+  const LifelongWorld w = make_lifelong_warehouse(200, 1);
+  const WallMap walls = w.scenario.world.wall_map();
+  PlannerOptions o{0.05, 1.0};
+  o.tries = 24;
+  const NominalPlanner planner(walls, w.scenario.world.bounds, o);
+  const Vec2 from(10.55, 14.0), to(19.0, 0.45);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const PlanResult whole = planner.plan(from, to, 0.2, seed);
+    PlanSteps steps = planner.begin_plan(from, to, 0.2, seed);
+    ASSERT_EQ(steps.tries, 24u) << "the straight line is blocked: it must sample";
+    int calls = 0;
+    while (!steps.done()) {
+      planner.step_plan(steps, 5);
+      ++calls;
+    }
+    EXPECT_EQ(calls, 5) << "24 tries, 5 a step";
+    ASSERT_TRUE(whole.ok() && steps.result.ok());
+    EXPECT_EQ(steps.result.waypoints, whole.waypoints) << "seed " << seed;
+  }
+  // The straight line needs no step; an unreachable goal ends at the first try.
+  EXPECT_TRUE(planner.begin_plan(Vec2(1.0, 0.5), Vec2(1.0, 1.5), 0.2, 1).done());
+  const Aabb& shelf = w.scenario.world.walls[0].shape.bounds();
+  EXPECT_EQ(planner.begin_plan(from, 0.5 * (shelf.min + shelf.max), 0.2, 1).result.status, PlanStatus::GoalInvalid);
+}
+
+TEST(LifelongRun, PlansSpreadOverTicksStillDoTheWork) {
+  const LifelongWorld w = make_lifelong_warehouse(20, 1);
+  LifelongOptions whole = quick(3.0, 0.05), steps = whole;
+  steps.plan_tries_per_tick = 6;
+  const LifelongResult a = run_lifelong(w, whole), b = run_lifelong(w, steps);
+  std::printf("whole plans: %llu of %llu done, latency median %.1f s; 6 tries a tick: %llu done, %.1f s\n",
+              static_cast<unsigned long long>(a.tasks_completed), static_cast<unsigned long long>(a.tasks_arrived),
+              a.latency_median, static_cast<unsigned long long>(b.tasks_completed), b.latency_median);
+  EXPECT_EQ(b.collisions + b.wall_collisions, 0u);
+  EXPECT_EQ(b.tasks_abandoned, 0u);
+  EXPECT_GE(b.tasks_completed + 1, a.tasks_completed) << "planning in steps lost tasks";
+  EXPECT_LT(b.longest_without_progress_s, 120.0);
+}
+
 }  // namespace
 }  // namespace fleet

@@ -556,7 +556,11 @@ std::string Coordinator::task_route_problem(const Task& task) const {
   for (std::size_t k = 0; k < task.stops.size(); ++k) {
     if (k == 0 && (!task.repeat || task.stops.size() == 1)) continue;
     const Vec2& from = task.stops[k == 0 ? task.stops.size() - 1 : k - 1].position;
-    const PlanResult plan = controller_.plan_goal(i, from, task.stops[k].position);
+    // The first try decides reachability (NominalPlanner::step_plan): the other tries of
+    // a shortest-of-N plan only shorten, and here they cost a tick's period.
+    GoalPlan leg = controller_.begin_goal_plan(i, from, task.stops[k].position);
+    controller_.step_goal_plan(leg, 1);
+    const PlanResult& plan = leg.steps.result;
     if (!plan.ok())
       return "stop " + std::to_string(k + 1) + " " + fmt_point(task.stops[k].position) + " is unreachable from stop " +
              std::to_string(k == 0 ? task.stops.size() : k) + ": " + plan.message;

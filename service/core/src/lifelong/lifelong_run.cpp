@@ -143,6 +143,7 @@ TaskRunnerOptions runner_options(const LifelongOptions& o) {
   r.progress_step = o.progress_step;
   r.hold_stops_from = o.hold_stops_from;
   r.replan_after_s = o.replan_after_s;
+  r.plan_tries_per_tick = o.plan_tries_per_tick;
   return r;
 }
 

@@ -54,6 +54,9 @@ struct LifelongOptions {
   /// Without progress this long (and again after each further such interval), a robot
   /// plans its way anew from where it is (0: never).
   double replan_after_s = 30.0;
+  /// RRT-Connect tries per tick for the legs and replans (TaskRunnerOptions; 0: each
+  /// plan whole, as this run has always done; the daemon in real time: 6).
+  std::uint32_t plan_tries_per_tick = 0;
   /// Tasks given besides the stream (arrival_rate 0: these only), with the simulated s
   /// each arrives at.
   std::vector<std::pair<double, Task>> tasks;
