@@ -115,6 +115,10 @@ std::string diagnostics_json(const msg::TickDiagnostics& d) {
   o["max_margin_m"] = d.max_margin_m();
   o["violations"] = d.violations();
   o["violations_active"] = d.violations_active();
+  o["tasks_queued"] = d.tasks_queued();
+  o["tasks_active"] = d.tasks_active();
+  o["tasks_stalled"] = d.tasks_stalled();
+  o["tasks_done"] = d.tasks_done();
   return dump(o);
 }
 
@@ -127,7 +131,11 @@ std::string diagnostics_text(const msg::TickDiagnostics& d) {
                 static_cast<unsigned long long>(d.tick()), d.compute_ms(), d.on_time_ratio(), d.stale_agents(),
                 d.agents_served(), d.fallbacks(), static_cast<unsigned long long>(d.violations()),
                 d.violations_active());
-  return buf;
+  std::string out = buf;
+  if (d.tasks_queued() + d.tasks_active() + d.tasks_done() > 0)  // a fleet without tasks says nothing of them
+    out += "  tasks " + std::to_string(d.tasks_queued()) + " queued, " + std::to_string(d.tasks_active()) +
+           " active (" + std::to_string(d.tasks_stalled()) + " stalled), " + std::to_string(d.tasks_done()) + " done";
+  return out;
 }
 
 std::string world_text(const msg::World& w) {

@@ -571,6 +571,11 @@ void CoordinatorNode::run_tick() {
   d.ipopt_ms(1e3 * t.stats.ipopt_wall_s);
   d.commanding(role_.commanding());
   d.term(core_.term());
+  const Coordinator::TaskCounts tasks = core_.task_counts();
+  d.tasks_queued(tasks.queued);
+  d.tasks_active(tasks.active);
+  d.tasks_stalled(tasks.stalled);
+  d.tasks_done(tasks.done);
   account(core_.end_tick(wall_clock()), d);
   last_tick_end_ = wall_clock();
 }

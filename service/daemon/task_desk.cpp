@@ -27,7 +27,18 @@ TaskDesk::TaskDesk(dds::FleetParticipant& participant, Coordinator& core)
 
 void TaskDesk::drain(bool commanding) {
   msg::TaskRequest r;
-  while (requests_.take(r)) {
+  eprosima::fastdds::dds::SampleInfo info;
+  while (requests_.take_any(r, info)) {
+    if (!info.valid_data) {  // the requester's writer is gone (or it disposed its instance)
+      const auto it = requesters_.find(info.instance_handle);
+      if (it == requesters_.end()) continue;
+      msg::TaskReply key;
+      key.requester(it->second);
+      replies_.unregister(key);
+      requesters_.erase(it);
+      continue;
+    }
+    requesters_[info.instance_handle] = r.requester();
     if (!commanding) continue;
     answer(r);
   }

@@ -3,6 +3,7 @@
 // TaskRequests in, a TaskReply to each, a TaskStatus per task when it changes
 // (docs/wire-protocol.md, "Tasks").
 #include <cstdint>
+#include <map>
 #include <string>
 
 #include "fleet/coordination/coordinator.hpp"
@@ -40,6 +41,10 @@ class TaskDesk {
   dds::Reader<msg::TaskRequest> requests_;
   dds::Writer<msg::TaskReply> replies_;
   dds::Writer<msg::TaskStatus> statuses_;
+  /// The requesters by their request instance: when a requester's writer is gone, its
+  /// reply instance is unregistered (each fleet_ctl is a requester of its own, and the
+  /// reply writer holds at most dds::kTaskRequesters instances).
+  std::map<eprosima::fastrtps::rtps::InstanceHandle_t, std::string> requesters_;
 };
 
 }  // namespace fleet

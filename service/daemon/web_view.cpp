@@ -60,6 +60,10 @@ http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool locks
   v.oldest_state_ms = d.oldest_state_ms();
   v.violations = d.violations();
   v.violations_active = d.violations_active();
+  v.tasks_queued = d.tasks_queued();
+  v.tasks_active = d.tasks_active();
+  v.tasks_stalled = d.tasks_stalled();
+  v.tasks_done = d.tasks_done();
   v.lockstep = lockstep;
   v.secured = secured;
   return v;

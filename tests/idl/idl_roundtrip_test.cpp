@@ -300,6 +300,72 @@ TEST(IdlRoundTrip, GoalRequest)
     expectVecEq(in.goal(), out.goal());
 }
 
+TEST(IdlRoundTrip, TaskRequestWithEveryStopItMayCarry)
+{
+    TaskRequest in;
+    in.requester("fleet_ctl@host/123/ab");
+    in.request_id(77);
+    in.action(TASK_ADD);
+    in.task_id("patrol-1");
+    for (int k = 0; k < 100; ++k) {
+        TaskStop s;
+        s.position(vec(0.5 * k, -0.25 * k));
+        s.dwell(k % 3);
+        in.stops().push_back(s);
+    }
+    in.repeat(true);
+    in.priority(-4);
+    in.agent_id("r7");
+    TaskRequest out;
+    out.action(TASK_CANCEL);
+    ASSERT_NO_FATAL_FAILURE((roundTrip<TaskRequestPubSubType>(in, out)));
+    EXPECT_EQ(out.requester(), in.requester());
+    EXPECT_EQ(out.request_id(), 77u);
+    EXPECT_EQ(out.action(), TASK_ADD);
+    EXPECT_EQ(out.task_id(), "patrol-1");
+    ASSERT_EQ(out.stops().size(), 100u);
+    expectVecEq(in.stops()[99].position(), out.stops()[99].position());
+    EXPECT_EQ(out.stops()[98].dwell(), 2.0);
+    EXPECT_TRUE(out.repeat());
+    EXPECT_EQ(out.priority(), -4);
+    EXPECT_EQ(out.agent_id(), "r7");
+}
+
+TEST(IdlRoundTrip, TaskReplyAndTaskStatus)
+{
+    TaskReply r;
+    r.requester("feeder/1/3");
+    r.request_id(9);
+    r.task_id("t1");
+    r.accepted(false);
+    r.reason(std::string(300, 'x'));
+    TaskReply r2;
+    ASSERT_NO_FATAL_FAILURE((roundTrip<TaskReplyPubSubType>(r, r2)));
+    EXPECT_EQ(r2.reason(), r.reason());
+    EXPECT_FALSE(r2.accepted());
+    TaskStatus s;
+    s.task_id("t1");
+    s.state(TASK_CANCELLED);
+    s.agent_id("r3");
+    s.stop(2);
+    s.stops(3);
+    s.target(vec(4.5, -1.0));
+    s.laps(kBigTick);
+    s.accepted_at(12.5);
+    s.assigned_at(-1.0);
+    s.finished_at(99.25);
+    s.stalled(true);
+    s.reason("unreachable from r3");
+    TaskStatus s2;
+    ASSERT_NO_FATAL_FAILURE((roundTrip<TaskStatusPubSubType>(s, s2)));
+    EXPECT_EQ(s2.state(), TASK_CANCELLED);
+    EXPECT_EQ(s2.laps(), kBigTick);
+    EXPECT_EQ(s2.assigned_at(), -1.0);
+    EXPECT_TRUE(s2.stalled());
+    EXPECT_EQ(s2.reason(), "unreachable from r3");
+    expectVecEq(s.target(), s2.target());
+}
+
 TEST(IdlRoundTrip, AgentStatusWithLongReason)
 {
     const AgentStatus in = makeStatus();

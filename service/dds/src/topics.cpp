@@ -30,7 +30,8 @@ namespace {
 bool transient_local(TopicId t) {
   return t == TopicId::World || t == TopicId::GoalRequest || t == TopicId::AgentStatus || t == TopicId::AgentInfo ||
          t == TopicId::Diagnostics ||  // a tool that joins sees the latest tick's budget at once
-         t == TopicId::TaskStatus;     // fleet_ctl task list sees every task at once
+         t == TopicId::TaskStatus ||   // fleet_ctl task list sees every task at once
+         t == TopicId::TaskReply;      // a reply written before the requester's reader matched reaches it
 }
 
 int clamp_capacity(int capacity) { return std::clamp(capacity, 1, kMaxCapacity); }
@@ -85,7 +86,7 @@ void apply(Qos& q, TopicId t) {
 int max_instances(TopicId t, int capacity) {
   if (t == TopicId::World) return 1;  // not keyed
   if (t == TopicId::Diagnostics) return kDiagnosticsInstances;
-  if (t == TopicId::TaskRequest || t == TopicId::TaskReply) return kTaskRequesters;
+  if (t == TopicId::TaskRequest || t == TopicId::TaskReply) return std::max(kTaskRequesters, clamp_capacity(capacity));
   if (t == TopicId::TaskStatus) return kTaskStatusInstances;
   const int agents = clamp_capacity(capacity);
   return t == TopicId::AgentStatus ? agents + kRejectedStatusSlots : agents;
@@ -117,9 +118,18 @@ edds::DataWriterQos writer_qos(TopicId t, int capacity) {
     q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   }
   // Diagnostics too: a standby judges the commander alive by them (failover_role.hpp).
-  if (t == TopicId::AgentState || t == TopicId::AgentCommand || t == TopicId::Diagnostics)
+  // ... and the task requests and replies: a sample that reached a peer before the peer
+  // had discovered its writer is repaired after the next heartbeat (3 s by default: as
+  // long as fleet_ctl waits for an answer).
+  if (t == TopicId::AgentState || t == TopicId::AgentCommand || t == TopicId::Diagnostics ||
+      t == TopicId::TaskRequest || t == TopicId::TaskReply)
     q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(kStreamHeartbeatPeriod);
   size_history(q.resource_limits(), t, capacity, q.history().depth);
+  // Every fleet_ctl run is a requester of its own, and an instance of the daemon's reply
+  // writer that Fast DDS 2.9 kept after the daemon unregistered it: a bound of 256 made
+  // every reply after the 256th fail. A large bound instead (LENGTH_UNLIMITED made every
+  // write fail): one small sample per requester process.
+  if (t == TopicId::TaskReply) size_history(q.resource_limits(), t, kMaxCapacity, q.history().depth);
   q.writer_resource_limits().matched_subscriber_allocation = matched_allocation(capacity);
   // Writer-side content filtering (each agent's command reader filters on its id)
   // covers every matched reader, not Fast DDS's default 32; beyond that the

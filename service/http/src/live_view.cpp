@@ -45,6 +45,10 @@ std::string diagnostics_json(const DiagnosticsView& d) {
                         {"oldest_state_ms", d.oldest_state_ms},
                         {"violations", d.violations},
                         {"violations_active", d.violations_active},
+                        {"tasks_queued", d.tasks_queued},
+                        {"tasks_active", d.tasks_active},
+                        {"tasks_stalled", d.tasks_stalled},
+                        {"tasks_done", d.tasks_done},
                         {"lockstep", d.lockstep},
                         {"secured", d.secured}}
       .dump();

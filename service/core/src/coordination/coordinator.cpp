@@ -677,6 +677,18 @@ std::string Coordinator::task_reason(const std::string& id) const {
   return it == task_notes_.end() ? "" : it->second;
 }
 
+Coordinator::TaskCounts Coordinator::task_counts() const {
+  TaskCounts n;
+  n.queued = static_cast<std::uint32_t>(tasks_.board().queued());
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    if (!tasks_.busy(i)) continue;
+    ++n.active;
+    n.stalled += tasks_.stalled(i);
+  }
+  n.done = tasks_.totals().completed;
+  return n;
+}
+
 bool Coordinator::task_stalled(const std::string& id) const {
   const TaskStatus* s = tasks_.board().status(id);
   if (!s || s->state != TaskState::Active) return false;

@@ -229,6 +229,12 @@ class Coordinator {
   std::string task_reason(const std::string& id) const;
   /// The agent of an active task has gone `stall_report_s` without progress.
   bool task_stalled(const std::string& id) const;
+  /// Tasks now: queued, active, of them stalled; and done so far (the diagnostics).
+  struct TaskCounts {
+    std::uint32_t queued = 0, active = 0, stalled = 0;
+    std::uint64_t done = 0;
+  };
+  TaskCounts task_counts() const;
 
   /// Real time: a plan another daemon sent agent `id` (a standby watches the commanding
   /// daemon's commands): the robot may take it, so it joins the robot's futures, and this

@@ -127,6 +127,11 @@ class Reader {
     }
     return false;
   }
+  /// Takes the next sample, data or a notice (an instance disposed, or left without
+  /// writers: info.valid_data false, `m` untouched); false when none is waiting.
+  bool take_any(Msg& m, eprosima::fastdds::dds::SampleInfo& info) {
+    return r_ && r_->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK;
+  }
   /// Blocks until data may be available or the timeout passes.
   bool wait(double timeout_s) {
     return r_ && r_->wait_for_unread_message(eprosima::fastrtps::Duration_t(timeout_s));

@@ -45,6 +45,8 @@ struct DiagnosticsView {
   double oldest_state_ms = 0.0;
   std::uint64_t violations = 0;          ///< overlaps seen in received states, so far
   std::uint32_t violations_active = 0;   ///< of them, going on now
+  std::uint32_t tasks_queued = 0, tasks_active = 0, tasks_stalled = 0;  ///< now
+  std::uint64_t tasks_done = 0;          ///< so far
   bool lockstep = false;
   bool secured = false;  ///< the daemon runs with DDS Security (else anyone on the domain can command)
 };
