@@ -48,7 +48,10 @@ target_compile_definitions(dds_security_tests PRIVATE FLEET_SCENARIO_DIR="${FLEE
   FLEET_MAKE_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make-fleet-pki.sh"
   FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(dds_security_tests fleet_daemon fleet_agent)
-gtest_discover_tests(dds_security_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS security)
+# Not beside the fleet_ctl tests (their many short-lived participants): a secured
+# handshake stalled for good there once.
+gtest_discover_tests(dds_security_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS security
+  RESOURCE_LOCK fleet_ctl_domains)
 
 # A Cyclone DDS agent (agents/cyclone, docs/interop.md) beside fleet_agents, lockstep and
 # real time (domains 124, 125); only where fleet_cyclone_agent is built. Run alone: one

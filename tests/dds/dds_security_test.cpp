@@ -326,12 +326,13 @@ TEST_F(DdsTest, AnAgentsCertificateCannotSpeakForAnotherNorReadItsCommands) {
   hooks.after = [&](FleetRun& run) {  // the lockstep fleet keeps ticking at its goals
     // A Fast DDS 2.9.1 authentication handshake can stall for good under load
     // (docs/security.md, "Tests"): a rogue the daemon has not heard, or a raw reader
-    // that got none of a's commands, in 8 s joins again with a new participant.
+    // that got none of a's commands, in 8 s joins again with a new participant, up to
+    // five times (three were not enough once under ctest -j2, beside the fleet_ctl tests).
     for (int join = 1;; ++join) {
       if (run.poll_until([&] {
             hooks.each(run);
             return refused() && mine->seen["a"] > 20;
-          }, 8.0) || join == 3)
+          }, 8.0) || join == 5)
         return;
       if (!refused()) {
         states = {};
