@@ -151,10 +151,14 @@ TEST(FleetController, AFollowerPerturbsOnlyAsTheCommanderDoes) {
     const FleetTick& t = commander.tick(now, states);
     follower.tick(now, states);
     for (std::size_t i = 0; i < 2; ++i) {
-      if (!perturbed) EXPECT_FALSE(follower.perturbing(i)) << "tick " << k << ": the follower perturbed on its own";
+      if (!perturbed) {
+        EXPECT_FALSE(follower.perturbing(i)) << "tick " << k << ": the follower perturbed on its own";
+      }
       follower.follow_perturbation(i, commander.perturbing(i), commander.pseudo_goal(i), now, states[i].position);
       EXPECT_EQ(follower.perturbing(i), commander.perturbing(i)) << "tick " << k;
-      if (commander.perturbing(i)) EXPECT_EQ(follower.pseudo_goal(i), commander.pseudo_goal(i)) << "tick " << k;
+      if (commander.perturbing(i)) {
+        EXPECT_EQ(follower.pseudo_goal(i), commander.pseudo_goal(i)) << "tick " << k;
+      }
       ended |= perturbed && !commander.perturbing(0) && !commander.perturbing(1);
       perturbed |= commander.perturbing(i);
     }

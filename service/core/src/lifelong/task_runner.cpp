@@ -101,7 +101,11 @@ void TaskRunner::go(std::size_t i, const Vec2& to, bool to_stop, double now, Fle
   Robot& r = robot(i);
   release(i);
   if (o_.plan_tries_per_tick > 0) {
-    r = Robot{to, false, to_stop, -1.0, (states[i].position - to).norm(), now, false};
+    r = Robot{};  // a new leg: the plan is made over the next ticks
+    r.target = to;
+    r.to_stop = to_stop;
+    r.best = (states[i].position - to).norm();
+    r.progress_at = now;
     r.plan_target = to;
     r.plan_to_stop = to_stop;
     start_plan(i, c.begin_goal_plan(i, states[i].position, to), now, c, states);
@@ -112,7 +116,12 @@ void TaskRunner::go(std::size_t i, const Vec2& to, bool to_stop, double now, Fle
     leg_failed(i, error, to_stop, now, c);
     return;
   }
-  r = Robot{to, true, to_stop, -1.0, (states[i].position - to).norm(), now, false};
+  r = Robot{};
+  r.target = to;
+  r.travelling = true;
+  r.to_stop = to_stop;
+  r.best = (states[i].position - to).norm();
+  r.progress_at = now;
 }
 
 void TaskRunner::start_plan(std::size_t i, GoalPlan p, double now, FleetController& c,
