@@ -128,7 +128,7 @@ int AgentNode::run_realtime(const std::atomic<bool>& stop) {
   while (!stop.load() && !world_reader_.take(world) && wall_clock() - t0 < 5.0) world_reader_.wait(0.1);
   if (!world.walls().empty() || !world.name().empty()) {
     try {
-      walls_ = std::make_unique<WallMap>(dds::world_from_msg(world).wall_map());
+      walls_ = std::make_unique<WallMap>(dds::world_from_msg(world).enclosed_wall_map());
     } catch (const std::exception& e) {
       spdlog::warn("agent '{}': the daemon's map is unusable ({}); no wall check of its own", o_.id, e.what());
     }

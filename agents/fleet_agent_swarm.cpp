@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
   const double t0 = wall_clock();
   while (!g_stop.load() && commands.matched() == 0 && wall_clock() - t0 < 30.0)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  const fleet::WallMap walls = s.world.wall_map();  // the robots' own safety layer keeps off them
+  const fleet::WallMap walls = s.world.enclosed_wall_map();  // the robots' own safety layer keeps off them
   fleet::AgentLoopOptions lo;
   lo.walls = &walls;
   lo.dt = dt;

@@ -35,6 +35,7 @@ add_executable(core_tests
   core/coordinator_tasks_test.cpp
   core/failover_role_test.cpp
   core/lockstep_standby_test.cpp
+  core/world_bounds_test.cpp
 )
 target_link_libraries(core_tests PRIVATE fleet_core GTest::gtest_main)
 target_compile_definitions(core_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}")

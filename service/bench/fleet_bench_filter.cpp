@@ -145,7 +145,7 @@ std::vector<Line> bench_filter(const Scenario& s, const std::string& world, int 
   o.qp_solver = QpSolverKind::Auto;
   o.seed = seed;
   Simulator sim(s, o);
-  const WallMap walls = s.world.wall_map();
+  const WallMap walls = s.world.enclosed_wall_map();  // the controller's filter's
   SafetyFilterParams fp;
   fp.barrier.gamma = s.controller.barrier_gain;
   fp.barrier.dt = s.controller.dt;

@@ -32,7 +32,7 @@ const std::vector<QpProblem>& recorded() {
     const Scenario s = generate_scenario(gp);
     SimulatorOptions o;
     Simulator sim(s, o);
-    const WallMap walls = s.world.wall_map();
+    const WallMap walls = s.world.enclosed_wall_map();  // the controller's filter's
     SafetyFilterParams fp;
     fp.barrier.gamma = s.controller.barrier_gain;
     fp.barrier.dt = s.controller.dt;

@@ -333,7 +333,7 @@ ChaosWorld::ChaosWorld(const Scenario& s, const ChaosOptions& o)
       o_(o),
       dt_(s.controller.dt),
       horizon_(o.time_limit > 0.0 ? o.time_limit : s.run.time_limit),
-      walls_(s.world.wall_map()),
+      walls_(s.world.enclosed_wall_map()),
       crash_rng_(derive_seed(o.seed, kCrashStream)) {
   o_.coordinator.lockstep = false;
   const FaultProfile& f = o_.faults;

@@ -82,7 +82,8 @@ struct FleetController::Agent {
 
 FleetController::FleetController(const WorldSpec& world, const ControllerParams& params,
                                  FleetControllerOptions options)
-    : world_(world), params_(params), options_(options), walls_(world.wall_map()) {
+    : world_(world), params_(params), options_(options), walls_(world.wall_map()),
+      enclosure_(world.enclosed_wall_map()) {
   options_.nominal.control_period = params.dt;
   planning_walls_ = std::make_unique<WallMap>(world.wall_map());
   PlannerOptions planner{params.planner_margin, params.planner_time_limit};
@@ -94,7 +95,7 @@ FleetController::FleetController(const WorldSpec& world, const ControllerParams&
   fp.solver = options_.qp_solver;
   fp.time_budget_s = options_.filter_budget_s;
   fp.clock = options_.filter_clock;
-  avoidance_ = make_avoidance(options_.controller, walls_, fp);
+  avoidance_ = make_avoidance(options_.controller, enclosure_, fp);
 }
 
 FleetController::~FleetController() = default;

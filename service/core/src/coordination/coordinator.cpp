@@ -117,7 +117,8 @@ Coordinator::Coordinator(const Scenario& scenario, CoordinatorOptions options, L
       controller_(scenario.world, scenario.controller, controller_options(scenario, options)),
       schedule_(scenario.controller.dt, options.lockstep ? 0.0 : options.early_window),
       walls_(scenario.world.wall_map()),
-      verifier_(walls_, scenario.controller.dt) {
+      enclosure_(scenario.world.enclosed_wall_map()),
+      verifier_(enclosure_, scenario.controller.dt) {
   for (const AgentSpec& a : scenario_.agents) {
     std::string error;
     const std::size_t i = controller_.add_agent(a, true, &error);

@@ -71,8 +71,9 @@ LifelongWorld make_lifelong_warehouse(std::size_t agents, std::uint64_t seed, do
   LifelongWorld w;
   w.scenario = generate_scenario(g);
   w.scenario.name = "lifelong_warehouse_" + std::to_string(agents);
-  // A warehouse has walls round it: the generator's bounds bind the planner, not the
-  // safety filter, and a crowd at the stations pushed robots out of the world.
+  // A warehouse has walls round it (they came before the bounds were barrier rows, when a
+  // crowd at the stations pushed robots out of the world; kept so that the world, its
+  // stations and the figures of docs/results.md stay the same).
   const Aabb& world = w.scenario.world.bounds;
   const double t = kPerimeter;
   auto wall = [&](const std::string& name, Vec2 lo, Vec2 hi) {
@@ -151,6 +152,7 @@ class LifelongRun {
  public:
   LifelongRun(const LifelongWorld& w, const LifelongOptions& o)
       : w_(w), o_(o), walls_(w.scenario.world.wall_map()),
+        enclosure_(w.scenario.world.enclosed_wall_map()),
         controller_(w.scenario.world, w.scenario.controller, with_planner_tries(o.controller)),
         runner_(runner_options(o)) {
     for (const AgentSpec& a : w.scenario.agents) {
@@ -221,7 +223,7 @@ class LifelongRun {
           if (!overlapping_.count({i, j})) ++res_.collisions;
         }
       }
-      const double wall = walls_.clearance(positions_[i], ri + 1.0) - ri;
+      const double wall = enclosure_.clearance(positions_[i], ri + 1.0) - ri;
       res_.min_wall_clearance = std::min(res_.min_wall_clearance, wall);
       const bool touching = wall < -1e-6;
       if (touching && !wall_overlapping_.count(i)) ++res_.wall_collisions;
@@ -285,7 +287,8 @@ class LifelongRun {
 
   const LifelongWorld& w_;
   LifelongOptions o_;
-  WallMap walls_;
+  WallMap walls_;      ///< the scenario's walls (tasks' stops)
+  WallMap enclosure_;  ///< and the world's bounds (the measured verdict)
   FleetController controller_;
   TaskRunner runner_;
   std::vector<std::string> ids_;

@@ -40,7 +40,7 @@ MeasuredSafety measured_safety(const Scenario& s, const std::vector<MeasuredTrac
   if (m.arrived == m.agents && m.agents > 0) m.makespan = last_arrival;
   if (first_tick == UINT64_MAX) return m;
 
-  const WallMap walls = s.world.wall_map();
+  const WallMap walls = s.world.enclosed_wall_map();  // leaving the world counts
   double max_radius = 0.0;
   for (const AgentSpec& a : s.agents) max_radius = std::max(max_radius, a.radius);
   const double reach = 2.0 * max_radius + 1.0;

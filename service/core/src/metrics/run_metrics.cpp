@@ -72,7 +72,7 @@ RunMetrics compute_metrics(const Scenario& s, const RunRecord& r,
   }
 
   // Safety: every tick, every nearby pair and every wall.
-  const WallMap walls = s.world.wall_map();
+  const WallMap walls = s.world.enclosed_wall_map();  // leaving the world counts
   std::set<std::pair<int, int>> hits;  // (i, j) for agents, (i, -1 - wall) for walls
   m.min_separation = std::numeric_limits<double>::infinity();
   m.min_wall_clearance = std::numeric_limits<double>::infinity();

@@ -172,7 +172,8 @@ class FleetController {
   WorldSpec world_;
   ControllerParams params_;
   FleetControllerOptions options_;
-  WallMap walls_;                          ///< static walls (avoidance methods)
+  WallMap walls_;                          ///< static walls (pseudo-goals, which check the bounds themselves)
+  WallMap enclosure_;                      ///< static walls and the world's bounds (avoidance methods)
   std::unique_ptr<WallMap> planning_walls_;  ///< static walls plus static obstacles
   std::unique_ptr<NominalPlanner> planner_;
   std::vector<std::pair<std::size_t, Vec2>> planned_obstacles_;  ///< what planner_ knows

@@ -395,9 +395,10 @@ class Coordinator {
   GoalJournal* journal_ = nullptr;
   std::map<std::string, JournaledGoal> restored_;  ///< journaled goals of agents with no state yet
   TickSchedule schedule_;
-  WallMap walls_;
+  WallMap walls_;      ///< the scenario's walls (a task's stops are checked against them)
+  WallMap enclosure_;  ///< the walls and the world's bounds: what plans and robots keep clear of
   PlanVerifier verifier_;
-  SafetyWatch watch_{walls_};
+  SafetyWatch watch_{enclosure_};
   std::vector<SafetyViolation> seen_;
   std::vector<const PossibleFutures*> futures_view_;
   CoordinatorTick out_;

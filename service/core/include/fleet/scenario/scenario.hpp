@@ -20,8 +20,20 @@ struct WorldSpec {
   Aabb bounds;  ///< the agents' centres must stay inside, at least one radius in
   std::vector<WallSpec> walls;
 
+  /// The walls, wall i at index i.
   WallMap wall_map() const;
+  /// The walls, then world.bounds as four more walls just outside it (indices
+  /// walls.size() .. + 3): what the safety filter, the robots' own check, the plan
+  /// verifier and the measured verdicts keep agents clear of, so that a world without
+  /// perimeter walls still holds its agents a radius inside (docs/math.md, "The world's
+  /// bounds").
+  WallMap enclosed_wall_map() const;
 };
+
+/// world.bounds as four slabs of kBoundsWallThickness m just outside it, overlapping at
+/// the corners: from inside, each slab's closest point is on the bound's own line.
+std::vector<Polygon> bounds_walls(const Aabb& bounds);
+inline constexpr double kBoundsWallThickness = 2.0;  ///< m
 
 struct AgentSpec {
   std::string id;
