@@ -11,6 +11,7 @@ PACKAGES=(
   libspdlog-dev libcli11-dev nlohmann-json3-dev
   openssl libssl-dev  # DDS Security: deploy/security/make-fleet-pki.sh, credential checks
   iproute2 nftables  # deploy/netfault.sh: network namespaces, veth, packet loss
+  tcpdump  # deploy/security/wire-check.sh: what the wire shows (label security)
   cyclonedds-dev cyclonedds-tools  # the Cyclone DDS agent (agents/cyclone, its tests; idlc): docs/interop.md
   libcpp-httplib-dev  # the daemon's live web view (--http): docs/operations.md
   libsqlite3-dev  # the daemon's goal journal (--journal): docs/operations.md

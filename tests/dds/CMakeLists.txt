@@ -53,6 +53,15 @@ add_dependencies(dds_security_tests fleet_daemon fleet_agent)
 gtest_discover_tests(dds_security_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS security
   RESOURCE_LOCK fleet_ctl_domains)
 
+# What a passive listener learns, secured and not (deploy/security/wire-check.sh, docs/
+# security.md "What the wire still shows"): two lockstep doorway runs captured on lo,
+# domain 137. Needs root and tcpdump; skipped otherwise (exit 77, printing why).
+add_test(NAME Security.TheWireShowsWhatTheDocsSayAndHidesTheRest
+         COMMAND ${PROJECT_SOURCE_DIR}/deploy/security/wire-check.sh --bin $<TARGET_FILE_DIR:fleet_daemon>
+                 --domain 137 --out ${CMAKE_BINARY_DIR}/wire-check)
+set_tests_properties(Security.TheWireShowsWhatTheDocsSayAndHidesTheRest PROPERTIES
+                     LABELS security SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK fleet_ctl_domains)
+
 # A Cyclone DDS agent (agents/cyclone, docs/interop.md) beside fleet_agents, lockstep and
 # real time (domains 124, 125); only where fleet_cyclone_agent is built. Run alone: one
 # of them keeps wall-clock time.
