@@ -49,7 +49,7 @@ fleet_require(CLI11_FOUND libcli11-dev)
 find_package(nlohmann_json 3 CONFIG QUIET)
 fleet_require(nlohmann_json_FOUND nlohmann-json3-dev)
 # DDS Security credentials are checked with libcrypto before Fast DDS loads them.
-find_package(OpenSSL QUIET COMPONENTS Crypto)
+find_package(OpenSSL QUIET COMPONENTS Crypto SSL)
 fleet_require(OpenSSL_FOUND libssl-dev)
 # The daemon's journal of accepted goals (service/journal).
 find_package(SQLite3 QUIET)

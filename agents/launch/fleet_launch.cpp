@@ -132,11 +132,14 @@ int main(int argc, char** argv) try {
   app.add_option("--standby-prefix", standby_prefix,
                  "With --standby: the words run before the standby's command instead of --daemon-prefix's; "
                  "'none' for none (the standby beside the launcher, deploy/netfault.sh --case standby)");
-  std::string http_listen;
+  std::string http_listen, http_cert, http_key;
   bool hold = false;
   app.add_option("--http", http_listen,
                  "The daemon serves its live web view on HOST:PORT (e.g. 127.0.0.1:8080); the page's URL, with "
                  "the token for goals, is printed (token in OUT/web-token)");
+  app.add_option("--http-cert", http_cert,
+                 "With --http: serve the view over HTTPS with this PEM certificate (make-fleet-pki.sh --web)");
+  app.add_option("--http-key", http_key, "With --http-cert: its unencrypted PEM key");
   app.add_flag("--hold", hold, "Keep the fleet running once every agent has arrived, until Ctrl-C");
   app.add_flag("--standby", o.standby,
                "Also a standby daemon (fleet_daemon --role standby --name fleet_standby; its log "
@@ -215,7 +218,16 @@ int main(int argc, char** argv) try {
     std::filesystem::permissions(token_file, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
     o.daemon_args.insert(o.daemon_args.end(),
                          {"--http", http_listen, "--http-token-file", token_file, "--http-runs", out_dir});
-    web_url = "http://" + host + ":" + std::to_string(port) + "/#token=" + token;
+    if (!http_cert.empty() || !http_key.empty()) {
+      try {
+        fleet::http::check_tls_files(http_cert, http_key);
+      } catch (const std::runtime_error& e) {
+        std::cerr << "fleet_launch: " << e.what() << "\n";
+        return fleet::tools::kExitInvalidInput;
+      }
+      o.daemon_args.insert(o.daemon_args.end(), {"--http-cert", http_cert, "--http-key", http_key});
+    }
+    web_url = std::string(http_cert.empty() ? "http://" : "https://") + host + ":" + std::to_string(port) + "/#token=" + token;
   }
   o.measure_latency = true;
   for (const auto& e : std::filesystem::directory_iterator(out_dir))  // a previous run's

@@ -9,6 +9,12 @@
 # launcher gives it: [J N / K, (J + 1) N / K) of the scenario's, in order); "operator-NAME"
 # per operator tool (fleet_launch's recorder uses "operator-launcher").
 #
+# The web view (not covered by DDS Security; docs/operations.md, "HTTPS and operators"):
+# --web "HOST..." also makes OUT/web_ca.pem (a CA of its own, for browsers to trust),
+# OUT/web/cert.pem and OUT/web/key.pem for HTTPS on localhost, 127.0.0.1, ::1 and the
+# HOSTs given (names or addresses; "" for none), and OUT/web/tokens: a token per operator
+# ("NAME TOKEN" lines, for fleet_daemon --http-tokens; existing lines are kept).
+#
 # Run again on the same OUT to add identities (the CAs are kept) or, with --renew, to
 # re-issue them (rotation). Permissions: agent-ID may publish its own info and state and read
 # its own commands, in the partition "agent/ID", and read the world; only the daemons may
@@ -17,6 +23,7 @@
 #
 # Usage: make-fleet-pki.sh OUT [--scenario FILE] [--agents "ID..."] [--swarms K]
 #          [--operators "NAME..."] [--daemons "NAME..."] [--days N] [--renew] [--expired NAME] [--domains MIN-MAX]
+#          [--web "HOST..."]
 set -euo pipefail
 
 usage() { awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "$0"; exit "${1:-2}"; }
@@ -26,6 +33,7 @@ die() { echo "make-fleet-pki: $*" >&2; exit 1; }
 case "$1" in -h|--help) usage 0 ;; esac
 OUT="$1"; shift
 AGENTS=() OPERATORS=(launcher) DAEMONS=() SWARMS=0 DAYS=365 RENEW=0 EXPIRED=() DOMAIN_MIN=0 DOMAIN_MAX=232 SCENARIO=""
+WEB=0 WEB_HOSTS=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) SCENARIO="$2"; shift 2 ;;
@@ -37,6 +45,7 @@ while [ $# -gt 0 ]; do
     --renew) RENEW=1; shift ;;
     --expired) EXPIRED+=("$2"); shift 2 ;;
     --domains) DOMAIN_MIN="${2%-*}"; DOMAIN_MAX="${2#*-}"; shift 2 ;;
+    --web) WEB=1; read -r -a more <<<"$2" || true; WEB_HOSTS+=("${more[@]}"); shift 2 ;;
     -h|--help) usage 0 ;;
     *) die "unknown argument '$1' (see --help)" ;;
   esac
@@ -237,4 +246,43 @@ n=${#AGENTS[@]}
 for ((j = 0; j < SWARMS; ++j)); do
   identity "swarm-$j" "${AGENTS[@]:$((j * n / SWARMS)):$(((j + 1) * n / SWARMS - j * n / SWARMS))}"
 done
+# The web view's HTTPS certificate: serverAuth, the names browsers check (SAN).
+web_certificate() {
+  local dir="$OUT/web" san="DNS:localhost,IP:127.0.0.1,IP:::1" h
+  for h in "${WEB_HOSTS[@]}"; do
+    if [[ "$h" =~ ^[0-9.]+$ || "$h" == *:* ]]; then san+=",IP:$h"
+    elif [[ "$h" =~ ^[A-Za-z0-9.-]{1,253}$ ]]; then san+=",DNS:$h"
+    else die "--web: '$h' is neither a host name nor an address"; fi
+  done
+  mkdir -p "$dir"
+  if [ -f "$dir/cert.pem" ] && [ "$RENEW" = 0 ]; then return 0; fi
+  printf '[ web_leaf ]\nbasicConstraints = critical, CA:FALSE\nkeyUsage = critical, digitalSignature\n%s\n%s\n' \
+    "extendedKeyUsage = serverAuth" "subjectAltName = $san" >"$OUT/private/web_ca/web_leaf.cnf"
+  openssl ecparam -name prime256v1 -genkey -noout -out "$dir/key.pem" 2>/dev/null
+  chmod 600 "$dir/key.pem"
+  openssl req -new -key "$dir/key.pem" -subj "/O=$ORG/CN=fleet web view" -out "$dir/req.pem" \
+    -config "$OUT/private/web_ca/ca.cnf" 2>/dev/null
+  openssl ca -batch -config "$OUT/private/web_ca/ca.cnf" -in "$dir/req.pem" -out "$dir/cert.pem" \
+    -startdate "$(asn1_time '1 hour ago')" -enddate "$(asn1_time "$DAYS days")" -notext \
+    -extfile "$OUT/private/web_ca/web_leaf.cnf" -extensions web_leaf 2>/dev/null ||
+    die "cannot issue the web view's certificate"
+  rm -f "$dir/req.pem"
+  echo "issued the web view's certificate for $san"
+}
+
+# One token per operator for the web view; a line deleted revokes that operator's token.
+web_tokens() {
+  local file="$OUT/web/tokens" op
+  [ -f "$file" ] || echo "# fleet_daemon --http-tokens: NAME TOKEN; delete a line to revoke it" >"$file"
+  chmod 600 "$file"
+  for op in "${OPERATORS[@]}"; do
+    grep -q "^$op " "$file" || { echo "$op $(openssl rand -hex 16)" >>"$file"; echo "web token for $op"; }
+  done
+}
+
+if [ "$WEB" = 1 ]; then
+  make_ca web
+  web_certificate
+  web_tokens
+fi
 echo "fleet credentials in $OUT (run the programs with --security $OUT; keep $OUT/private elsewhere)"

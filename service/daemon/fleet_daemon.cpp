@@ -97,6 +97,13 @@ int main(int argc, char** argv) {
   app.add_option("--http-token-file", o.web.token_file,
                  "File whose first line is the token that sending goals from the web needs (default: a random "
                  "token, printed at start)");
+  app.add_option("--http-tokens", o.web.tokens_file,
+                 "File of 'NAME TOKEN' lines, one per operator, read again at every request: deleting a line "
+                 "revokes that operator's token at once (instead of --http-token-file)");
+  app.add_option("--http-cert", o.web.cert_file,
+                 "PEM certificate (chain) to serve the web view over HTTPS (with --http-key; "
+                 "make-fleet-pki.sh --web issues one)");
+  app.add_option("--http-key", o.web.key_file, "The unencrypted PEM private key of --http-cert");
   app.add_option("--http-assets", o.web.assets_dir, "The web page's files (default: installed, else the source tree's)");
   app.add_option("--http-runs", o.web.runs_dir,
                  "Directory of recorded runs (fleet_sim run / fleet_launch --out-dir) the page can replay");
@@ -119,12 +126,7 @@ int main(int argc, char** argv) {
     scenario = fleet::load_scenario(scenario_file);
     o.coordinator.controller.controller = fleet::parse_controller(controller);
     o.coordinator.controller.qp_solver = fleet::parse_qp_solver(qp_solver);
-    if (o.web.enabled()) {  // bad web options are bad arguments, before any DDS
-      std::string host;
-      int port = 0;
-      fleet::http::parse_listen_address(o.web.listen, host, port);
-      if (!o.web.token_file.empty()) (void)fleet::read_token_file(o.web.token_file);
-    }
+    if (o.web.enabled()) fleet::check_web_options(o.web);  // bad web options are bad arguments, before any DDS
     if (!journal_file.empty()) journal = std::make_unique<fleet::SqliteGoalJournal>(journal_file, scenario.name);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -28,7 +28,12 @@ std::string default_assets_dir() {
 http::ViewServerOptions server_options(const WebViewOptions& o) {
   http::ViewServerOptions s;
   http::parse_listen_address(o.listen, s.host, s.port);
-  s.token = o.token_file.empty() ? http::random_token() : read_token_file(o.token_file);
+  s.tokens_file = o.tokens_file;
+  if (o.tokens_file.empty()) s.token = o.token_file.empty() ? http::random_token() : read_token_file(o.token_file);
+  s.cert_file = o.cert_file;
+  s.key_file = o.key_file;
+  s.warn = [](const std::string& line) { spdlog::warn("{}", line); };
+  s.info = [](const std::string& line) { spdlog::info("{}", line); };
   s.assets_dir = o.assets_dir.empty() ? default_assets_dir() : o.assets_dir;
   if (!fs::exists(fs::path(s.assets_dir) / "index.html"))
     throw std::runtime_error("web view: no index.html in " + s.assets_dir + " (--http-assets)");
@@ -69,6 +74,17 @@ http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool locks
   return v;
 }
 
+void check_web_options(const WebViewOptions& o) {
+  std::string host;
+  int port = 0;
+  http::parse_listen_address(o.listen, host, port);
+  if (!o.token_file.empty() && !o.tokens_file.empty())
+    throw std::invalid_argument("--http-token-file and --http-tokens: give one of them");
+  if (!o.token_file.empty()) (void)read_token_file(o.token_file);
+  if (!o.tokens_file.empty()) (void)http::OperatorTokens::from_file(o.tokens_file);
+  http::check_tls_files(o.cert_file, o.key_file);
+}
+
 std::string read_token_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("--http-token-file " + path + ": cannot be read");
@@ -87,8 +103,13 @@ DaemonWebView::DaemonWebView(const Scenario& scenario, const WebViewOptions& opt
   const http::ViewServerOptions o = server_options(options);
   server_ = std::make_unique<http::ViewServer>(view_, goals_, o, &metrics_, &tasks_);
   if (o.host != "127.0.0.1" && o.host != "localhost" && o.host != "::1")
-    spdlog::warn("web view listens on {}, not on loopback: anyone who can reach it can watch the fleet", o.host);
-  if (options.token_file.empty())
+    spdlog::warn("web view listens on {}, not on loopback: anyone who can reach it can watch the fleet{}", o.host,
+                 server_->https() ? "" : ", and the tokens travel in clear (give --http-cert and --http-key)");
+  if (!options.tokens_file.empty())
+    spdlog::info("web view on {} ; goals need an operator's token from {} (read again at every request: delete a "
+                 "line to revoke it)",
+                 server_->url(), options.tokens_file);
+  else if (options.token_file.empty())
     spdlog::info("web view on {} ; goals need the token {} (open {}#token={})", server_->url(), o.token,
                  server_->url(), o.token);
   else

@@ -16,6 +16,9 @@ namespace fleet {
 struct WebViewOptions {
   std::string listen;      ///< HOST:PORT; empty: no web view
   std::string token_file;  ///< the goal token's file; empty: a random token, printed at start
+  std::string tokens_file; ///< "NAME TOKEN" per operator, revocable while running (instead of token_file)
+  std::string cert_file;   ///< PEM certificate (chain) for HTTPS; empty: plain HTTP
+  std::string key_file;    ///< its unencrypted PEM key
   std::string assets_dir;  ///< the page's files; empty: installed, else the source tree's
   std::string runs_dir;    ///< recorded runs to replay; empty: none
   bool enabled() const { return !listen.empty(); }
@@ -42,6 +45,10 @@ class DaemonWebView {
 
 /// A tick's diagnostics sample as the view shows it.
 http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool lockstep, bool secured);
+
+/// Throws (naming the option and the file) when the web options cannot work: the
+/// address, a token file, the tokens file, the certificate and its key.
+void check_web_options(const WebViewOptions& options);
 
 /// The token in `path`: its first line, without surrounding blanks; throws naming
 /// the file when it is missing, unreadable, empty or shorter than 16 characters.

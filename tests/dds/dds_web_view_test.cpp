@@ -38,6 +38,18 @@ TEST_F(DdsTest, BadWebViewOptionsAreRefusedBeforeAnythingStartsAndATakenPortIsNa
                   dir + "/short_token.log");
   EXPECT_EQ(e.code, 1) << e.output;
   EXPECT_NE(e.output.find("16 characters or more"), std::string::npos) << e.output;
+  // The operators' tokens file and HTTPS's files are checked as early.
+  write_file(dir + "/tokens", "alice\n");
+  e = run_program(daemon + " --http :" + std::to_string(view_port()) + " --http-tokens " + dir + "/tokens",
+                  dir + "/bad_tokens.log");
+  EXPECT_EQ(e.code, 1) << e.output;
+  EXPECT_NE(e.output.find("--http-tokens " + dir + "/tokens, line 1: expected 'NAME TOKEN'"), std::string::npos)
+      << e.output;
+  e = run_program(daemon + " --http :" + std::to_string(view_port()) + " --http-cert " + dir + "/none.pem --http-key " +
+                      dir + "/none.key",
+                  dir + "/no_cert.log");
+  EXPECT_EQ(e.code, 1) << e.output;
+  EXPECT_NE(e.output.find("--http-cert " + dir + "/none.pem: cannot be read"), std::string::npos) << e.output;
   // The port is someone else's: named, exit 2 (the unit restarts it, docs/operations.md).
   const int s = ::socket(AF_INET, SOCK_STREAM, 0);
   const int yes = 1;  // a listener of the port's last user may linger in TIME_WAIT

@@ -3,11 +3,14 @@
 #include <httplib.h>
 #include <sys/socket.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <stdexcept>
+
+#include "tls_files.hpp"
 
 namespace fleet::http {
 namespace {
@@ -21,13 +24,6 @@ void reply_json(httplib::Response& res, int status, const nlohmann::json& body) 
 
 void reply_goal(httplib::Response& res, int status, bool accepted, const std::string& reason) {
   reply_json(res, status, {{"accepted", accepted}, {"reason", reason}});
-}
-
-// Compares in time that does not depend on where the strings differ.
-bool same_secret(const std::string& a, const std::string& b) {
-  unsigned char diff = a.size() != b.size();
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
-  return diff == 0;
 }
 
 std::string bearer(const httplib::Request& req) {
@@ -141,8 +137,21 @@ ViewServer::ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions optio
       tasks_(tasks),
       o_(std::move(options)),
       runs_(o_.runs_dir),
-      server_(std::make_unique<httplib::Server>()) {
-  if (o_.token.empty()) throw std::invalid_argument("the web view needs a token");
+      tokens_(o_.tokens_file.empty() ? OperatorTokens::fixed(o_.operator_name, o_.token)
+                                     : OperatorTokens::from_file(o_.tokens_file)),
+      refusals_(o_.warn, o_.refusal_log_interval_s) {
+  if (o_.tokens_file.empty() && o_.token.empty()) throw std::invalid_argument("the web view needs a token");
+  check_tls_files(o_.cert_file, o_.key_file);
+  if (o_.cert_file.empty()) {
+    server_ = std::make_unique<httplib::Server>();
+  } else {
+    std::string error;
+    auto tls = std::make_unique<httplib::SSLServer>([this, &error](SSL_CTX& ctx) {
+      return setup_tls_server(ctx, o_.cert_file, o_.key_file, error);
+    });
+    if (!tls->is_valid()) throw std::runtime_error("web view: cannot serve HTTPS: " + (error.empty() ? "no TLS context" : error));
+    server_ = std::move(tls);
+  }
   const std::size_t workers = static_cast<std::size_t>(o_.max_streams) + 32;
   server_->new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
   server_->set_payload_max_length(o_.max_body);
@@ -181,7 +190,7 @@ ViewServer::~ViewServer() {
   if (thread_.joinable()) thread_.join();
 }
 
-std::string ViewServer::url() const { return "http://" + o_.host + ":" + std::to_string(port_) + "/"; }
+std::string ViewServer::url() const { return (https() ? "https://" : "http://") + o_.host + ":" + std::to_string(port_) + "/"; }
 
 void ViewServer::routes() {
   auto& s = *server_;
@@ -198,7 +207,7 @@ void ViewServer::routes() {
   });
   if (metrics_)
     s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
-      res.set_content(metrics_->text(), "text/plain; version=0.0.4; charset=utf-8");
+      res.set_content(metrics_->text() + refusals_.prometheus(), "text/plain; version=0.0.4; charset=utf-8");
     });
   route_events();
   route_goal();
@@ -245,12 +254,8 @@ void ViewServer::route_events() {
 
 void ViewServer::route_goal() {
   server_->Post("/api/goal", [this](const httplib::Request& req, httplib::Response& res) {
-    const std::string token = bearer(req);
-    if (token.empty())
-      return reply_goal(res, 401, false,
-                        "sending a goal needs the token: header 'Authorization: Bearer TOKEN' (the daemon prints "
-                        "it at start, or reads it from --http-token-file)");
-    if (!same_secret(token, o_.token)) return reply_goal(res, 401, false, "wrong token");
+    std::string who;
+    if (!authorize(req, res, "sending a goal", who)) return;
     const auto body = nlohmann::json::parse(req.body, nullptr, false);
     if (body.is_discarded() || !body.is_object())
       return reply_goal(res, 400, false, R"(the body must be a JSON object {"agent": ID, "x": metres, "y": metres})");
@@ -262,6 +267,7 @@ void ViewServer::route_goal() {
     std::string error;
     if (!coordinate(body, "x", x, error) || !coordinate(body, "y", y, error)) return reply_goal(res, 400, false, error);
     const GoalOutcome out = goals_.submit(agent->get<std::string>(), Vec2(x, y), o_.goal_timeout_s);
+    if (o_.info) o_.info("web view: operator '" + who + "' (" + req.remote_addr + "): " + out.reason);
     reply_goal(res, status_of(out.kind), out.kind == GoalOutcome::Kind::Accepted, out.reason);
   });
 }
@@ -270,11 +276,8 @@ void ViewServer::route_tasks() {
   // Refused before anything reaches the daemon: no inbox, no or a wrong token.
   auto refused = [this](const httplib::Request& req, httplib::Response& res) {
     if (!tasks_) return reply_goal(res, 404, false, "this daemon takes no tasks"), true;
-    const std::string token = bearer(req);
-    if (token.empty())
-      return reply_goal(res, 401, false, "tasks need the token: header 'Authorization: Bearer TOKEN'"), true;
-    if (!same_secret(token, o_.token)) return reply_goal(res, 401, false, "wrong token"), true;
-    return false;
+    std::string who;
+    return !authorize(req, res, "tasks", who);
   };
   server_->Get("/api/tasks", [this](const httplib::Request&, httplib::Response& res) {
     if (!tasks_) return reply_goal(res, 404, false, "this daemon takes no tasks");
@@ -320,6 +323,30 @@ void ViewServer::route_tasks() {
     const TaskOutcome out = tasks_->submit({TaskCall::Kind::Cancel, {}, req.matches[1]}, o_.goal_timeout_s);
     reply_goal(res, status_of(out.kind), out.kind == TaskOutcome::Kind::Accepted, out.reason);
   });
+}
+
+bool ViewServer::authorize(const httplib::Request& req, httplib::Response& res, const std::string& what,
+                           std::string& who) {
+  const OperatorTokens::Verdict v = tokens_->check(bearer(req));
+  if (const std::string change = tokens_->take_change(); !change.empty()) {
+    const auto& sink = tokens_->operators() == 0 ? o_.warn : o_.info;
+    if (sink) sink("web view: " + change);
+  }
+  if (v.ok()) {
+    who = v.operator_name;
+    return true;
+  }
+  std::string reason = v.reason;
+  if (v.refusal == Refusal::NoToken)
+    reason = what + " needs an operator's token: header 'Authorization: Bearer TOKEN' (the daemon prints it at start, "
+                    "or reads it from --http-token-file or --http-tokens)";
+  const double now =
+      std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  const std::string logged = v.refusal == Refusal::RevokedToken ? "the revoked token of operator '" + v.operator_name + "'"
+                                                                 : v.reason;
+  refusals_.refused(v.refusal, req.remote_addr, req.method + " " + req.path, logged, now);
+  reply_goal(res, 401, false, reason);
+  return false;
 }
 
 void ViewServer::route_runs() {

@@ -2,9 +2,11 @@
 // The daemon's live web view (docs/operations.md): the page's static files, a JSON
 // API under /api/, server-sent events a few times a second, goals and tasks from the
 // page, and, given a MetricsBoard, /metrics for Prometheus. Reading is open; sending a
-// goal or a task, or cancelling one, needs the token ("Authorization: Bearer TOKEN"). Binds to loopback unless told
-// otherwise.
+// goal or a task, or cancelling one, needs an operator's token ("Authorization: Bearer
+// TOKEN"); refusals are logged (rate-limited) and counted. Plain HTTP, or HTTPS given a
+// certificate and its key. Binds to loopback unless told otherwise.
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -12,11 +14,15 @@
 #include "fleet/http/goal_inbox.hpp"
 #include "fleet/http/live_view.hpp"
 #include "fleet/http/metrics.hpp"
+#include "fleet/http/operator_tokens.hpp"
+#include "fleet/http/refusal_log.hpp"
 #include "fleet/http/run_library.hpp"
 #include "fleet/http/task_inbox.hpp"
 
 namespace httplib {
 class Server;
+struct Request;
+struct Response;
 }
 
 namespace fleet::http {
@@ -24,7 +30,14 @@ namespace fleet::http {
 struct ViewServerOptions {
   std::string host = "127.0.0.1";
   int port = 8080;              ///< 0: any free port (see ViewServer::port)
-  std::string token;            ///< needed to send goals; never empty
+  std::string token;            ///< the one operator's token (when no tokens_file)
+  std::string operator_name = "operator";  ///< whose `token` it is, for the log
+  std::string tokens_file;      ///< "NAME TOKEN" per operator, read again at every request
+  std::string cert_file;        ///< PEM certificate (chain): HTTPS; empty: plain HTTP
+  std::string key_file;         ///< its unencrypted PEM private key
+  std::function<void(const std::string&)> warn;  ///< refusals and an unusable tokens file
+  std::function<void(const std::string&)> info;  ///< who sent what; tokens file changes
+  double refusal_log_interval_s = 10.0;          ///< least time between two lines of one address and kind
   std::string assets_dir;       ///< index.html, app.js, style.css
   std::string runs_dir;         ///< recorded runs to replay; empty: none
   int max_streams = 128;        ///< event streams at once; one more gets 503
@@ -38,6 +51,11 @@ void parse_listen_address(const std::string& text, std::string& host, int& port)
 
 /// A random token of 32 hex digits.
 std::string random_token();
+
+/// Throws std::runtime_error naming the file and what is wrong unless `cert_file` holds
+/// a PEM certificate valid now and `key_file` its unencrypted PEM key (both empty: fine,
+/// plain HTTP; one of them: an error).
+void check_tls_files(const std::string& cert_file, const std::string& key_file);
 
 class ViewServer {
  public:
@@ -53,6 +71,8 @@ class ViewServer {
   int port() const { return port_; }
   std::string url() const;
   int open_streams() const { return streams_.load(); }
+  bool https() const { return !o_.cert_file.empty(); }
+  const RefusalLog& refusals() const { return refusals_; }
 
  private:
   void routes();
@@ -60,6 +80,8 @@ class ViewServer {
   void route_events();
   void route_runs();
   void route_tasks();
+  /// The operator a request speaks for; false (the 401 sent, the refusal logged) when none.
+  bool authorize(const httplib::Request& req, httplib::Response& res, const std::string& what, std::string& who);
 
   LiveView& view_;
   GoalInbox& goals_;
@@ -67,6 +89,8 @@ class ViewServer {
   TaskInbox* tasks_;
   ViewServerOptions o_;
   RunLibrary runs_;
+  std::unique_ptr<OperatorTokens> tokens_;
+  RefusalLog refusals_;
   std::unique_ptr<httplib::Server> server_;
   std::thread thread_;
   int port_ = 0;
