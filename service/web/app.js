@@ -12,7 +12,11 @@
   const ARROW_SECONDS = 1.0;        // velocity arrow: where the agent would be in this many seconds
   const DEFAULT_RADIUS = 0.2;
   const LABEL_PX = 12;              // label font size in screen pixels
-  const CROWDED_AGENTS = 60;        // above this many agents, only the selected one is labelled
+  const CROWDED_AGENTS = 60;        // above this many agents, only the selected one is labelled (unless zoomed in)
+  const LEGIBLE_RADIUS_PX = 10;     // a disc this big on screen keeps its label however many agents there are
+  const ZOOM_IN_MAX = 200;          // at most 200x closer than the whole world ...
+  const ZOOM_OUT_MAX = 4;           // ... and 4x farther
+  const DRAG_PX = 4;                // a press that moves farther is a pan, not a click
   const STALE_STREAM_MS = 5000;     // live: no snapshot for this long counts as disconnected
   const GOAL_TIMEOUT_MS = 15000;
   const MAX_ERRORS_SHOWN = 8;
@@ -28,7 +32,11 @@
   const state = {
     view: 'loading',          // 'live' | 'replay'
     world: null,              // parsed world (see parseWorld)
-    viewBounds: null,         // {minx, miny, maxx, maxy} shown by the viewBox
+    viewBounds: null,         // {minx, miny, maxx, maxy}: the world's extent
+    fitBox: null,             // [x, y, w, h]: the viewBox that shows the whole world
+    box: null,                // [x, y, w, h]: the viewBox shown (zoomed and panned), null: fitBox
+    drag: null,               // a press on the map: {x, y, box, moved}
+    panned: false,            // the last press was a pan: its click is not a goal
     scale: 1,                 // screen pixels per metre
     minRadius: DEFAULT_RADIUS,  // smallest agent radius (sizes the goal markers)
     markerHalf: 0,
@@ -214,13 +222,89 @@
     state.viewBounds = { minx, miny, maxx, maxy };
     const w = maxx - minx, h = maxy - miny;
     const m = 0.04 * Math.max(w, h);
-    el.map.setAttribute('viewBox', [minx - m, -(maxy + m), w + 2 * m, h + 2 * m].map((v) => +v.toFixed(6)).join(' '));
+    state.fitBox = [minx - m, -(maxy + m), w + 2 * m, h + 2 * m];
+    state.box = null;                           // a new world is shown whole
+    showBox();
     setAttr(el.bounds, 'x', String(minx));
     setAttr(el.bounds, 'y', String(-maxy));
     setAttr(el.bounds, 'width', String(w));
     setAttr(el.bounds, 'height', String(h));
     drawGrid(state.viewBounds);
     restyle();
+  }
+
+  // ---------------------------------------------------------------- zoom and pan
+
+  function showBox() {
+    const b = state.box || state.fitBox;
+    if (!b) return;
+    el.map.setAttribute('viewBox', b.map((v) => +v.toFixed(6)).join(' '));
+    el.map.classList.toggle('zoomed', !!state.box);
+  }
+
+  // The viewBox point (SVG frame: y down) under a client position.
+  function boxPoint(clientX, clientY) {
+    const ctm = el.map.getScreenCTM();
+    if (!ctm) return null;
+    const pt = el.map.createSVGPoint();
+    pt.x = clientX; pt.y = clientY;
+    return pt.matrixTransform(ctm.inverse());
+  }
+
+  // Zooms by `factor` (< 1: closer) keeping the point under (clientX, clientY) where it is.
+  function zoomBy(factor, clientX, clientY) {
+    const fit = state.fitBox;
+    if (!fit || !(factor > 0)) return;
+    const b = state.box || fit;
+    const w = Math.min(fit[2] * ZOOM_OUT_MAX, Math.max(fit[2] / ZOOM_IN_MAX, b[2] * factor));
+    const f = w / b[2];
+    const r = el.map.getBoundingClientRect();
+    const p = boxPoint(clientX === undefined ? r.left + r.width / 2 : clientX,
+                       clientY === undefined ? r.top + r.height / 2 : clientY);
+    if (!p) return;
+    state.box = [p.x - (p.x - b[0]) * f, p.y - (p.y - b[1]) * f, b[2] * f, b[3] * f];
+    showBox();
+    restyle();
+  }
+
+  function fitView() {
+    state.box = null;
+    showBox();
+    restyle();
+  }
+
+  function onWheel(ev) {
+    ev.preventDefault();                       // the page does not scroll under the map
+    const lines = ev.deltaMode === 1 ? 40 : ev.deltaMode === 2 ? 800 : 1;
+    zoomBy(Math.exp(Math.max(-1, Math.min(1, ev.deltaY * lines * 0.0015))), ev.clientX, ev.clientY);
+  }
+
+  function onPointerDown(ev) {
+    if (ev.button !== 0) return;
+    state.panned = false;
+    state.drag = { x: ev.clientX, y: ev.clientY, box: (state.box || state.fitBox || [0, 0, 1, 1]).slice(), moved: false };
+  }
+
+  function onPointerMove(ev) {
+    const d = state.drag;
+    if (!d) return;
+    const dx = ev.clientX - d.x, dy = ev.clientY - d.y;
+    if (!d.moved && Math.hypot(dx, dy) < DRAG_PX) return;
+    if (!d.moved && el.map.setPointerCapture && ev.pointerId !== undefined) {
+      try { el.map.setPointerCapture(ev.pointerId); } catch (e) { /* synthetic events */ }
+    }
+    d.moved = true;
+    el.map.classList.add('panning');
+    state.box = [d.box[0] - dx / state.scale, d.box[1] - dy / state.scale, d.box[2], d.box[3]];
+    showBox();
+  }
+
+  function onPointerUp() {
+    const d = state.drag;
+    el.map.classList.remove('panning');
+    // a pan's click must not send a goal: onMapClick sees `panned` and drops it
+    state.panned = !!(d && d.moved);
+    state.drag = null;
   }
 
   function drawGrid(b) {
@@ -340,7 +424,8 @@
     for (const v of state.views.values()) if (v.data) minR = Math.min(minR, v.data.radius);
     if (!isNum(minR)) minR = DEFAULT_RADIUS;
     if (minR !== state.minRadius) { state.minRadius = minR; sizeMarkers(); }
-    const crowded = state.views.size > CROWDED_AGENTS || minR * state.scale < 4;
+    const onScreen = minR * state.scale;        // the smallest disc's radius in pixels
+    const crowded = onScreen < 4 || (state.views.size > CROWDED_AGENTS && onScreen < LEGIBLE_RADIUS_PX);
     el.map.classList.toggle('crowded', crowded);
   }
 
@@ -774,15 +859,12 @@
   }
 
   function mapPoint(ev) {
-    const ctm = el.map.getScreenCTM();
-    if (!ctm) return null;
-    const pt = el.map.createSVGPoint();
-    pt.x = ev.clientX; pt.y = ev.clientY;
-    const p = pt.matrixTransform(ctm.inverse());
-    return [p.x, -p.y];
+    const p = boxPoint(ev.clientX, ev.clientY);
+    return p ? [p.x, -p.y] : null;
   }
 
   function onMapClick(ev) {
+    if (state.panned) { state.panned = false; return; }
     const g = ev.target.closest ? ev.target.closest('.agent') : null;
     if (g) {
       select(g.getAttribute('data-id'));
@@ -1224,6 +1306,14 @@
     el.map.insertBefore(defs, el.map.firstChild);
 
     el.map.addEventListener('click', onMapClick);
+    el.map.addEventListener('wheel', onWheel, { passive: false });
+    el.map.addEventListener('pointerdown', onPointerDown);
+    el.map.addEventListener('pointermove', onPointerMove);
+    el.map.addEventListener('pointerup', onPointerUp);
+    el.map.addEventListener('pointercancel', onPointerUp);
+    $('zoom-in').addEventListener('click', () => zoomBy(1 / 1.5));
+    $('zoom-out').addEventListener('click', () => zoomBy(1.5));
+    $('zoom-fit').addEventListener('click', fitView);
     el.map.addEventListener('mousemove', (ev) => {
       const p = mapPoint(ev);
       if (p) setText(el.cursor, 'x ' + p[0].toFixed(2) + '  y ' + p[1].toFixed(2));
@@ -1236,6 +1326,9 @@
     document.addEventListener('keydown', (ev) => {
       const typing = ev.target && /^(INPUT|SELECT|TEXTAREA)$/.test(ev.target.tagName) && ev.target.type !== 'range';
       if (ev.key === 'Escape') select(null);
+      else if (!typing && (ev.key === '+' || ev.key === '=')) zoomBy(1 / 1.5);
+      else if (!typing && ev.key === '-') zoomBy(1.5);
+      else if (!typing && ev.key === '0') fitView();
       else if (ev.key === ' ' && !typing && state.replay && state.view === 'replay') {
         ev.preventDefault();
         if (state.replay.playing) pause(); else play();
@@ -1271,6 +1364,11 @@
     cancelTask: (id) => cancelTask(String(id)),
     refreshTasks: refreshTasks,
     seek: seek,
+    viewBox: () => (state.box || state.fitBox || []).slice(),
+    zoomBy: zoomBy,
+    fitView: fitView,
+    // the world point (metres) under a client position
+    worldAt: (clientX, clientY) => { const p = boxPoint(clientX, clientY); return p ? [p.x, -p.y] : null; },
     replayTicks: () => (state.replay ? state.replay.nT : 0),
     replayTime: () => (state.replay && state.replay.tick >= 0 ? state.replay.times[state.replay.tick] : null),
     play: play,

@@ -6,7 +6,11 @@ Starts a paced lockstep fleet with the view on (fleet_launch --http --pace 20
 a pipe (no port is opened for it), and checks from the rendered DOM that every
 agent of the scenario is drawn and moves between two reads. Then it sends a goal
 from the page (window.fleetView.sendGoal, a fetch with the token), checks that the
-daemon accepted it and that the agent reached it, and saves a screenshot.
+daemon accepted it and that the agent reached it, and saves a screenshot. It zooms
+with the mouse wheel (the point under the cursor stays put) and pans by dragging
+(which sends no goal). With --https the fleet's PKI script issues the view's
+certificate, the daemon serves HTTPS, and Chromium trusts that certificate only
+(its public key pinned), so every check runs over TLS.
 Exit 0 when every check holds; each failed check is printed.
 """
 import argparse
@@ -25,7 +29,7 @@ import time
 class Browser:
     """Headless Chromium over --remote-debugging-pipe: fd 3 in, fd 4 out, NUL-framed JSON."""
 
-    def __init__(self, chromium, profile_dir):
+    def __init__(self, chromium, profile_dir, extra_flags=()):
         to_chrome_r, self._to_chrome = os.pipe()
         self._from_chrome, from_chrome_w = os.pipe()
 
@@ -36,7 +40,7 @@ class Browser:
         self.proc = subprocess.Popen(
             [chromium, "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run",
              "--remote-debugging-pipe", "--user-data-dir=" + profile_dir, "--window-size=1280,800",
-             "about:blank"],
+             *extra_flags, "about:blank"],
             preexec_fn=wire_fds, close_fds=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         os.close(to_chrome_r)
         os.close(from_chrome_w)
@@ -112,6 +116,58 @@ def wait_for(predicate, timeout, step=0.2):
     return predicate()
 
 
+def check_zoom_and_pan(browser, check):
+    """The wheel zooms about the cursor; a drag pans by as much as the mouse moved and sends no goal."""
+    rect = browser.evaluate("(() => { const r = document.getElementById('map').getBoundingClientRect(); "
+                            "return [r.left, r.top, r.width, r.height]; })()")
+    # whole pixels: a MouseEvent's clientX and clientY are integers
+    cx, cy = round(rect[0] + 0.3 * rect[2]), round(rect[1] + 0.6 * rect[3])
+    box0 = browser.evaluate("window.fleetView.viewBox()")
+    anchor = browser.evaluate(f"window.fleetView.worldAt({cx}, {cy})")
+    browser.call("Input.dispatchMouseEvent", {"type": "mouseWheel", "x": cx, "y": cy, "deltaX": 0, "deltaY": -300})
+    box1 = wait_for(lambda: (lambda b: b if b[2] < box0[2] * 0.9 else None)(browser.evaluate("window.fleetView.viewBox()")), 5)
+    check(bool(box1) and abs(box1[2] / box0[2] - 0.6376) < 0.01,
+          f"the wheel zooms in (viewBox width {box0[2]:.3f} -> {box1[2] if box1 else None}, expected x 0.638)")
+    if not box1:
+        return
+    under = browser.evaluate(f"window.fleetView.worldAt({cx}, {cy})")
+    check(abs(under[0] - anchor[0]) < 1e-5 and abs(under[1] - anchor[1]) < 1e-5,
+          f"the point under the cursor stays put when zooming ({anchor} -> {under})")
+    px_per_m = browser.evaluate("document.getElementById('map').getScreenCTM().a")
+    shown = browser.evaluate("document.getElementById('goal-result').textContent")
+    goals_before = browser.evaluate("document.querySelectorAll('#layer-overlay .click-mark').length")
+    browser.call("Input.dispatchMouseEvent", {"type": "mousePressed", "x": cx, "y": cy, "button": "left",
+                                              "buttons": 1, "clickCount": 1})
+    for k in range(1, 7):
+        browser.call("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": cx + 20 * k, "y": cy + 10 * k,
+                                                  "button": "left", "buttons": 1})
+    browser.call("Input.dispatchMouseEvent", {"type": "mouseReleased", "x": cx + 120, "y": cy + 60, "button": "left",
+                                              "buttons": 0, "clickCount": 1})
+    box2 = browser.evaluate("window.fleetView.viewBox()")
+    check(abs(box2[0] - (box1[0] - 120 / px_per_m)) < 1e-6 and abs(box2[1] - (box1[1] - 60 / px_per_m)) < 1e-6
+          and abs(box2[2] - box1[2]) < 1e-9,
+          f"a drag of (120, 60) px pans the map by as much ({box1[:2]} -> {box2[:2]}, {px_per_m:.2f} px/m)")
+    time.sleep(0.3)
+    marks = browser.evaluate("document.querySelectorAll('#layer-overlay .click-mark').length")
+    check(marks == goals_before and browser.evaluate("document.getElementById('goal-result').textContent") == shown,
+          "the drag sent no goal")
+    browser.evaluate("document.getElementById('zoom-fit').click()")
+    check(browser.evaluate("window.fleetView.viewBox()") == box0, "'fit' shows the whole world again")
+
+
+def pinned_certificate(scratch, bin_dir):
+    """The view's certificate from the fleet's PKI script; returns (cert, key, SPKI SHA-256 in base64)."""
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../deploy/security/make-fleet-pki.sh")
+    pki = os.path.join(scratch, "pki")
+    subprocess.run([script, pki, "--web", ""], check=True, stdout=subprocess.DEVNULL)
+    cert, key = os.path.join(pki, "web/cert.pem"), os.path.join(pki, "web/key.pem")
+    pub = subprocess.run(["openssl", "x509", "-in", cert, "-noout", "-pubkey"], check=True, capture_output=True).stdout
+    der = subprocess.run(["openssl", "pkey", "-pubin", "-outform", "der"], input=pub, check=True,
+                         capture_output=True).stdout
+    import hashlib
+    return cert, key, base64.b64encode(hashlib.sha256(der).digest()).decode()
+
+
 def check_replay(browser, url, name, csv_path, check):
     """The page replays a recorded run: at a tick, every agent where the CSV has it (dt 0.05 s)."""
     tick = 100
@@ -141,6 +197,7 @@ def main():
     ap.add_argument("--port", type=int, default=18116)
     ap.add_argument("--screenshot", required=True, help="where to save the page's screenshot")
     ap.add_argument("--goal", default="a,3.0,2.0", help="ID,X,Y of the goal sent from the page")
+    ap.add_argument("--https", action="store_true", help="serve and check the view over HTTPS")
     args = ap.parse_args()
     offset = int(os.environ.get("FLEET_TEST_DOMAIN_OFFSET", "0"))
     domain, port = args.domain + offset, args.port + offset
@@ -159,12 +216,17 @@ def main():
     subprocess.run([os.path.join(args.bin, "fleet_sim"), "run", args.scenario, "--out-dir", out_dir],
                    check=True, stdout=subprocess.DEVNULL)
     recorded = sorted(f[:-4] for f in os.listdir(out_dir) if f.endswith(".csv"))[0]
+    tls_args, browser_flags = [], []
+    if args.https:
+        cert, key, spki = pinned_certificate(scratch, args.bin)
+        tls_args = ["--http-cert", cert, "--http-key", key]
+        browser_flags = ["--ignore-certificate-errors-spki-list=" + spki]
     env = dict(os.environ)
     env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE",
                    os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../deploy/fastdds/local_host.xml"))
     fleet = subprocess.Popen(
         [os.path.join(args.bin, "fleet_launch"), args.scenario, "--domain", str(domain), "--pace", "20",
-         "--http", f"127.0.0.1:{port}", "--hold", "--out-dir", out_dir],
+         "--http", f"127.0.0.1:{port}", "--hold", "--out-dir", out_dir, *tls_args],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, start_new_session=True)
     browser = None
     try:
@@ -181,12 +243,14 @@ def main():
         if url is None:
             check(False, "fleet_launch printed the web view's URL")
             return 1
+        scheme = "https://" if args.https else "http://"
+        check(url.startswith(scheme), f"the view is served over {scheme[:-3]} ({url})")
         expected = set(subprocess.run([os.path.join(args.bin, "fleet_scenario"), "ids", args.scenario],
                                       check=True, capture_output=True, text=True).stdout.split())
         if not shutil.which(args.chromium):
             check(False, f"'{args.chromium}' is installed (deploy/install-deps.sh installs Debian's chromium)")
             return 1
-        browser = Browser(args.chromium, os.path.join(scratch, "profile"))
+        browser = Browser(args.chromium, os.path.join(scratch, "profile"), browser_flags)
         # The daemon may still be binding its port when the launcher prints the URL.
         browser.open(url)
 
@@ -238,6 +302,10 @@ def main():
 
         at = wait_for(reached, 60, step=0.5)
         check(bool(at), f"'{goal_id}' reached ({gx}, {gy}) and is drawn there, arrived ({at})")
+        if args.https:
+            check(browser.evaluate("location.protocol") == "https:" and
+                  browser.evaluate("window.isSecureContext") is True, "the page is a secure context over HTTPS")
+        check_zoom_and_pan(browser, check)
         check_replay(browser, url, recorded, os.path.join(out_dir, recorded + ".csv"), check)
     finally:
         if browser:
