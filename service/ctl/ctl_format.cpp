@@ -119,6 +119,10 @@ std::string diagnostics_json(const msg::TickDiagnostics& d) {
   o["tasks_active"] = d.tasks_active();
   o["tasks_stalled"] = d.tasks_stalled();
   o["tasks_done"] = d.tasks_done();
+  o["refused_participants"] = d.refused_participants();
+  o["refused_endpoints"] = d.refused_endpoints();
+  o["refused_impostor_samples"] = d.refused_impostor_samples();
+  o["refused_web_requests"] = d.refused_web_requests();
   return dump(o);
 }
 
@@ -135,6 +139,11 @@ std::string diagnostics_text(const msg::TickDiagnostics& d) {
   if (d.tasks_queued() + d.tasks_active() + d.tasks_done() > 0)  // a fleet without tasks says nothing of them
     out += "  tasks " + std::to_string(d.tasks_queued()) + " queued, " + std::to_string(d.tasks_active()) +
            " active (" + std::to_string(d.tasks_stalled()) + " stalled), " + std::to_string(d.tasks_done()) + " done";
+  // Someone knocking: said only when it happened (docs/security.md, "Attacks leave a trace").
+  if (d.refused_participants() + d.refused_endpoints() + d.refused_impostor_samples() + d.refused_web_requests() > 0)
+    out += "  REFUSED " + std::to_string(d.refused_participants()) + " participants, " +
+           std::to_string(d.refused_endpoints()) + " endpoints, " + std::to_string(d.refused_impostor_samples()) +
+           " impostor samples, " + std::to_string(d.refused_web_requests()) + " web requests";
   return out;
 }
 

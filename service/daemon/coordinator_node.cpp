@@ -10,6 +10,7 @@
 
 #include "FleetMsgsPubSubTypes.h"
 #include "fleet/dds/convert.hpp"
+#include "fleet/dds/security_log.hpp"
 #include "fleet/metrics/stopwatch.hpp"
 
 namespace fleet {
@@ -236,6 +237,7 @@ void CoordinatorNode::report_refused() {
 }
 
 void CoordinatorNode::refuse_impostor(const std::string& id, const char* what) {
+  ++refused_impostors_;
   const std::string why = std::string(what) + " for '" + id + "' rejected: its writer is not in the partition " +
                           dds::agent_partition(id) + " that only that agent's certificate is granted";
   if (!core_.refuse(id, why, wall_clock())) reject_unknown(id, why);
@@ -576,6 +578,11 @@ void CoordinatorNode::run_tick() {
   d.tasks_active(tasks.active);
   d.tasks_stalled(tasks.stalled);
   d.tasks_done(tasks.done);
+  const dds::SecurityRefusalCounts refused = dds::security_refusals();
+  d.refused_participants(participant_.authentication_failures() + refused.participants);
+  d.refused_endpoints(refused.endpoints);
+  d.refused_impostor_samples(refused_impostors_);
+  d.refused_web_requests(web_ ? web_->refused_requests() : 0);
   account(core_.end_tick(wall_clock()), d);
   last_tick_end_ = wall_clock();
 }
@@ -627,6 +634,9 @@ void CoordinatorNode::update_metrics(const TickTiming& timing, const msg::TickDi
     m.qp_deferred = q.qp_deferred;
     m.agents_deferred = q.agents_deferred;
     m.refused_samples = gate_.refused_samples();
+    m.refused_participants = d.refused_participants();
+    m.refused_endpoints = d.refused_endpoints();
+    m.refused_impostor_samples = d.refused_impostor_samples();
     m.journal_writes = journal_ ? journal_->records() : 0;
     m.safety_violations = d.violations();
     m.violations_active = d.violations_active();
@@ -702,8 +712,14 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
   if (!options_.coordinator.lockstep)
     spdlog::info("real-time budget: {} ticks, {} overruns, on-time ratio {:.4f}", schedule.ticks(),
                  schedule.overruns(), schedule.on_time_ratio());
-  if (participant_.secured())
-    spdlog::info("DDS Security: {} remote participants failed authentication", participant_.authentication_failures());
+  if (participant_.secured()) {
+    const dds::SecurityRefusalCounts refused = dds::security_refusals();
+    spdlog::info("DDS Security: {} remote participants failed authentication, {} more were refused by their "
+                 "permissions, {} remote endpoints refused",
+                 participant_.authentication_failures(), refused.participants, refused.endpoints);
+  }
+  spdlog::info("refused: {} samples from writers outside the agent's partition, {} web view requests",
+               refused_impostors_, web_ ? web_->refused_requests() : 0);
   return 0;
 }
 

@@ -161,6 +161,7 @@ class CoordinatorNode {
   };
   std::deque<Rejection> rejections_;  ///< status instances of ids without a slot, oldest first
   std::uint64_t rejections_unpublished_ = 0;
+  std::uint64_t refused_impostors_ = 0;  ///< samples from writers outside the agent's partition
   std::uint64_t behind_ticks_ = 0;  ///< late or overran since the last warning
   double last_behind_log_ = -1e9, worst_late_ = 0.0, worst_compute_ = 0.0;
 };

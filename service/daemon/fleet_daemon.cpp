@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "coordinator_node.hpp"
+#include "fleet/dds/security_log.hpp"
 #include "fleet/dds/teardown_guard.hpp"
 #include "fleet/runtime/allocator_setup.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
@@ -133,6 +134,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (no_agents) scenario.agents.clear();
+  // What the security plugins refuse is written to Fast DDS's log only: counted and
+  // logged as ours (fleet/diagnostics' refused_participants and refused_endpoints).
+  if (!o.security.dir.empty()) fleet::dds::watch_security_log(o.name);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {

@@ -69,6 +69,10 @@ http::DiagnosticsView diagnostics_view(const msg::TickDiagnostics& d, bool locks
   v.tasks_active = d.tasks_active();
   v.tasks_stalled = d.tasks_stalled();
   v.tasks_done = d.tasks_done();
+  v.refused_participants = d.refused_participants();
+  v.refused_endpoints = d.refused_endpoints();
+  v.refused_impostor_samples = d.refused_impostor_samples();
+  v.refused_web_requests = d.refused_web_requests();
   v.lockstep = lockstep;
   v.secured = secured;
   return v;

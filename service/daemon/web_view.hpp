@@ -34,6 +34,8 @@ class DaemonWebView {
   http::GoalInbox& goals() { return goals_; }
   http::MetricsBoard& metrics() { return metrics_; }
   http::TaskInbox& tasks() { return tasks_; }
+  /// Requests refused so far (no token, a wrong or revoked one, an unusable tokens file).
+  std::uint64_t refused_requests() const { return server_->refusals().total(); }
 
  private:
   http::LiveView view_;

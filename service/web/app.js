@@ -718,7 +718,7 @@
       } else if (typeof v === 'string') text = v;
       setText(span, text);
       span.dataset.value = v === undefined ? '' : String(v);
-      const warn = (f === 'stale_agents' || f === 'fallbacks' || f === 'overruns' || f === 'violations' || f === 'violations_active' || f === 'tasks_stalled') ? isNum(v) && v > 0
+      const warn = (f === 'stale_agents' || f === 'fallbacks' || f === 'overruns' || f === 'violations' || f === 'violations_active' || f === 'tasks_stalled' || f.startsWith('refused_')) ? isNum(v) && v > 0
         : f === 'on_time_ratio' ? isNum(v) && v < 0.95
         : f === 'secured' ? v === false : false;
       span.classList.toggle('warn', warn);

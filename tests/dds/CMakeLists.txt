@@ -1,5 +1,5 @@
 # The agent_id content filters, in process (no DDS traffic).
-add_executable(dds_unit_tests id_filter_test.cpp)
+add_executable(dds_unit_tests id_filter_test.cpp security_log_test.cpp)
 target_link_libraries(dds_unit_tests PRIVATE fleet_dds GTest::gtest_main)
 gtest_discover_tests(dds_unit_tests DISCOVERY_TIMEOUT 60)
 

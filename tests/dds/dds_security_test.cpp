@@ -10,6 +10,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <filesystem>
 #include <functional>
 #include <memory>
 
@@ -246,6 +247,21 @@ TEST_F(DdsTest, SecuredLockstepRunIsTheSimulatorsDespiteOutsiders) {
   fleet::dds::FleetParticipant foreign_a(domain, "foreign_a", fleet::dds::kDefaultCapacity,
                                   fleet::dds::Security{foreign, "agent-a", fleet::dds::Role::Agents, {"a"}});
   auto foreign_states = foreign_a.state_writer();
+  // Agent a's stolen certificate and key, with permissions of the thief's own CA that
+  // grant it everything: it authenticates, and its permissions are refused.
+  const std::string mixed = dir + "/mixed";
+  std::filesystem::create_directories(mixed + "/identities/agent-a");
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {pki + "/identity_ca.pem", mixed + "/identity_ca.pem"},
+           {pki + "/identities/agent-a/cert.pem", mixed + "/identities/agent-a/cert.pem"},
+           {pki + "/identities/agent-a/key.pem", mixed + "/identities/agent-a/key.pem"},
+           {foreign + "/permissions_ca.pem", mixed + "/permissions_ca.pem"},
+           {foreign + "/governance.p7s", mixed + "/governance.p7s"},
+           {foreign + "/identities/agent-a/permissions.p7s", mixed + "/identities/agent-a/permissions.p7s"}})
+    std::filesystem::copy_file(from, to);
+  fleet::dds::FleetParticipant thief(domain, "thief_a", fleet::dds::kDefaultCapacity,
+                                     fleet::dds::Security{mixed, "agent-a", fleet::dds::Role::Agents, {"a"}});
+  auto thief_states = thief.state_writer();
   Hooks hooks;
   hooks.each = [&](FleetRun&) {
     plain.forge();
@@ -255,6 +271,7 @@ TEST_F(DdsTest, SecuredLockstepRunIsTheSimulatorsDespiteOutsiders) {
     st.position(fleet::dds::to_msg(Vec2(1.5, 0.0)));
     st.tick(plain.k);
     foreign_states.write(st);
+    thief_states.write(st);
   };
   hooks.after = [&](FleetRun& run) {
     for (int i = 0; i < 25; ++i) {  // and a while longer, with the fleet at rest
@@ -277,6 +294,12 @@ TEST_F(DdsTest, SecuredLockstepRunIsTheSimulatorsDespiteOutsiders) {
   EXPECT_NE(daemon.find("failed authentication (no certificate of this fleet's CA"), std::string::npos) << daemon;
   EXPECT_EQ(daemon.find("DDS Security: 0 remote participants failed authentication"), std::string::npos) << daemon;
   EXPECT_NE(daemon.find("remote participants failed authentication"), std::string::npos) << daemon;
+  // ... and the thief, whose permissions Fast DDS refused (its security log, watched).
+  EXPECT_NE(daemon.find("DDS Security refused a remote participant: Error validating remote permissions"),
+            std::string::npos)
+      << daemon;
+  EXPECT_EQ(daemon.find(" 0 more were refused by their permissions"), std::string::npos) << daemon;
+  EXPECT_NE(daemon.find("more were refused by their permissions"), std::string::npos) << daemon;
 }
 
 // Agent a's certificate (a compromised robot): it may not publish a state for b, nor
@@ -352,4 +375,8 @@ TEST_F(DdsTest, AnAgentsCertificateCannotSpeakForAnotherNorReadItsCommands) {
   EXPECT_EQ(mine->seen["b"], 0u) << "agent a's certificate read b's commands";
   EXPECT_TRUE(all.reader == nullptr || all.seen.empty()) << "a reader in agent/* with a's certificate got commands";
   expect_in_process_run("doorway", r);
+  // Counted, not only logged (fleet/diagnostics' refused_impostor_samples; the totals at stop).
+  const std::string daemon = read_text(dir + "/daemon.log");
+  EXPECT_NE(daemon.find("refused: "), std::string::npos) << daemon;
+  EXPECT_EQ(daemon.find("refused: 0 samples from writers outside the agent's partition"), std::string::npos) << daemon;
 }

@@ -121,6 +121,17 @@ TEST_F(DdsTest, AHundredPageClientsAndBadGoalsLeaveTheLockstepRunTheSimulators) 
   post_bad_goals("web-view-test-token-0123");
   for (auto& t : clients) t.join();
   EXPECT_EQ(served, 100);
+  // The two refused tokens are in the daemon's diagnostics (fleet/diagnostics, which the
+  // page reads back): a later tick's sample counts them.
+  int refused = -1;
+  ASSERT_TRUE(run.poll_until([&] {
+    httplib::Client c("127.0.0.1", view_port());
+    const auto d = c.Get("/api/diagnostics");
+    if (!d || d->status != 200) return false;
+    const auto j = nlohmann::json::parse(d->body, nullptr, false);
+    refused = j.is_object() ? j.value("refused_web_requests", -1) : -1;
+    return refused == 2;
+  }, 20.0)) << "refused_web_requests " << refused;
   ASSERT_TRUE(run.poll_until([&] { return run.all_arrived(); }, 120.0)) << "logs in " << dir;
   const RunRecord r = run.record(run.settle());
   run.shutdown();

@@ -49,6 +49,10 @@ std::string diagnostics_json(const DiagnosticsView& d) {
                         {"tasks_active", d.tasks_active},
                         {"tasks_stalled", d.tasks_stalled},
                         {"tasks_done", d.tasks_done},
+                        {"refused_participants", d.refused_participants},
+                        {"refused_endpoints", d.refused_endpoints},
+                        {"refused_impostor_samples", d.refused_impostor_samples},
+                        {"refused_web_requests", d.refused_web_requests},
                         {"lockstep", d.lockstep},
                         {"secured", d.secured}}
       .dump();

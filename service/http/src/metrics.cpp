@@ -98,6 +98,13 @@ std::string prometheus_text(const DaemonMetrics& m) {
   t.metric("fleet_braking_fallbacks_total", "counter", "Agent-ticks commanded the braking fallback.", m.fallbacks);
   t.metric("fleet_refused_samples_total", "counter", "Samples of agent ids without a slot, filtered out.",
            m.refused_samples);
+  t.metric("fleet_refused_participants_total", "counter",
+           "Remote DDS participants refused: failed authentication, or permissions that did not validate.",
+           m.refused_participants);
+  t.metric("fleet_refused_endpoints_total", "counter",
+           "Remote DDS readers and writers refused: not granted by their permissions.", m.refused_endpoints);
+  t.metric("fleet_refused_impostor_samples_total", "counter",
+           "Samples for an agent from a writer outside that agent's partition, refused.", m.refused_impostor_samples);
   t.metric("fleet_goal_journal_writes_total", "counter", "Accepted goals recorded in the goal journal.",
            m.journal_writes);
   t.metric("fleet_safety_violations_total", "counter", "Overlaps (agent-agent, agent-wall) seen in received states.",

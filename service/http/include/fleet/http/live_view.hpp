@@ -47,6 +47,10 @@ struct DiagnosticsView {
   std::uint32_t violations_active = 0;   ///< of them, going on now
   std::uint32_t tasks_queued = 0, tasks_active = 0, tasks_stalled = 0;  ///< now
   std::uint64_t tasks_done = 0;          ///< so far
+  /// Refused so far: remote participants and endpoints (DDS Security), impostor samples,
+  /// web view requests.
+  std::uint64_t refused_participants = 0, refused_endpoints = 0, refused_impostor_samples = 0,
+                refused_web_requests = 0;
   bool lockstep = false;
   bool secured = false;  ///< the daemon runs with DDS Security (else anyone on the domain can command)
 };

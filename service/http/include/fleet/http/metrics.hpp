@@ -50,6 +50,9 @@ struct DaemonMetrics {
   /// agent-ticks in them (no plan those ticks).
   std::uint64_t qp_deferred = 0, agents_deferred = 0;
   std::uint64_t refused_samples = 0;   ///< samples of ids without a slot, filtered out
+  /// DDS Security: remote participants refused (authentication or permissions) and
+  /// remote endpoints refused; samples from writers outside the agent's partition.
+  std::uint64_t refused_participants = 0, refused_endpoints = 0, refused_impostor_samples = 0;
   std::uint64_t journal_writes = 0;    ///< accepted goals recorded
   std::uint64_t safety_violations = 0; ///< overlaps seen in received states
   std::uint32_t violations_active = 0;
