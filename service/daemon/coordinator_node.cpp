@@ -102,6 +102,7 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
   if (!options_.coordinator.lockstep) participant_.set_stream_delivery(dds::StreamDelivery::NewestWins);
   // Secured, each agent's states have a reader of their own (agent_state_reader).
   if (!participant_.secured()) state_reader_ = participant_.state_reader(gate_);
+  else state_watch_ = participant_.state_watch_reader();
   goal_reader_ = participant_.goal_reader(gate_);
   task_desk_ = std::make_unique<TaskDesk>(participant_, core_);
   if (options_.failover.enabled) {
@@ -370,14 +371,13 @@ void CoordinatorNode::drain_inputs(double wall_now) {
   for (int t : ready) {
     const std::string& id = agent_state_ids_[static_cast<std::size_t>(t)];
     dds::Reader<msg::AgentState>& r = agent_states_[id];
-    while (r.take(state, &si)) {
-      if (state.agent_id() != id) {  // the agent's own certificate, speaking for another
-        refuse_impostor(state.agent_id(), "state");
-        continue;
-      }
-      handle_state(state, si, wall_now);
-    }
+    while (r.take(state, &si))
+      if (state.agent_id() == id) handle_state(state, si, wall_now);  // the filter passes no other
   }
+  // A certificate speaking for an agent it is not granted (its own agent's, claiming
+  // another): seen here only, refused and counted.
+  while (state_watch_.take(state, &si))
+    if (participant_.origin_of(si, state.agent_id()) == dds::Origin::Refused) refuse_impostor(state.agent_id(), "state");
   while (goal_reader_.take(goal)) handle_goal(goal);
   task_desk_->drain(publishes_statuses());
   if (options_.failover.enabled) hear_peers(wall_now);

@@ -130,6 +130,7 @@ class CoordinatorNode {
   std::uint64_t web_tasks_ = 0;            ///< task requests from the web view so far
   dds::Reader<msg::AgentInfo> info_reader_;
   dds::Reader<msg::AgentState> state_reader_;  ///< every agent's states (not secured)
+  dds::Reader<msg::AgentState> state_watch_;   ///< secured: every state, for impostors only
   std::map<std::string, dds::Reader<msg::AgentState>> agent_states_;  ///< secured: one reader per agent
   std::vector<std::string> agent_state_ids_;  ///< by arrival tag
   double last_state_sweep_ = 0.0;

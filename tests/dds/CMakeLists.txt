@@ -47,7 +47,7 @@ target_link_libraries(dds_security_tests PRIVATE fleet_launch_lib GTest::gtest_m
 target_compile_definitions(dds_security_tests PRIVATE FLEET_SCENARIO_DIR="${FLEET_SCENARIO_DIR}"
   FLEET_MAKE_PKI="${PROJECT_SOURCE_DIR}/deploy/security/make-fleet-pki.sh"
   FLEET_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-add_dependencies(dds_security_tests fleet_daemon fleet_agent)
+add_dependencies(dds_security_tests fleet_daemon fleet_agent fleet_agent_swarm)
 # Not beside the fleet_ctl tests (their many short-lived participants): a secured
 # handshake stalled for good there once.
 gtest_discover_tests(dds_security_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS security

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <sstream>
 
 #include "FleetMsgsPubSubTypes.h"
 #include "dds_test_support.hpp"
@@ -379,4 +380,39 @@ TEST_F(DdsTest, AnAgentsCertificateCannotSpeakForAnotherNorReadItsCommands) {
   const std::string daemon = read_text(dir + "/daemon.log");
   EXPECT_NE(daemon.find("refused: "), std::string::npos) << daemon;
   EXPECT_EQ(daemon.find("refused: 0 samples from writers outside the agent's partition"), std::string::npos) << daemon;
+}
+
+// A swarm's certificate is granted the partitions of all its agents, so its one state
+// writer matches every one of their readers in the daemon. Each state must reach its own
+// agent's reader only: unfiltered, each was delivered to all of them (a decryption per
+// reader) and the others refused it as an impostor's (4051 false refusals in the first
+// minute of the secured 200-agent warehouse in 4 swarms, whose agents went stale).
+TEST_F(DdsTest, ASecuredSwarmsStatesReachTheirOwnAgentsReadersOnly) {
+  const std::string dir = scratch_dir("sec_swarm");
+  std::ostringstream y;  // 20 agents on a grid, each driving 1 m: nothing but the service is measured
+  y << "name: grid20\nworld:\n  bounds: {min: [-1, -1], max: [26, 3]}\n"
+       "agent_defaults: {radius: 0.2, max_accel: 1.0, max_speed: 0.5}\nagents:\n";
+  for (int i = 0; i < 20; ++i)
+    y << "  - {id: g" << i << ", start: [" << (i % 10) * 2.5 << ", " << (i / 10) * 1.2 << "], goal: ["
+      << (i % 10) * 2.5 + 1.0 << ", " << (i / 10) * 1.2 << "]}\n";
+  y << "run: {time_limit: 30, seed: 1}\n";
+  const std::string file = write_file(dir + "/grid20.yaml", y.str());
+  // The swarms' identities hold the scenario's agents alone, split as the launcher splits them.
+  const std::string pki = dir + "/pki";
+  const std::string cmd = std::string(FLEET_MAKE_PKI) + " " + pki + " --scenario " + file + " --swarms 2 >" + pki +
+                          ".log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const Scenario s = load_scenario(file);
+  FleetRunOptions o = options(file, 139, dir, /*lockstep=*/false);
+  o.swarm = 2;
+  o.security_dir = pki;
+  {
+    FleetRun run(s, o);
+    run.start_all();
+    EXPECT_TRUE(run.poll_until([&] { return run.all_arrived(); }, 90.0)) << "logs in " << dir;
+    run.shutdown();
+  }
+  const std::string daemon = read_text(dir + "/daemon.log");
+  EXPECT_EQ(daemon.find("not in the partition"), std::string::npos) << "a swarm's own state was refused: " << daemon;
+  EXPECT_NE(daemon.find("refused: 0 samples from writers outside the agent's partition"), std::string::npos) << daemon;
 }

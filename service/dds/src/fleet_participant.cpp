@@ -505,10 +505,16 @@ Reader<msg::AgentCommand> FleetParticipant::command_reader_for(const std::vector
 
 Reader<msg::AgentState> FleetParticipant::agent_state_reader(const std::string& id, Arrivals& arrivals, int tag) {
   if (!security_.enabled()) throw std::logic_error("agent_state_reader: per-agent state readers need security");
+  // Unfiltered, a swarm's writer (granted the partitions of its 50 agents) delivered each
+  // of its states to the 50 readers: 50 decryptions a state, and 49 of them taken for an
+  // impostor's (the secured 200-agent fleet went stale).
+  auto* topic = participant_->create_contentfilteredtopic(
+      std::string(topic_name(TopicId::AgentState)) + "/filtered_" + std::to_string(filters_++),
+      topics_.at(TopicId::AgentState), id_set_expression({id}), {}, kIdSetFilterClass);
+  if (!topic) throw std::runtime_error("cannot create the filtered state topic of agent " + id);
   EndpointHealth* h = new_health();
   return Reader<msg::AgentState>(
-      make_reader_in({agent_partition(id)}, topics_.at(TopicId::AgentState), TopicId::AgentState, false, h, &arrivals, tag),
-      h);
+      make_reader_in({agent_partition(id)}, topic, TopicId::AgentState, false, h, &arrivals, tag), h);
 }
 
 Reader<msg::AgentInfo> FleetParticipant::info_reader(IdGate& gate, GateMode mode) {

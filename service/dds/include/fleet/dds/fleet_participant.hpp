@@ -259,10 +259,15 @@ class FleetParticipant {
   Reader<msg::AgentInfo> info_reader(IdGate& gate, GateMode mode);
   Reader<msg::AgentState> state_reader(IdGate& gate);
   /// Secured daemon: agent `id`'s states alone, in its partition (only writers that
-  /// its certificate is granted match), each arrival told to `arrivals` with `tag`.
-  /// A reader of its own: no other writer's sample can take (or supersede) the
-  /// agent's instance in it.
+  /// its certificate is granted match) and filtered on the id at the writer, each
+  /// arrival told to `arrivals` with `tag`. A reader of its own: no other writer's
+  /// sample can take (or supersede) the agent's instance in it, and a swarm's writer,
+  /// granted all its agents' partitions, sends each state to its own agent's reader only.
   Reader<msg::AgentState> agent_state_reader(const std::string& id, Arrivals& arrivals, int tag);
+  /// Secured daemon: every agent's states, newest only, to notice a writer claiming an
+  /// agent whose partition it is not granted (agent_state_reader's filter drops those
+  /// samples unseen). Never a source of states to plan on.
+  Reader<msg::AgentState> state_watch_reader() { return reader<msg::AgentState>(TopicId::AgentState); }
   Reader<msg::GoalRequest> goal_reader(IdGate& gate);
 
  private:
