@@ -259,8 +259,14 @@ void FleetRun::poll(double seconds) {
   waiting.swap(unverified_);
   msg::AgentState s;
   eprosima::fastdds::dds::SampleInfo si;
-  while (states_.take(s, &si))
+  // At most a poll's worth of takes: a recorder that fell behind (a backlog makes each
+  // take slower) returns to its caller, which may have been asked to stop (Ctrl-C
+  // waited minutes for a secured 200-agent fleet's backlog).
+  const auto take_until = clock_now + std::chrono::milliseconds(50);
+  for (std::size_t n = 0; states_.take(s, &si);) {
     if (index_.count(s.agent_id())) waiting.push_back({s, si, clock_now});
+    if (++n % 64 == 0 && std::chrono::steady_clock::now() > take_until) break;
+  }
   for (Unverified& u : waiting) {
     const dds::Origin origin = observer_->origin_of(u.info, u.state.agent_id());
     if (origin == dds::Origin::Granted) record(u.state);
