@@ -127,7 +127,11 @@ governance() {
   cat >"$OUT/governance.xml" <<EOF
 <?xml version="1.0" encoding="utf-8"?>
 <!-- The fleet's domains: no unauthenticated participant, discovery and liveliness
-     encrypted, every topic access-controlled and encrypted. -->
+     encrypted, every topic access-controlled and encrypted. Each DATA submessage is
+     encrypted whole, its payload inside (metadata_protection_kind); the payload is not
+     encrypted a second time (data_protection_kind NONE): Fast DDS 2.9 derives a session
+     key per received payload, which took a secured 200-agent daemon's receive thread
+     whole (docs/security.md, "Costs"). -->
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
   <domain_access_rules>
@@ -146,7 +150,7 @@ governance() {
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
           <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
+          <data_protection_kind>NONE</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
     </domain_rule>
