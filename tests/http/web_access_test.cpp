@@ -186,9 +186,13 @@ TEST(RefusalLog, OneLinePerAddressAndKindPerIntervalSayingHowManyWereHeldBack) {
   ASSERT_EQ(lines.size(), 4u);
   EXPECT_EQ(lines[0], "web view refused POST /api/goal from 10.0.0.1: wrong token");
   EXPECT_EQ(lines[3], "web view refused POST /api/goal from 10.0.0.1: wrong token (and 4 more like it since the last line)");
-  EXPECT_EQ(log.total(), 8u);
+  log.refused(Refusal::NoToken, "10.0.0.3", "POST /api/tasks/x\nforged line/cancel", "no token", 101.0);
+  ASSERT_EQ(lines.size(), 5u);
+  EXPECT_EQ(lines[4], "web view refused POST /api/tasks/x?forged line/cancel from 10.0.0.3: no token")
+      << "a client's request line must not put control characters into the log";
+  EXPECT_EQ(log.total(), 9u);
   EXPECT_NE(log.prometheus().find("fleet_web_refused_total{reason=\"wrong_token\"} 7\n"), std::string::npos);
-  EXPECT_NE(log.prometheus().find("fleet_web_refused_total{reason=\"no_token\"} 1\n"), std::string::npos);
+  EXPECT_NE(log.prometheus().find("fleet_web_refused_total{reason=\"no_token\"} 2\n"), std::string::npos);
 }
 
 // A self-signed certificate for 127.0.0.1 made with the openssl tool.

@@ -1,6 +1,17 @@
 #include "fleet/http/refusal_log.hpp"
 
 namespace fleet::http {
+namespace {
+
+// A request line comes from the client: no control characters into the log, and bounded.
+std::string printable(const std::string& s, std::size_t max) {
+  std::string out = s.substr(0, max);
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return s.size() > max ? out + "..." : out;
+}
+
+}  // namespace
 
 RefusalLog::RefusalLog(Sink warn, double interval_s) : warn_(std::move(warn)), interval_s_(interval_s) {}
 
@@ -17,7 +28,7 @@ void RefusalLog::refused(Refusal kind, const std::string& remote, const std::str
       ++s.held_back;
       return;
     }
-    line = "web view refused " + request + " from " + remote + ": " + why;
+    line = "web view refused " + printable(request, 160) + " from " + printable(remote, 64) + ": " + why;
     if (s.held_back > 0) line += " (and " + std::to_string(s.held_back) + " more like it since the last line)";
     s.logged_at = now_s;
     s.held_back = 0;

@@ -149,7 +149,8 @@ ViewServer::ViewServer(LiveView& view, GoalInbox& goals, ViewServerOptions optio
     auto tls = std::make_unique<httplib::SSLServer>([this, &error](SSL_CTX& ctx) {
       return setup_tls_server(ctx, o_.cert_file, o_.key_file, error);
     });
-    if (!tls->is_valid()) throw std::runtime_error("web view: cannot serve HTTPS: " + (error.empty() ? "no TLS context" : error));
+    if (!tls->is_valid())
+      throw std::runtime_error("web view: cannot serve HTTPS: " + (error.empty() ? "no TLS context" : error));
     server_ = std::move(tls);
   }
   const std::size_t workers = static_cast<std::size_t>(o_.max_streams) + 32;
@@ -190,7 +191,9 @@ ViewServer::~ViewServer() {
   if (thread_.joinable()) thread_.join();
 }
 
-std::string ViewServer::url() const { return (https() ? "https://" : "http://") + o_.host + ":" + std::to_string(port_) + "/"; }
+std::string ViewServer::url() const {
+  return (https() ? "https://" : "http://") + o_.host + ":" + std::to_string(port_) + "/";
+}
 
 void ViewServer::routes() {
   auto& s = *server_;
@@ -267,16 +270,15 @@ void ViewServer::route_goal() {
     std::string error;
     if (!coordinate(body, "x", x, error) || !coordinate(body, "y", y, error)) return reply_goal(res, 400, false, error);
     const GoalOutcome out = goals_.submit(agent->get<std::string>(), Vec2(x, y), o_.goal_timeout_s);
-    if (o_.info) o_.info("web view: operator '" + who + "' (" + req.remote_addr + "): " + out.reason);
+    log_action(who, req, out.reason);
     reply_goal(res, status_of(out.kind), out.kind == GoalOutcome::Kind::Accepted, out.reason);
   });
 }
 
 void ViewServer::route_tasks() {
   // Refused before anything reaches the daemon: no inbox, no or a wrong token.
-  auto refused = [this](const httplib::Request& req, httplib::Response& res) {
+  auto refused = [this](const httplib::Request& req, httplib::Response& res, std::string& who) {
     if (!tasks_) return reply_goal(res, 404, false, "this daemon takes no tasks"), true;
-    std::string who;
     return !authorize(req, res, "tasks", who);
   };
   server_->Get("/api/tasks", [this](const httplib::Request&, httplib::Response& res) {
@@ -286,7 +288,8 @@ void ViewServer::route_tasks() {
     res.set_content(out.list_json, "application/json");
   });
   server_->Post("/api/tasks", [this, refused](const httplib::Request& req, httplib::Response& res) {
-    if (refused(req, res)) return;
+    std::string who;
+    if (refused(req, res, who)) return;
     const auto body = nlohmann::json::parse(req.body, nullptr, false);
     if (body.is_discarded() || !body.is_object())
       return reply_goal(res, 400, false,
@@ -315,14 +318,21 @@ void ViewServer::route_tasks() {
       call.task.priority = it->get<int>();
     }
     const TaskOutcome out = tasks_->submit(call, o_.goal_timeout_s);
+    log_action(who, req, out.reason);
     reply_json(res, status_of(out.kind),
                {{"accepted", out.kind == TaskOutcome::Kind::Accepted}, {"id", call.task.id}, {"reason", out.reason}});
   });
   server_->Post(R"(/api/tasks/([^/]+)/cancel)", [this, refused](const httplib::Request& req, httplib::Response& res) {
-    if (refused(req, res)) return;
+    std::string who;
+    if (refused(req, res, who)) return;
     const TaskOutcome out = tasks_->submit({TaskCall::Kind::Cancel, {}, req.matches[1]}, o_.goal_timeout_s);
+    log_action(who, req, out.reason);
     reply_goal(res, status_of(out.kind), out.kind == TaskOutcome::Kind::Accepted, out.reason);
   });
+}
+
+void ViewServer::log_action(const std::string& who, const httplib::Request& req, const std::string& outcome) const {
+  if (o_.info) o_.info("web view: operator '" + who + "' (" + req.remote_addr + "): " + outcome);
 }
 
 bool ViewServer::authorize(const httplib::Request& req, httplib::Response& res, const std::string& what,

@@ -80,6 +80,8 @@ class ViewServer {
   void route_events();
   void route_runs();
   void route_tasks();
+  /// "web view: operator 'NAME' (ADDRESS): OUTCOME" to the info log: who did what.
+  void log_action(const std::string& who, const httplib::Request& req, const std::string& outcome) const;
   /// The operator a request speaks for; false (the 401 sent, the refusal logged) when none.
   bool authorize(const httplib::Request& req, httplib::Response& res, const std::string& what, std::string& who);
 
