@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -12,6 +13,7 @@
 #include "fleet/dds/convert.hpp"
 #include "fleet/dds/security_log.hpp"
 #include "fleet/metrics/stopwatch.hpp"
+#include "fleet/realtime/participant_lease.hpp"
 
 namespace fleet {
 
@@ -64,11 +66,6 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
       options_(options),
       core_(scenario, options.coordinator, log_line),
       gate_(static_cast<std::size_t>(options.capacity)),
-      participant_(options.domain, "fleet_daemon", options.capacity, [&] {
-        dds::Security s = options.security;
-        s.role = dds::Role::Daemon;
-        return s;
-      }()),
       role_(options.name, !options.failover.enabled || options.failover.primary, [&] {
         FailoverParams p = options.failover.params;
         p.period = scenario.controller.dt;
@@ -79,43 +76,14 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
         return p;
       }()),
       started_at_(wall_clock()) {
-  if (options_.failover.enabled) {
-    participant_.set_command_strength(role_.strength());
-    core_.set_sending(role_.commanding());
-  }
+  if (options_.failover.enabled) core_.set_sending(role_.commanding());
   if (scenario_.agents.size() > gate_.capacity())
     throw std::runtime_error("the scenario has " + std::to_string(scenario_.agents.size()) +
                              " agents, more than --capacity " + std::to_string(options.capacity));
   // The scenario's agents hold their slots from the start: an id outside the
   // scenario can take only what is left.
   for (const AgentSpec& a : scenario_.agents) gate_.admit(a.id);
-  world_writer_ = participant_.world_writer();
-  // Secured, each agent's commands have a writer of their own in its partition.
-  if (!participant_.secured()) command_writer_ = participant_.command_writer();
-  status_writer_ = participant_.status_writer();
-  diagnostics_writer_ = participant_.diagnostics_writer();
-  info_reader_ = participant_.info_reader(gate_, dds::GateMode::AdmitNew);
-  // Failover: every command of the strongest daemon, reliably (a plan the robot may take
-  // that this daemon missed would be no future of its certificate).
-  if (options_.failover.enabled) commanded_ = participant_.command_reader();
-  // Real time plans on the newest state of each agent: a lost one is not waited for.
-  if (!options_.coordinator.lockstep) participant_.set_stream_delivery(dds::StreamDelivery::NewestWins);
-  // Secured, each agent's states have a reader of their own (agent_state_reader).
-  if (!participant_.secured()) state_reader_ = participant_.state_reader(gate_);
-  else state_watch_ = participant_.state_watch_reader();
-  goal_reader_ = participant_.goal_reader(gate_);
-  task_desk_ = std::make_unique<TaskDesk>(participant_, core_);
-  if (options_.failover.enabled) {
-    peers_ = participant_.diagnostics_reader();  // the newest of each daemon
-    commander_statuses_ = participant_.status_reader();
-  }
-  add_command_writers();
-  for (const AgentSpec& a : scenario_.agents) listen_to_states_of(a.id);
-  if (options_.ros2_names)
-    ros2_ = std::make_unique<dds::Ros2Mirror>(participant_, static_cast<int>(std::max<std::size_t>(scenario_.agents.size(), 16)));
-  const msg::World world = dds::world_to_msg(scenario_.name, scenario_.world, scenario_.controller.dt);
-  world_writer_.write(world);
-  mirror(world);
+  connect();
   spdlog::info("daemon '{}' up: domain {}, world '{}' ({} walls), {} expected agents, capacity {}, {} mode, "
                "controller {}",
                options_.name, options_.domain, scenario_.name, scenario_.world.walls.size(), scenario_.agents.size(),
@@ -155,7 +123,7 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
       m.world = scenario_.name;
       m.domain = options_.domain;
       m.lockstep = options_.coordinator.lockstep;
-      m.secured = participant_.secured();
+      m.secured = participant_->secured();
       m.journal = journal_ != nullptr;
     });
   }
@@ -163,9 +131,80 @@ CoordinatorNode::CoordinatorNode(const Scenario& scenario, DaemonOptions options
 
 CoordinatorNode::~CoordinatorNode() = default;
 
+void CoordinatorNode::connect() {
+  participant_ = std::make_unique<dds::FleetParticipant>(options_.domain, "fleet_daemon", options_.capacity, [&] {
+    dds::Security s = options_.security;
+    s.role = dds::Role::Daemon;
+    return s;
+  }());
+  if (options_.failover.enabled) participant_->set_command_strength(role_.strength());
+  world_writer_ = participant_->world_writer();
+  // Secured, each agent's commands have a writer of their own in its partition.
+  if (!participant_->secured()) command_writer_ = participant_->command_writer();
+  status_writer_ = participant_->status_writer();
+  diagnostics_writer_ = participant_->diagnostics_writer();
+  info_reader_ = participant_->info_reader(gate_, dds::GateMode::AdmitNew);
+  // Failover: every command of the strongest daemon, reliably (a plan the robot may take
+  // that this daemon missed would be no future of its certificate).
+  if (options_.failover.enabled) commanded_ = participant_->command_reader();
+  // Real time plans on the newest state of each agent: a lost one is not waited for.
+  if (!options_.coordinator.lockstep) participant_->set_stream_delivery(dds::StreamDelivery::NewestWins);
+  // Secured, each agent's states have a reader of their own (agent_state_reader).
+  if (!participant_->secured()) state_reader_ = participant_->state_reader(gate_);
+  else state_watch_ = participant_->state_watch_reader();
+  goal_reader_ = participant_->goal_reader(gate_);
+  task_desk_ = std::make_unique<TaskDesk>(*participant_, core_);
+  if (options_.failover.enabled) {
+    peers_ = participant_->diagnostics_reader();  // the newest of each daemon
+    commander_statuses_ = participant_->status_reader();
+  }
+  add_command_writers();
+  for (const AgentSpec& a : scenario_.agents) listen_to_states_of(a.id);
+  if (options_.ros2_names)
+    ros2_ = std::make_unique<dds::Ros2Mirror>(*participant_, static_cast<int>(std::max<std::size_t>(scenario_.agents.size(), 16)));
+  const msg::World world = dds::world_to_msg(scenario_.name, scenario_.world, scenario_.controller.dt);
+  world_writer_.write(world);
+  mirror(world);
+}
+
+void CoordinatorNode::rejoin(const std::string& why) {
+  spdlog::warn("{}: leaving the domain and joining it again as a new participant, so that every peer matches "
+               "this daemon afresh (docs/wire-protocol.md, \"Participant lease\")",
+               why);
+  // Every handle first: the participant deletes what they point to.
+  if (participant_->secured()) authentication_failures_ += participant_->authentication_failures();
+  ros2_.reset();
+  task_desk_.reset();
+  world_writer_ = {};
+  command_writer_ = {};
+  status_writer_ = {};
+  diagnostics_writer_ = {};
+  commands_.clear();
+  info_reader_ = {};
+  state_reader_ = {};
+  state_watch_ = {};
+  agent_states_.clear();
+  agent_state_ids_.clear();
+  arrivals_.take();
+  unverified_infos_.clear();  // their SampleInfo names the old participant's readers
+  rejections_.clear();        // instances of the old status writer
+  goal_reader_ = {};
+  peers_ = {};
+  commanded_ = {};
+  commander_statuses_ = {};
+  participant_.reset();
+  connect();
+  for (std::size_t i = 0; i < core_.size(); ++i) listen_to_states_of(core_.id(i));
+  add_command_writers();
+  if (publishes_statuses()) task_desk_->publish_all();
+  ++rejoins_;
+  awaiting_matches_ = options_.coordinator.lockstep;
+  rejoined_at_ = wall_clock();
+}
+
 void CoordinatorNode::add_command_writers() {
   while (commands_.size() < core_.size())
-    commands_.push_back(participant_.command_writer_for(core_.id(commands_.size()), command_writer_));
+    commands_.push_back(participant_->command_writer_for(core_.id(commands_.size()), command_writer_));
 }
 
 bool CoordinatorNode::rejection_slot_free() {
@@ -248,7 +287,7 @@ void CoordinatorNode::handle_info(const msg::AgentInfo& m, const eprosima::fastd
   const std::string& id = m.agent_id();
   if (id.empty() || id.size() > dds::kMaxAgentIdLength)
     return reject_unknown(id, "agent id must be 1-" + std::to_string(dds::kMaxAgentIdLength) + " characters");
-  switch (participant_.origin_of(info, id)) {
+  switch (participant_->origin_of(info, id)) {
     case dds::Origin::Granted: break;
     case dds::Origin::Refused: return refuse_impostor(id, "announcement");
     case dds::Origin::Unknown:  // its writer's discovery is still on its way: try again
@@ -270,7 +309,7 @@ void CoordinatorNode::handle_info(const msg::AgentInfo& m, const eprosima::fastd
 
 void CoordinatorNode::handle_state(const msg::AgentState& m, const eprosima::fastdds::dds::SampleInfo& info,
                                    double wall_now) {
-  switch (participant_.origin_of(info, m.agent_id())) {
+  switch (participant_->origin_of(info, m.agent_id())) {
     case dds::Origin::Granted: break;
     case dds::Origin::Refused: return refuse_impostor(m.agent_id(), "state");
     case dds::Origin::Unknown: return;  // its writer's discovery is still on its way; the next state will do
@@ -336,17 +375,17 @@ void CoordinatorNode::update_view(const msg::TickDiagnostics& d) {
     agents.push_back(std::move(a));
   }
   web_->view().publish(d.tick(), static_cast<double>(d.tick()) * scenario_.controller.dt, std::move(agents),
-                       diagnostics_view(d, options_.coordinator.lockstep, participant_.secured()), now);
+                       diagnostics_view(d, options_.coordinator.lockstep, participant_->secured()), now);
 }
 
 void CoordinatorNode::listen_to_states_of(const std::string& id) {
-  if (!participant_.secured() || !dds::securable_id(id) || agent_states_.count(id)) return;
+  if (!participant_->secured() || !dds::securable_id(id) || agent_states_.count(id)) return;
   agent_state_ids_.push_back(id);
-  agent_states_[id] = participant_.agent_state_reader(id, arrivals_, static_cast<int>(agent_state_ids_.size() - 1));
+  agent_states_[id] = participant_->agent_state_reader(id, arrivals_, static_cast<int>(agent_state_ids_.size() - 1));
 }
 
 bool CoordinatorNode::wait_for_states(double timeout_s) {
-  return participant_.secured() ? arrivals_.wait(timeout_s) : state_reader_.wait(timeout_s);
+  return participant_->secured() ? arrivals_.wait(timeout_s) : state_reader_.wait(timeout_s);
 }
 
 void CoordinatorNode::drain_inputs(double wall_now) {
@@ -363,7 +402,7 @@ void CoordinatorNode::drain_inputs(double wall_now) {
   // Secured: the readers that had data, and every reader twice a second in case a
   // notice was missed.
   std::vector<int> ready = arrivals_.take();
-  if (participant_.secured() && wall_now - last_state_sweep_ >= 0.5) {
+  if (participant_->secured() && wall_now - last_state_sweep_ >= 0.5) {
     last_state_sweep_ = wall_now;
     ready.resize(agent_state_ids_.size());
     for (std::size_t t = 0; t < ready.size(); ++t) ready[t] = static_cast<int>(t);
@@ -377,7 +416,7 @@ void CoordinatorNode::drain_inputs(double wall_now) {
   // A certificate speaking for an agent it is not granted (its own agent's, claiming
   // another): seen here only, refused and counted.
   while (state_watch_.take(state, &si))
-    if (participant_.origin_of(si, state.agent_id()) == dds::Origin::Refused) refuse_impostor(state.agent_id(), "state");
+    if (participant_->origin_of(si, state.agent_id()) == dds::Origin::Refused) refuse_impostor(state.agent_id(), "state");
   while (goal_reader_.take(goal)) handle_goal(goal);
   task_desk_->drain(publishes_statuses());
   if (options_.failover.enabled) hear_peers(wall_now);
@@ -406,7 +445,7 @@ void CoordinatorNode::hear_peers(double wall_now) {
         core_.follow_grid(d.tick(), wall_now - 1e-3 * (d.compute_ms() + std::max(0.0, d.late_ms())));
         core_.follow_lockstep(d.tick());
       }
-    } else if (!participant_.wrote(si) && wall_now - impostor_logged_ > 5.0) {
+    } else if (!participant_->wrote(si) && wall_now - impostor_logged_ > 5.0) {
       spdlog::error("another daemon calls itself '{}' (term {}, {}): give each daemon its own --name", d.coordinator(),
                     d.term(), d.commanding() ? "commanding" : "standing by");
       impostor_logged_ = wall_now;
@@ -414,10 +453,10 @@ void CoordinatorNode::hear_peers(double wall_now) {
   }
   msg::AgentStatus st;
   while (commander_statuses_.take(st, &si))
-    if (!participant_.wrote(si) && !role_.commanding()) follow_status(st);
+    if (!participant_->wrote(si) && !role_.commanding()) follow_status(st);
   msg::AgentCommand c;
   while (commanded_.take(c, &si)) {
-    if (participant_.wrote(si)) continue;  // ours (secured: one writer per agent)
+    if (participant_->wrote(si)) continue;  // ours (secured: one writer per agent)
     core_.observe_plan(c.agent_id(), {c.tick(), c.anchor_tick(), dds::from_msg(c.acceleration()), c.valid_through_tick()},
                        {dds::from_msg(c.expected_position()), dds::from_msg(c.expected_velocity())}, c.numbering());
   }
@@ -451,10 +490,10 @@ void CoordinatorNode::decide_role(double wall_now) {
   core_.set_sending(role_.commanding());
   if (e == FailoverEvent::None) return;
   // Secured, each agent's commands have a writer of their own; joiners' get it at creation.
-  participant_.set_command_strength(role_.strength());
-  bool moved = participant_.secured() || command_writer_.set_strength(role_.strength());
+  participant_->set_command_strength(role_.strength());
+  bool moved = participant_->secured() || command_writer_.set_strength(role_.strength());
   for (dds::Writer<msg::AgentCommand>& w : commands_)
-    if (participant_.secured() && w.get()) moved &= w.set_strength(role_.strength());
+    if (participant_->secured() && w.get()) moved &= w.set_strength(role_.strength());
   if (e == FailoverEvent::TookOver) {
     std::size_t perturbing = 0;
     for (std::size_t i = 0; i < core_.size(); ++i) perturbing += core_.controller().perturbing(i);
@@ -503,6 +542,7 @@ void CoordinatorNode::wait_for_standby(std::uint64_t tick) {
     hear_peers(wall_clock());
   }
   const double waited = wall_clock() - since;
+  waited_for_standby_ += waited;
   if (waited > 0.5 * window && wall_clock() - standby_wait_logged_ > 5.0) {
     spdlog::warn("failover: tick {} waited {:.2f} s for the standby's run of it{}", tick, waited,
                  waited >= window ? " and was sent without it: the standby may compute another run from here" : "");
@@ -579,7 +619,7 @@ void CoordinatorNode::run_tick() {
   d.tasks_stalled(tasks.stalled);
   d.tasks_done(tasks.done);
   const dds::SecurityRefusalCounts refused = dds::security_refusals();
-  d.refused_participants(participant_.authentication_failures() + refused.participants);
+  d.refused_participants(authentication_failures_ + participant_->authentication_failures() + refused.participants);
   d.refused_endpoints(refused.endpoints);
   d.refused_impostor_samples(refused_impostors_);
   d.refused_web_requests(web_ ? web_->refused_requests() : 0);
@@ -646,13 +686,15 @@ void CoordinatorNode::update_metrics(const TickTiming& timing, const msg::TickDi
 }
 
 void CoordinatorNode::notice_deafness(double now, double waited) {
-  const double cpu = Stopwatch::thread_cpu_seconds();
-  // Wall time of the loop that was neither its CPU time nor a wait it asked for: the
-  // process was stopped or not scheduled, and heard nothing meanwhile.
-  const double deaf = (now - loop_wall_) - (cpu - loop_cpu_) - waited;
-  loop_wall_ = now;
-  loop_cpu_ = cpu;
+  // The process was stopped or not scheduled, and heard nothing meanwhile.
+  const double deaf = unrun_.take(now, Stopwatch::thread_cpu_seconds(), waited);
   if (deaf < kDeafAfter) return;
+  if (may_have_been_dropped(deaf)) {
+    char why[96];
+    std::snprintf(why, sizeof why, "this daemon did not run for %.2f s (stopped or starved)", deaf);
+    rejoin(why);
+  }
+  if (!options_.failover.enabled) return;
   role_.deaf_for(deaf, now);
   if (role_.commanding() || deaf < role_.params().takeover_after || now - deaf_logged_ < 5.0) return;
   spdlog::warn("failover: this daemon did not run for {:.2f} s (stopped or starved): the commander's silence "
@@ -662,32 +704,42 @@ void CoordinatorNode::notice_deafness(double now, double waited) {
 }
 
 int CoordinatorNode::run(const std::atomic<bool>& stop) {
-  loop_wall_ = wall_clock();
-  loop_cpu_ = Stopwatch::thread_cpu_seconds();
+  unrun_ = UnrunTime(wall_clock(), Stopwatch::thread_cpu_seconds());
   double waited = 0.0;
   while (!stop.load()) {
     const double now = wall_clock();
-    if (options_.failover.enabled) notice_deafness(now, waited);
-    waited = 0.0;
+    notice_deafness(now, waited + waited_for_standby_);
+    waited = waited_for_standby_ = 0.0;
     drain_inputs(now);
     // Lockstep starts once our command writers have matched every expected agent, so
     // that no command of a tick is lost to discovery order.
     bool matched = true;
-    if (options_.coordinator.lockstep && !core_.started()) {
-      if (participant_.secured()) {
+    if (options_.coordinator.lockstep && (!core_.started() || awaiting_matches_)) {
+      if (participant_->secured()) {
         for (std::size_t i = 0; i < scenario_.agents.size(); ++i) matched &= commands_[i].matched() >= 1;
       } else {
         matched = command_writer_.matched() >= static_cast<int>(scenario_.agents.size());
       }
       // A lockstep primary starts once its standby has run the first tick (it runs it on
       // the robots' first states, sending nothing), so that the standby sees every tick.
-      if (lockstep_failover() && role_.commanding() && !role_.heard_any()) {
+      if (lockstep_failover() && role_.commanding() && !role_.heard_any() && !core_.started()) {
         const bool waited_out = now - started_at_ >= options_.coordinator.startup_timeout;
         if (!waited_out && !standby_wait_logged_start_) {
           spdlog::info("failover: the first lockstep tick waits up to {:.0f} s for a standby", options_.coordinator.startup_timeout);
           standby_wait_logged_start_ = true;
         }
         matched &= waited_out;
+      }
+    }
+    // Rejoined in lockstep: a tick's commands wait for the agents' readers to match (as
+    // at the start), or they would be lost and the robots wait for them to the timeout.
+    if (awaiting_matches_) {
+      if (matched || now - rejoined_at_ >= options_.coordinator.startup_timeout) {
+        awaiting_matches_ = false;
+      } else {
+        wait_for_states(0.01);
+        waited = 0.01;
+        continue;
       }
     }
     const LoopStep step = core_.poll(now, matched);
@@ -709,14 +761,16 @@ int CoordinatorNode::run(const std::atomic<bool>& stop) {
                "{} braking fallbacks; {} components ({} robot-ticks) left for a later tick by the time budget",
                to_string(options_.coordinator.controller.qp_solver), q.qp_components, q.qp_fast, q.qp_ipopt,
                q.ipopt_calls, q.fallbacks, q.qp_deferred, q.agents_deferred);
+  if (rejoins_ > 0) spdlog::info("rejoined the domain {} times after stops", rejoins_);
   if (!options_.coordinator.lockstep)
     spdlog::info("real-time budget: {} ticks, {} overruns, on-time ratio {:.4f}", schedule.ticks(),
                  schedule.overruns(), schedule.on_time_ratio());
-  if (participant_.secured()) {
+  if (participant_->secured()) {
     const dds::SecurityRefusalCounts refused = dds::security_refusals();
     spdlog::info("DDS Security: {} remote participants failed authentication, {} more were refused by their "
                  "permissions, {} remote endpoints refused",
-                 participant_.authentication_failures(), refused.participants, refused.endpoints);
+                 authentication_failures_ + participant_->authentication_failures(), refused.participants,
+                 refused.endpoints);
   }
   spdlog::info("refused: {} samples from writers outside the agent's partition, {} web view requests",
                refused_impostors_, web_ ? web_->refused_requests() : 0);

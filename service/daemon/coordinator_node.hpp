@@ -14,6 +14,7 @@
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dds/ros2_mirror.hpp"
 #include "fleet/journal/sqlite_goal_journal.hpp"
+#include "fleet/realtime/participant_lease.hpp"
 #include "fleet/scenario/scenario.hpp"
 #include "task_desk.hpp"
 #include "web_view.hpp"
@@ -70,6 +71,12 @@ class CoordinatorNode {
   void listen_to_states_of(const std::string& id);
   /// A command writer for every agent the coordinator serves (its own when secured).
   void add_command_writers();
+  /// Makes the participant and every reader and writer on it, and publishes the world.
+  void connect();
+  /// Leaves the domain and joins it again as a new participant, keeping every decision
+  /// (fleet/realtime/participant_lease.hpp: after a stop the peers may have dropped us
+  /// at, Fast DDS would never match them again). `why` is logged.
+  void rejoin(const std::string& why);
   /// Blocks until a state may have arrived, or the timeout passes.
   bool wait_for_states(double timeout_s);
   void report_refused();
@@ -97,8 +104,9 @@ class CoordinatorNode {
   /// command takes over and sends the commands of the tick it ran last, the one the
   /// robots wait at (again every 50 ms until the next tick).
   void watch_lockstep(double now);
-  /// Failover, every loop: time this process did not run (FailoverRole::deaf_for).
-  /// `waited`: s the previous iteration asked to wait.
+  /// Every loop: time this process did not run (FailoverRole::deaf_for; a stop long
+  /// enough to have been dropped at is rejoined after). `waited`: s the previous
+  /// iteration asked to wait.
   void notice_deafness(double now, double waited);
   static constexpr double kDeafAfter = 0.02;  ///< s unaccounted for before it counts
   /// Writes a tick's commands, stamped with `term`.
@@ -116,7 +124,7 @@ class CoordinatorNode {
   Coordinator core_;
   dds::IdGate gate_;  ///< the ids served; declared before the participant, whose filters use it
   dds::Arrivals arrivals_;  ///< secured: which agents' state readers have data (before the participant too)
-  dds::FleetParticipant participant_;
+  std::unique_ptr<dds::FleetParticipant> participant_;  ///< made again by rejoin()
   dds::Writer<msg::World> world_writer_;
   dds::Writer<msg::AgentCommand> command_writer_;
   dds::Writer<msg::AgentStatus> status_writer_;
@@ -153,8 +161,13 @@ class CoordinatorNode {
   double last_resend_ = -1e18;                 ///< s the last tick's commands were last resent
   double standby_wait_logged_ = -1e18;         ///< s of the last "waited for the standby" line
   bool standby_wait_logged_start_ = false;
-  double loop_wall_ = 0.0, loop_cpu_ = 0.0;  ///< the loop's clocks at its last iteration
+  UnrunTime unrun_{0.0, 0.0};  ///< the loop's time not run (reset when run() starts)
   double deaf_logged_ = -1e18;
+  std::uint64_t rejoins_ = 0;               ///< new participants after stops
+  std::uint64_t authentication_failures_ = 0;  ///< of the participants rejoin() left
+  bool awaiting_matches_ = false;           ///< lockstep, rejoined: no tick until the agents' readers match
+  double rejoined_at_ = -1e18;              ///< s of the last rejoin
+  double waited_for_standby_ = 0.0;         ///< s the last iteration waited for a lockstep standby
   std::map<std::string, std::string> rejected_unknown_;
   struct Rejection {
     msg::AgentStatus status;

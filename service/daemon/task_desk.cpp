@@ -102,6 +102,10 @@ msg::TaskStatus TaskDesk::status_of(const std::string& id) const {
   return m;
 }
 
+void TaskDesk::publish_all() {
+  for (const TaskStatus& s : core_.tasks().board().list()) statuses_.write(status_of(s.id));
+}
+
 std::string TaskDesk::list_json() const {
   std::vector<msg::TaskStatus> all;
   for (const TaskStatus& s : core_.tasks().board().list()) all.push_back(status_of(s.id));

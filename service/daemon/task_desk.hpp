@@ -25,6 +25,8 @@ class TaskDesk {
   /// After a tick (commanding): the statuses of the tasks that changed; those the core
   /// forgot are unregistered.
   void publish();
+  /// The status of every task the core holds (a new participant's writer has none).
+  void publish_all();
   /// A task from another front end (the web view), decided alike.
   TaskDecision add(Task task, const std::string& request);
   TaskDecision cancel(const std::string& id, const std::string& request);

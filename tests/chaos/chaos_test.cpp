@@ -479,12 +479,61 @@ TEST(ChaosStandby, WithoutHearingARobotAResumedPrimaryWouldCommandFromStaleState
       ChaosOptions o = standby_options(level, seed);
       o.primary_stops = {{5.0, 2.0}};
       o.failover.heard_robots_within = 1e9;  // the rule off
+      o.rejoin_after_stops = false;          // as then: what was queued is taken
       const ChaosResult r = run_chaos(make_mini_game(MiniGame::Doorway, 8), o);
       const std::string what = "doorway:8, " + level + ", seed " + std::to_string(seed) +
                                ", primary stopped 2 s, a takeover without a robot heard";
       print_takeover(r, what);
       EXPECT_EQ(r.takeovers, 2u) << what << ": the resumed primary did not take command again";
       EXPECT_GT(r.off_futures, 0u) << what << ": its plans matched where the robots were";
+    }
+}
+
+// The split brain's sequel, from a clean-clone suite run over DDS (the SIGSTOP test): the
+// primary, stopped 2 s, was dropped by every robot, but resumed it kept two of them (their
+// queued states came before its own lease check), and Fast DDS 2.9 never matched those
+// pairs again (participant_lease.hpp). Standing by, it held a2 and a8 stale where they had
+// been; had it taken command again (it did, 10 s later, when its own overrunning ticks hid
+// the standby's diagnostics from it), it would never reach them: a2 and a8 braked for want
+// of commands, and the fleet planned around where they no longer were. Replayed: links
+// to robots 1 and 7 never come back to the resumed primary, and the standby crashes at
+// 15 s, so that the primary must take command again.
+ChaosOptions half_matched_options(const std::string& level, std::uint64_t seed, bool rejoin) {
+  ChaosOptions o = standby_options(level, seed);
+  o.primary_stops = {{5.0, 2.0}};
+  o.half_matched = {1, 7};
+  o.rejoin_after_stops = rejoin;
+  o.standby_crash_at = {15.0};
+  return o;
+}
+
+TEST(ChaosStandby, WithoutRejoiningAResumedPrimaryNeverReachesTheRobotsThatDroppedItOneSided) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const ChaosResult r = run_chaos(make_mini_game(MiniGame::Doorway, 8), half_matched_options("none", seed, false));
+    const std::string what = "doorway:8, seed " + std::to_string(seed) + ", primary stopped 2 s, a2 and a8 "
+                             "half-matched, standby crashed at 15 s, no rejoin";
+    print_takeover(r, what);
+    EXPECT_EQ(r.rejoins, 0u) << what;
+    EXPECT_EQ(r.takeovers, 2u) << what << ": the primary did not take command again";
+    // The two it cannot reach stop where their last plans brake them, and never arrive.
+    EXPECT_LE(r.metrics.arrived, 6) << what << ": the robots it cannot reach arrived";
+  }
+}
+
+// The rule: a daemon that did not run for long enough to have been dropped leaves the
+// domain and joins it again as a new participant (CoordinatorNode::rejoin), which every
+// peer discovers afresh. The same run: every robot is commanded again and arrives.
+TEST(ChaosStandby, AResumedPrimaryThatRejoinsReachesEveryRobotAgain) {
+  for (const std::string level : {"none", "loss30"})
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      const ChaosResult r = run_chaos(make_mini_game(MiniGame::Doorway, 8), half_matched_options(level, seed, true));
+      const std::string what = "doorway:8, " + level + ", seed " + std::to_string(seed) +
+                               ", primary stopped 2 s, a2 and a8 half-matched, standby crashed at 15 s, rejoined";
+      print_takeover(r, what);
+      EXPECT_EQ(r.rejoins, 1u) << what;
+      expect_safe_takeover(r, level, what);
+      EXPECT_EQ(r.takeovers, 2u) << what;
+      EXPECT_LT(r.longest_command_gap, 8.0) << what;
     }
 }
 

@@ -273,7 +273,7 @@ FleetParticipant::FleetParticipant(int domain_id, const std::string& name, int c
   qos.name(name);
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
   discovery.leaseDuration = eprosima::fastrtps::Duration_t(kParticipantLeaseSeconds);
-  discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, 500000000);
+  discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(kLeaseAnnouncement);
   size_participant(qos, capacity_);
   check_credentials(security_);
   apply_security(qos, security_);

@@ -3,15 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <map>
 #include <memory>
 #include <queue>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 
 #include "fleet/coordination/failover_role.hpp"
 #include "fleet/random/derive_seed.hpp"
 #include "fleet/realtime/agent_loop.hpp"
+#include "fleet/realtime/participant_lease.hpp"
 #include "fleet/sim/simulator.hpp"
 
 namespace fleet {
@@ -43,8 +46,8 @@ constexpr std::uint64_t kStandbyCpuStream = 7ULL << 20;
 constexpr std::uint64_t kStandbyUplinkStream = 8ULL << 20;
 constexpr std::uint64_t kStandbyDownlinkStream = 9ULL << 20;
 constexpr std::uint64_t kPeerStream = 10ULL << 20;
-/// s a dead daemon's writer stays matched at the agents' readers (the participant lease).
-constexpr double kParticipantLease = 2.0;
+// kParticipantLease (participant_lease.hpp): s a dead daemon's writer stays matched at
+// the agents' readers.
 /// s two daemons that dropped each other's participants take to hear each other again.
 constexpr double kRediscovery = 2.0;
 
@@ -170,7 +173,7 @@ class Inbox {
 };
 
 enum class Kind : std::uint8_t { DaemonWake, AgentWake, StateArrive, CommandArrive, DaemonCrash, DaemonRestart,
-                                 AgentCrash, AgentRestart, Check, PeerArrive };
+                                 AgentCrash, AgentRestart, Check, PeerArrive, DaemonRejoin };
 
 struct Event {
   double t;
@@ -304,6 +307,8 @@ class ChaosWorld {
   std::uint64_t order_ = 0;
   Intervals partitions_, peer_outages_;
   Intervals primary_links_;  ///< when the primary's links to the robots are down: partitions, long stops
+  std::vector<Intervals> process_links_;  ///< per agent process: primary_links_ and one-sided drops
+  std::vector<double> rejoin_at_;         ///< s the primary rejoins as a new participant
   Rng crash_rng_;
   std::vector<Channel> up_, down_;  ///< per agent process, to and from daemon 0
   std::vector<Channel> up2_, down2_;  ///< ... and the standby (daemon 1)
@@ -353,12 +358,20 @@ ChaosWorld::ChaosWorld(const Scenario& s, const ChaosOptions& o)
   // over DDS: 1.5-4 s without the other's diagnostics after a 2 s SIGSTOP).
   // The robots drop it too, and it them: its links to them are down as long (seen over
   // DDS: a primary resumed after 2 s heard no robot's state for 0.5 s and more).
+  // A primary that rejoins after the stop leaves its links at the resume at the latest.
+  // One that does not keeps the robots that dropped it one-sidedly out for good.
   primary_links_ = partitions_;
+  Intervals lost_for_good;
   for (const auto& [at, length] : o_.primary_stops) {
     daemons_[0].stalls.spans.push_back({at, at + length});
-    if (length < kParticipantLease) continue;
-    peer_outages_.spans.push_back({at + kParticipantLease, at + length + kRediscovery});
+    const bool dropped = length >= kParticipantLease;
+    const bool rejoins = o_.rejoin_after_stops && may_have_been_dropped(length);
+    if (rejoins) rejoin_at_.push_back(at + length);
+    if (!dropped && !rejoins) continue;
+    const double from = std::min(at + kParticipantLease, at + length);
+    peer_outages_.spans.push_back({from, at + length + kRediscovery});
     primary_links_.spans.push_back(peer_outages_.spans.back());
+    if (dropped && !rejoins) lost_for_good.spans.push_back({from, std::numeric_limits<double>::infinity()});
   }
   std::sort(peer_outages_.spans.begin(), peer_outages_.spans.end());
   std::sort(primary_links_.spans.begin(), primary_links_.spans.end());
@@ -367,9 +380,19 @@ ChaosWorld::ChaosWorld(const Scenario& s, const ChaosOptions& o)
   last_command_.assign(n, -1.0);
   const std::size_t processes = (n + std::max<std::size_t>(1, o_.agents_per_process) - 1) /
                                 std::max<std::size_t>(1, o_.agents_per_process);
+  // Each process's links to the primary: its partitions and stops, and for good after a
+  // one-sided drop of one of its robots (built before the channels point at them).
+  const std::size_t per_process = std::max<std::size_t>(1, o_.agents_per_process);
+  process_links_.assign(processes, primary_links_);
+  for (const std::size_t i : o_.half_matched) {
+    if (i >= n) throw std::invalid_argument("half_matched: no robot " + std::to_string(i));
+    Intervals& links = process_links_[i / per_process];
+    links.spans.insert(links.spans.end(), lost_for_good.spans.begin(), lost_for_good.spans.end());
+    std::sort(links.spans.begin(), links.spans.end());
+  }
   for (std::size_t j = 0; j < processes; ++j) {
-    up_.emplace_back(f.uplink, &primary_links_, derive_seed(o.seed, kUplinkStream + j), horizon_);
-    down_.emplace_back(f.downlink, &primary_links_, derive_seed(o.seed, kDownlinkStream + j), horizon_);
+    up_.emplace_back(f.uplink, &process_links_[j], derive_seed(o.seed, kUplinkStream + j), horizon_);
+    down_.emplace_back(f.downlink, &process_links_[j], derive_seed(o.seed, kDownlinkStream + j), horizon_);
     if (o_.standby) {
       up2_.emplace_back(f.uplink, &partitions_, derive_seed(o.seed, kStandbyUplinkStream + j), horizon_);
       down2_.emplace_back(f.downlink, &partitions_, derive_seed(o.seed, kStandbyDownlinkStream + j), horizon_);
@@ -804,6 +827,11 @@ ChaosResult ChaosWorld::run() {
   const CrashModel& cm = o_.faults.crashes;
   if (cm.daemon_rate > 0.0) push(exponential(crash_rng_, 1.0 / cm.daemon_rate), Kind::DaemonCrash, 0);
   for (const double t : cm.daemon_crash_at) push(t, Kind::DaemonCrash, 0);
+  if (o_.standby)
+    for (const double t : o_.standby_crash_at) push(t, Kind::DaemonCrash, 1, /*no restart*/ 1);
+  // Before the wake-up at the resume (pushed later, so ordered after): it is the first
+  // thing the resumed daemon does.
+  for (const double t : rejoin_at_) push(t, Kind::DaemonRejoin, 0);
   if (cm.agent_rate > 0.0)
     for (std::size_t j = 0; j < procs_.size(); ++j)
       push(exponential(crash_rng_, 1.0 / cm.agent_rate), Kind::AgentCrash, static_cast<std::uint32_t>(j));
@@ -848,7 +876,16 @@ ChaosResult ChaosWorld::run() {
         dm.alive = false;
         dm.died = e.t;
         ++dm.gen;
-        if (cm.daemon_restart >= 0.0) push(e.t + cm.daemon_restart, Kind::DaemonRestart, e.who);
+        if (cm.daemon_restart >= 0.0 && e.arg == 0) push(e.t + cm.daemon_restart, Kind::DaemonRestart, e.who);
+        break;
+      }
+      case Kind::DaemonRejoin: {
+        // The old participant's readers go with it, and what they held.
+        Daemon& dm = daemons_[e.who];
+        if (!dm.alive) break;
+        ++result_.rejoins;
+        dm.inbox.clear();
+        dm.peer_inbox.clear();
         break;
       }
       case Kind::DaemonRestart:

@@ -42,6 +42,17 @@ struct ChaosOptions {
   /// long as the participant lease (2 s) drops it at the robots and the standby, and
   /// them at it: its links are down from the lease's end until 2 s after the resume.
   std::vector<std::pair<double, double>> primary_stops;
+  /// Robots (by scenario index) whose processes' links to the primary do not come back
+  /// after a stop that dropped it (Fast DDS 2.9's one-sided drop: the robot's participant
+  /// dropped the primary's, which, resumed, kept the robot's and ignores its rediscovery;
+  /// fleet/realtime/participant_lease.hpp) unless the primary rejoins as a new participant.
+  std::vector<std::size_t> half_matched;
+  /// The primary rejoins as a new participant after a stop its peers may have dropped it
+  /// for (fleet_daemon does: may_have_been_dropped): what it had queued is gone with the
+  /// old participant, and every link comes back at rediscovery.
+  bool rejoin_after_stops = true;
+  /// s at which the standby crashes, for good.
+  std::vector<double> standby_crash_at;
 };
 
 /// The worst moment of a run: the smallest gap between two robots (or a robot and a
@@ -83,6 +94,7 @@ struct ChaosResult {
   /// commands a robot's reader dropped for a stronger owner, and commands robots refused
   /// for an older term.
   std::uint64_t takeovers = 0, step_downs = 0, ownership_dropped = 0, fenced_commands = 0;
+  std::uint64_t rejoins = 0;  ///< new participants of the primary after its stops
   double first_takeover = -1.0;
   /// With a standby: robot-ticks at which the standby's controller was compared with the
   /// commander's (the same tick), those at which the commander's robot perturbed, and

@@ -11,6 +11,8 @@
 
 #include <cstdint>
 
+#include "fleet/realtime/participant_lease.hpp"
+
 namespace fleet::dds {
 
 enum class TopicId {
@@ -76,9 +78,10 @@ void size_participant(eprosima::fastdds::dds::DomainParticipantQos& qos, int cap
 /// DDS asserts it every lease / 8 from its own thread; 1 s ran out while a
 /// stopped daemon was only 0.8 s late, and a starved one must not look dead.
 inline constexpr double kDaemonLivelinessLease = 2.0;
-/// Participant lease (s), announced every 0.5 s: a peer silent this long is dropped
-/// (logged at warning) and its endpoints unmatched, then matched again if it speaks.
-inline constexpr double kParticipantLeaseSeconds = 2.0;
+/// Participant lease (s), announced every kLeaseAnnouncement: a peer silent this long is
+/// dropped (logged at warning) and its endpoints unmatched, then matched again if it
+/// speaks (fleet/realtime/participant_lease.hpp: what a stopped process does about it).
+inline constexpr double kParticipantLeaseSeconds = fleet::kParticipantLease;
 /// Heartbeat period of the stream writers, s: a reliable reader learns of a lost
 /// sample (and asks for it) within this. Fast DDS's default is 3 s; Fast DDS sends
 /// periodic heartbeats only while a reliable reader has not acknowledged a sample,
