@@ -7,6 +7,8 @@
 #include <thread>
 
 #include "fleet/dds/convert.hpp"
+#include "fleet/metrics/stopwatch.hpp"
+#include "fleet/realtime/participant_lease.hpp"
 
 namespace fleet {
 
@@ -17,24 +19,40 @@ double wall_clock() {
 }  // namespace
 
 AgentNode::AgentNode(AgentNodeOptions options)
-    : o_(std::move(options)),
-      participant_(o_.domain, "fleet_agent_" + o_.id, o_.capacity,
-                   dds::Security{o_.security_dir, o_.identity.empty() ? dds::agent_identity(o_.id) : o_.identity,
-                                 dds::Role::Agents, {o_.id}}),
-      sim_({o_.start, Vec2::Zero()}, o_.max_accel, o_.max_speed, o_.dt),
-      clock_(o_.dt, o_.target_wait) {
-  info_writer_ = participant_.info_writer();
-  state_writer_ = participant_.state_writer();
+    : o_(std::move(options)), sim_({o_.start, Vec2::Zero()}, o_.max_accel, o_.max_speed, o_.dt), clock_(o_.dt, o_.target_wait) {
+  connect();
+}
+
+void AgentNode::connect() {
+  participant_ = std::make_unique<dds::FleetParticipant>(
+      o_.domain, "fleet_agent_" + o_.id, o_.capacity,
+      dds::Security{o_.security_dir, o_.identity.empty() ? dds::agent_identity(o_.id) : o_.identity, dds::Role::Agents,
+                    {o_.id}});
+  info_writer_ = participant_->info_writer();
+  state_writer_ = participant_->state_writer();
   // Real time: the newest command wins, a lost one is not waited for (commands expire).
-  if (!o_.lockstep) participant_.set_stream_delivery(dds::StreamDelivery::NewestWins);
-  command_reader_ = participant_.command_reader_for(o_.id);
-  world_reader_ = participant_.world_reader();
+  if (!o_.lockstep) participant_->set_stream_delivery(dds::StreamDelivery::NewestWins);
+  command_reader_ = participant_->command_reader_for(o_.id);
+  world_reader_ = participant_->world_reader();
   msg::AgentInfo info;
   info.agent_id(o_.id);
   info.radius(o_.radius);
   info.max_accel(o_.max_accel);
   info.max_speed(o_.max_speed);
   info_writer_.write(info);
+}
+
+void AgentNode::rejoin(double stopped) {
+  spdlog::warn("agent '{}': this process did not run for {:.2f} s (stopped or starved): leaving the domain and "
+               "joining it again as a new participant, so that the daemon matches it afresh (docs/wire-protocol.md, "
+               "\"Participant lease\")",
+               o_.id, stopped);
+  info_writer_ = {};  // the handles first: the participant deletes what they point to
+  state_writer_ = {};
+  command_reader_ = {};
+  world_reader_ = {};
+  participant_.reset();
+  connect();
 }
 
 void AgentNode::publish_state(std::uint32_t command_lag) {
@@ -151,13 +169,17 @@ int AgentNode::run_realtime(const std::atomic<bool>& stop) {
   std::vector<StateOut> out;
   loop.start(wall_clock(), out);
   msg::AgentCommand cmd;
+  UnrunTime unrun(wall_clock(), Stopwatch::thread_cpu_seconds());
   while (!stop.load()) {
     for (const StateOut& st : out) publish(st);
     out.clear();
     // Sleep until a command arrives or the next step is due (and look at `stop` now
     // and then). Polling every 2 ms instead cost each agent process about half of its CPU.
-    command_reader_.wait(std::clamp(loop.next_wake() - wall_clock(), 0.0, 0.1));
+    const double wait = std::clamp(loop.next_wake() - wall_clock(), 0.0, 0.1);
+    command_reader_.wait(wait);
     const double now = wall_clock();
+    if (const double stopped = unrun.take(now, Stopwatch::thread_cpu_seconds(), wait); may_have_been_dropped(stopped))
+      rejoin(stopped);
     while (command_reader_.take(cmd)) {
       if (cmd.agent_id() != o_.id) {  // the content filter should have kept it away
         if (now - last_invalid_note_ > 1.0) {

@@ -57,8 +57,15 @@ class AgentNode {
   /// command reader has matched would get its command lost (commands are volatile).
   void wait_for_coordinator(const std::atomic<bool>& stop);
 
+  /// Makes the participant, its writers and readers, and announces the agent.
+  void connect();
+  /// Real time, after a stop of `stopped` s that the daemon may have dropped this process
+  /// for: leaves the domain and joins it again as a new participant (fleet/realtime/
+  /// participant_lease.hpp), the robot carrying on as it was.
+  void rejoin(double stopped);
+
   AgentNodeOptions o_;
-  dds::FleetParticipant participant_;
+  std::unique_ptr<dds::FleetParticipant> participant_;  ///< made again by rejoin()
   dds::Writer<msg::AgentInfo> info_writer_;
   dds::Writer<msg::AgentState> state_writer_;
   dds::Reader<msg::AgentCommand> command_reader_;

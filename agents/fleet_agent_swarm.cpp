@@ -19,7 +19,9 @@
 #include "fleet/dds/convert.hpp"
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dds/teardown_guard.hpp"
+#include "fleet/metrics/stopwatch.hpp"
 #include "fleet/realtime/agent_loop.hpp"
+#include "fleet/realtime/participant_lease.hpp"
 #include "fleet/realtime/latency_log.hpp"
 #include "fleet/scenario/scenario_loader.hpp"
 
@@ -89,7 +91,13 @@ int main(int argc, char** argv) {
   fleet::dds::Writer<fleet::msg::AgentInfo> info;
   fleet::dds::Writer<fleet::msg::AgentState> state;
   fleet::dds::Reader<fleet::msg::AgentCommand> commands;
-  try {
+  // Joins the domain and announces the agents; again after a stop the daemon may have
+  // dropped this process for (fleet/realtime/participant_lease.hpp).
+  auto connect = [&] {
+    info = {};  // the handles first: the participant deletes what they point to
+    state = {};
+    commands = {};
+    participant.reset();
     participant = std::make_unique<fleet::dds::FleetParticipant>(
         domain, "fleet_agent_swarm", capacity,
         fleet::dds::Security{security_dir, identity, fleet::dds::Role::Agents, ids});
@@ -98,6 +106,18 @@ int main(int argc, char** argv) {
     // Only our agents' commands: the daemon's writer filters before sending.
     participant->set_stream_delivery(fleet::dds::StreamDelivery::NewestWins);  // real time: commands expire
     commands = participant->command_reader_for(ids);
+    for (std::size_t i = from; i < to; ++i) {
+      const fleet::AgentSpec& a = s.agents[i];
+      fleet::msg::AgentInfo m;
+      m.agent_id(a.id);
+      m.radius(a.radius);
+      m.max_accel(a.max_accel);
+      m.max_speed(a.max_speed);
+      info.write(m);
+    }
+  };
+  try {
+    connect();
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;
@@ -106,12 +126,6 @@ int main(int argc, char** argv) {
   for (std::size_t i = from; i < to; ++i) {
     const fleet::AgentSpec& a = s.agents[i];
     robots.push_back({a.id, {a.start, fleet::Vec2::Zero()}, a.max_accel, a.max_speed, a.radius});
-    fleet::msg::AgentInfo m;
-    m.agent_id(a.id);
-    m.radius(a.radius);
-    m.max_accel(a.max_accel);
-    m.max_speed(a.max_speed);
-    info.write(m);
   }
   // Speak once a coordinator can answer (as fleet_agent does): commands are
   // volatile, so one sent before our reader matched would be lost.
@@ -154,12 +168,29 @@ int main(int argc, char** argv) {
   publish();
   spdlog::info("{} agents on domain {}, capacity {}", loop.size(), domain, capacity);
   fleet::msg::AgentCommand c;
+  fleet::UnrunTime unrun(wall_clock(), fleet::Stopwatch::thread_cpu_seconds());
+  double waited = 0.0;
   while (!g_stop.load()) {
     const double now = wall_clock();
+    if (const double stopped = unrun.take(now, fleet::Stopwatch::thread_cpu_seconds(), waited);
+        fleet::may_have_been_dropped(stopped)) {
+      spdlog::warn("this process did not run for {:.2f} s (stopped or starved): leaving the domain and joining it "
+                   "again as a new participant, so that the daemon matches it afresh (docs/wire-protocol.md, "
+                   "\"Participant lease\")",
+                   stopped);
+      try {
+        connect();
+      } catch (const std::exception& e) {
+        spdlog::error("{}", e.what());
+        return 2;
+      }
+    }
+    waited = 0.0;
     while (commands.take(c)) loop.receive(fleet::dds::command_in(c), now);
     loop.step_due(now, out);
     if (out.empty()) {
-      commands.wait(std::clamp(loop.next_wake() - now, 0.0, 0.005));
+      waited = std::clamp(loop.next_wake() - now, 0.0, 0.005);
+      commands.wait(waited);
       continue;
     }
     publish();

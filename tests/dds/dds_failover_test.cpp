@@ -176,6 +176,57 @@ TEST_F(DdsTest, AStoppedPrimaryThatComesBackStepsDownAndCommandsNobody) {
       << "logs in " << stopped.logs;
 }
 
+// A daemon alone, stopped (SIGSTOP) past its participant lease: every robot drops it, and
+// resumed it may keep some of them (their queued states come before its own lease check),
+// pairs Fast DDS 2.9 never matches again (participant_lease.hpp; replayed deterministically
+// in ChaosStandby.WithoutRejoining...). It leaves the domain and joins it again as a new
+// participant: every robot is commanded again, and arrives (domain 184).
+TEST_F(DdsTest, ADaemonStoppedPastItsLeaseRejoinsTheDomainAndEveryRobotArrives) {
+  const std::string dir = scratch_dir("stopped_alone");
+  const std::string file = scenario_path("doorway_8");
+  const Scenario s = load_scenario(file);
+  FleetRun run(s, options(file, 184, dir, /*lockstep=*/false));
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.timing().ticks > 60; }, 60.0)) << "logs in " << dir;
+  run.signal_daemon(SIGSTOP);
+  run.poll_until([] { return false; }, 2.5);
+  run.signal_daemon(SIGCONT);
+  const bool arrived = run.poll_until([&] { return run.all_arrived(); }, s.run.time_limit + 20.0);
+  run.settle();
+  const MeasuredSafety m = run.measured();
+  run.shutdown();
+  EXPECT_TRUE(arrived) << "logs in " << dir;
+  EXPECT_EQ(m.collisions, 0) << describe(m) << "; logs in " << dir;
+  const std::string daemon = read_text(dir + "/daemon.log");
+  EXPECT_NE(daemon.find("joining it again as a new participant"), std::string::npos) << "logs in " << dir;
+  EXPECT_NE(daemon.find("rejoined the domain 1 times"), std::string::npos) << "logs in " << dir;
+}
+
+// The same from the other side: an agent process stopped 2.5 s in real time is dropped by
+// the daemon, and rejoins as a new participant; the daemon takes the new process for the
+// agent once the old one is stale, and every robot arrives (domain 185).
+TEST_F(DdsTest, AnAgentStoppedPastItsLeaseRejoinsTheDomainAndArrives) {
+  const std::string dir = scratch_dir("stopped_agent");
+  const std::string file = scenario_path("doorway_8");
+  const Scenario s = load_scenario(file);
+  FleetRun run(s, options(file, 185, dir, /*lockstep=*/false));
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.timing().ticks > 60; }, 60.0)) << "logs in " << dir;
+  run.signal_agent(0, SIGSTOP);
+  run.poll_until([] { return false; }, 2.5);
+  run.signal_agent(0, SIGCONT);
+  const bool arrived = run.poll_until([&] { return run.all_arrived(); }, s.run.time_limit + 20.0);
+  run.settle();
+  const MeasuredSafety m = run.measured();
+  run.shutdown();
+  EXPECT_TRUE(arrived) << "logs in " << dir;
+  EXPECT_EQ(m.collisions, 0) << describe(m) << "; logs in " << dir;
+  const std::string agent = read_text(dir + "/agent_" + s.agents[0].id + ".log");
+  EXPECT_NE(agent.find("joining it again as a new participant"), std::string::npos) << "logs in " << dir;
+  const std::string daemon = read_text(dir + "/daemon.log");
+  EXPECT_NE(daemon.find("agent '" + s.agents[0].id + "' is back at"), std::string::npos) << "logs in " << dir;
+}
+
 // "Accepted means kept", with a standby: it decides the goal requests it hears, and
 // takes from the primary's statuses any goal it has not (fleet_ctl can come and go before
 // the standby's discovery finds it: seen in a suite run). Here the standby starts only
