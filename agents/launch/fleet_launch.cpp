@@ -344,6 +344,12 @@ int main(int argc, char** argv) try {
               "their tick was due: median %.2f ms, p99 %.2f ms)\n",
               timing.latency_median_ms, timing.latency_p99_ms, timing.latency_max_ms, timing.latency_samples,
               timing.state_wait_median_ms, timing.state_wait_p99_ms);
+  if (o.lockstep) {
+  } else if (run->all_commanded_after() >= 0.0)  // (lockstep states do not say what was heard)
+    std::printf("  discovery           every agent commanded %.2f s after the launch (as the recorder saw it)\n",
+                run->all_commanded_after());
+  else
+    std::printf("  discovery           not every agent was ever commanded\n");
   std::printf("  processes           %zu: %zu exited cleanly, %zu failed or crashed, %zu killed at the end\n",
               run->exits().size(), run->exits().size() - failed - killed, failed, killed);
   print_not_arrived(left, rec.timed_out);
@@ -379,6 +385,7 @@ int main(int argc, char** argv) try {
     j["latency_max_ms"] = timing.latency_max_ms;
     j["state_wait_median_ms"] = timing.state_wait_median_ms;
     j["state_wait_p99_ms"] = timing.state_wait_p99_ms;
+    if (!o.lockstep) j["all_commanded_s"] = run->all_commanded_after();  // -1: never
     std::ofstream out(json_out);
     out << j.dump(2) << "\n";
     if (!out) std::fprintf(stderr, "fleet_launch: cannot write %s\n", json_out.c_str());

@@ -251,6 +251,11 @@ void FleetRun::poll(double seconds) {
       g.heard_tick = s.heard_tick();
       g.heard_at = s.heard_at_tick();
     }
+    if (s.heard_tick() > 0 && !g.commanded) {
+      g.commanded = true;
+      if (++commanded_agents_ == command_gap_.size())
+        all_commanded_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - made_).count();
+    }
     filled_[i].erase(s.tick());  // a late state replaces what was filled in
   };
   // Secured: a sample whose writer is not yet discovered waits (up to 5 s) until it is.

@@ -103,6 +103,10 @@ class FleetRun {
   /// its states' heard_at_tick (0 before two), and the highest term it reported.
   std::uint64_t largest_command_gap(std::size_t i) const { return command_gap_[i].largest; }
   std::uint32_t agent_term(std::size_t i) const { return command_gap_[i].term; }
+  /// s from this run's making until every agent's state said it had received a command:
+  /// the daemon and every agent discovered and matched both ways (as the recorder saw it,
+  /// which matches too: an upper bound); -1 until then.
+  double all_commanded_after() const { return all_commanded_s_; }
   /// Starts agent i's own fleet_agent process (not with `swarm`).
   void start_agent(std::size_t i);
   void kill_agent(std::size_t i, int sig = 9);
@@ -213,8 +217,12 @@ class FleetRun {
   struct CommandGap {
     std::uint64_t heard_tick = 0, heard_at = 0, largest = 0;
     std::uint32_t term = 0;
+    bool commanded = false;  ///< a state said it had received a command
   };
   std::vector<CommandGap> command_gap_;
+  std::chrono::steady_clock::time_point made_ = std::chrono::steady_clock::now();
+  std::size_t commanded_agents_ = 0;
+  double all_commanded_s_ = -1.0;
   std::vector<std::string> daemon_argv(bool standby) const;
   std::vector<pid_t> agents_;
   std::vector<pid_t> swarms_;
