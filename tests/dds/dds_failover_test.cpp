@@ -202,6 +202,32 @@ TEST_F(DdsTest, ADaemonStoppedPastItsLeaseRejoinsTheDomainAndEveryRobotArrives) 
   EXPECT_NE(daemon.find("rejoined the domain 1 times"), std::string::npos) << "logs in " << dir;
 }
 
+// In lockstep too (domain 186): the agents brake once the stopped daemon's World writer
+// has lost its liveliness; the daemon, resumed, rejoins, waits for its command writers to
+// match the agents again, and the run goes on to the end.
+TEST_F(DdsTest, ALockstepDaemonStoppedPastItsLeaseRejoinsAndTheRunEnds) {
+  const std::string dir = scratch_dir("stopped_lockstep");
+  const std::string file = scenario_path("hallway");
+  const Scenario s = load_scenario(file);
+  FleetRun run(s, options(file, 186, dir, /*lockstep=*/true));
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 40; }, 60.0)) << "logs in " << dir;
+  run.signal_daemon(SIGSTOP);
+  run.poll_until([] { return false; }, 2.5);
+  run.signal_daemon(SIGCONT);
+  const bool arrived = run.poll_until([&] { return run.all_arrived(); }, 120.0);
+  run.settle();
+  const MeasuredSafety m = run.measured();
+  run.shutdown();
+  EXPECT_TRUE(arrived) << "logs in " << dir;
+  EXPECT_EQ(m.collisions, 0) << describe(m) << "; logs in " << dir;
+  EXPECT_NE(read_text(dir + "/daemon.log").find("joining it again as a new participant"), std::string::npos)
+      << "logs in " << dir;
+  for (const AgentSpec& a : s.agents)
+    EXPECT_NE(read_text(dir + "/agent_" + a.id + ".log").find("commands are back"), std::string::npos)
+        << a.id << "; logs in " << dir;
+}
+
 // The same from the other side: an agent process stopped 2.5 s in real time is dropped by
 // the daemon, and rejoins as a new participant; the daemon takes the new process for the
 // agent once the old one is stale, and every robot arrives (domain 185).
