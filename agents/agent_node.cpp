@@ -202,14 +202,21 @@ int AgentNode::run_lockstep(const std::atomic<bool>& stop) {
   last_command_ = last_publish_ = wall_clock();
   clock_.start(last_command_);
   double last_slow_note = 0.0;
+  UnrunTime unrun(wall_clock(), Stopwatch::thread_cpu_seconds());
   while (!stop.load()) {
     // Sleep until a command arrives or the next thing to do: a repeat of an unanswered
     // state, the watchdog, or (braking) a step.
     double deadline = wall_clock() + 0.1;  // and look at `stop` now and then
     deadline = std::min(deadline, braking_ ? clock_.next() : last_publish_ + o_.republish);
     if (!braking_) deadline = std::min(deadline, last_command_ + o_.watchdog);
-    command_reader_.wait(std::max(0.0, deadline - wall_clock()));
+    const double wait = std::max(0.0, deadline - wall_clock());
+    command_reader_.wait(wait);
     double now = wall_clock();
+    if (const double stopped = unrun.take(now, Stopwatch::thread_cpu_seconds(), wait); may_have_been_dropped(stopped)) {
+      rejoin(stopped);
+      publish_state(0);  // the daemon waits for it: the new participant's first word
+      last_publish_ = now;
+    }
     take_commands(now);
     if (!braking_ && now - last_command_ > o_.watchdog) {
       // The world waits for the daemon; brake only when it is gone (its World writer's

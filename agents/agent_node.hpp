@@ -59,8 +59,8 @@ class AgentNode {
 
   /// Makes the participant, its writers and readers, and announces the agent.
   void connect();
-  /// Real time, after a stop of `stopped` s that the daemon may have dropped this process
-  /// for: leaves the domain and joins it again as a new participant (fleet/realtime/
+  /// After a stop of `stopped` s that the daemon may have dropped this process for:
+  /// leaves the domain and joins it again as a new participant (fleet/realtime/
   /// participant_lease.hpp), the robot carrying on as it was.
   void rejoin(double stopped);
 

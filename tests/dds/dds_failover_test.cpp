@@ -253,6 +253,30 @@ TEST_F(DdsTest, AnAgentStoppedPastItsLeaseRejoinsTheDomainAndArrives) {
   EXPECT_NE(daemon.find("agent '" + s.agents[0].id + "' is back at"), std::string::npos) << "logs in " << dir;
 }
 
+// And a lockstep agent stopped 2.5 s (domain 187): held stale meanwhile, it rejoins, its
+// first state on the new participant is taken (the old one is stale), and it arrives.
+TEST_F(DdsTest, ALockstepAgentStoppedPastItsLeaseRejoinsAndArrives) {
+  const std::string dir = scratch_dir("stopped_lockstep_agent");
+  const std::string file = scenario_path("hallway");
+  const Scenario s = load_scenario(file);
+  FleetRun run(s, options(file, 187, dir, /*lockstep=*/true));
+  run.start_all();
+  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 40; }, 60.0)) << "logs in " << dir;
+  run.signal_agent(0, SIGSTOP);
+  run.poll_until([] { return false; }, 2.5);
+  run.signal_agent(0, SIGCONT);
+  const bool arrived = run.poll_until([&] { return run.all_arrived(); }, 120.0);
+  run.settle();
+  const MeasuredSafety m = run.measured();
+  run.shutdown();
+  EXPECT_TRUE(arrived) << "logs in " << dir;
+  EXPECT_EQ(m.collisions, 0) << describe(m) << "; logs in " << dir;
+  EXPECT_NE(read_text(dir + "/agent_" + s.agents[0].id + ".log").find("joining it again as a new participant"),
+            std::string::npos) << "logs in " << dir;
+  EXPECT_NE(read_text(dir + "/daemon.log").find("agent '" + s.agents[0].id + "' is back at"), std::string::npos)
+      << "logs in " << dir;
+}
+
 // "Accepted means kept", with a standby: it decides the goal requests it hears, and
 // takes from the primary's statuses any goal it has not (fleet_ctl can come and go before
 // the standby's discovery finds it: seen in a suite run). Here the standby starts only
