@@ -28,8 +28,8 @@ inline std::string scenario_path(const std::string& name) {
 
 /// Added to every test's domain id (FLEET_TEST_DOMAIN_OFFSET, default 0): two
 /// checkouts that run the DDS suite on one machine at once must use different
-/// offsets (ids stay within 0-232: the tests use 101-136, 170-174 (netfault) and 175-183, and
-/// TCP ports 18000 + domain for the web view), or their fleets meet.
+/// offsets (ids stay within 0-232: the tests use 101-139, 170-174 (netfault) and 175-187, and
+/// TCP ports 18000 + domain for the web view; -100 moves them to 1-87), or their fleets meet.
 inline int domain_offset() {
   const char* v = std::getenv("FLEET_TEST_DOMAIN_OFFSET");
   return v ? std::atoi(v) : 0;
