@@ -7,8 +7,6 @@
 #include <thread>
 
 #include "fleet/dds/convert.hpp"
-#include "fleet/metrics/stopwatch.hpp"
-#include "fleet/realtime/participant_lease.hpp"
 
 namespace fleet {
 
@@ -169,17 +167,14 @@ int AgentNode::run_realtime(const std::atomic<bool>& stop) {
   std::vector<StateOut> out;
   loop.start(wall_clock(), out);
   msg::AgentCommand cmd;
-  UnrunTime unrun(wall_clock(), Stopwatch::thread_cpu_seconds());
   while (!stop.load()) {
     for (const StateOut& st : out) publish(st);
     out.clear();
     // Sleep until a command arrives or the next step is due (and look at `stop` now
     // and then). Polling every 2 ms instead cost each agent process about half of its CPU.
-    const double wait = std::clamp(loop.next_wake() - wall_clock(), 0.0, 0.1);
-    command_reader_.wait(wait);
+    command_reader_.wait(std::clamp(loop.next_wake() - wall_clock(), 0.0, 0.1));
     const double now = wall_clock();
-    if (const double stopped = unrun.take(now, Stopwatch::thread_cpu_seconds(), wait); may_have_been_dropped(stopped))
-      rejoin(stopped);
+    if (const double stopped = stop_watcher_.take(); may_have_been_dropped(stopped)) rejoin(stopped);
     while (command_reader_.take(cmd)) {
       if (cmd.agent_id() != o_.id) {  // the content filter should have kept it away
         if (now - last_invalid_note_ > 1.0) {
@@ -202,17 +197,15 @@ int AgentNode::run_lockstep(const std::atomic<bool>& stop) {
   last_command_ = last_publish_ = wall_clock();
   clock_.start(last_command_);
   double last_slow_note = 0.0;
-  UnrunTime unrun(wall_clock(), Stopwatch::thread_cpu_seconds());
   while (!stop.load()) {
     // Sleep until a command arrives or the next thing to do: a repeat of an unanswered
     // state, the watchdog, or (braking) a step.
     double deadline = wall_clock() + 0.1;  // and look at `stop` now and then
     deadline = std::min(deadline, braking_ ? clock_.next() : last_publish_ + o_.republish);
     if (!braking_) deadline = std::min(deadline, last_command_ + o_.watchdog);
-    const double wait = std::max(0.0, deadline - wall_clock());
-    command_reader_.wait(wait);
+    command_reader_.wait(std::max(0.0, deadline - wall_clock()));
     double now = wall_clock();
-    if (const double stopped = unrun.take(now, Stopwatch::thread_cpu_seconds(), wait); may_have_been_dropped(stopped)) {
+    if (const double stopped = stop_watcher_.take(); may_have_been_dropped(stopped)) {
       rejoin(stopped);
       publish_state(0);  // the daemon waits for it: the new participant's first word
       last_publish_ = now;

@@ -16,6 +16,7 @@
 #include "fleet/dynamics/double_integrator.hpp"
 #include "fleet/realtime/agent_loop.hpp"
 #include "fleet/realtime/latency_log.hpp"
+#include "fleet/realtime/participant_lease.hpp"
 #include "fleet/realtime/sample_phase_lock.hpp"
 #include "fleet/realtime/simulated_agent.hpp"
 
@@ -77,6 +78,7 @@ class AgentNode {
   double last_command_ = 0.0, last_publish_ = 0.0, last_invalid_note_ = -1e9;
   std::map<std::uint64_t, double> sent_at_;  ///< tick -> wall time it was published
   std::vector<LatencySample> latencies_;
+  StopWatcher stop_watcher_;  ///< this process's stops (a rejoin after one past the lease)
 };
 
 }  // namespace fleet

@@ -19,7 +19,6 @@
 #include "fleet/dds/convert.hpp"
 #include "fleet/dds/fleet_participant.hpp"
 #include "fleet/dds/teardown_guard.hpp"
-#include "fleet/metrics/stopwatch.hpp"
 #include "fleet/realtime/agent_loop.hpp"
 #include "fleet/realtime/participant_lease.hpp"
 #include "fleet/realtime/latency_log.hpp"
@@ -168,12 +167,10 @@ int main(int argc, char** argv) {
   publish();
   spdlog::info("{} agents on domain {}, capacity {}", loop.size(), domain, capacity);
   fleet::msg::AgentCommand c;
-  fleet::UnrunTime unrun(wall_clock(), fleet::Stopwatch::thread_cpu_seconds());
-  double waited = 0.0;
+  fleet::StopWatcher stop_watcher;
   while (!g_stop.load()) {
     const double now = wall_clock();
-    if (const double stopped = unrun.take(now, fleet::Stopwatch::thread_cpu_seconds(), waited);
-        fleet::may_have_been_dropped(stopped)) {
+    if (const double stopped = stop_watcher.take(); fleet::may_have_been_dropped(stopped)) {
       spdlog::warn("this process did not run for {:.2f} s (stopped or starved): leaving the domain and joining it "
                    "again as a new participant, so that the daemon matches it afresh (docs/wire-protocol.md, "
                    "\"Participant lease\")",
@@ -185,12 +182,10 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    waited = 0.0;
     while (commands.take(c)) loop.receive(fleet::dds::command_in(c), now);
     loop.step_due(now, out);
     if (out.empty()) {
-      waited = std::clamp(loop.next_wake() - now, 0.0, 0.005);
-      commands.wait(waited);
+      commands.wait(std::clamp(loop.next_wake() - now, 0.0, 0.005));
       continue;
     }
     publish();

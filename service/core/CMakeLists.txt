@@ -36,6 +36,7 @@ add_library(fleet_core STATIC
   src/realtime/plan_verifier.cpp
   src/realtime/latency_log.cpp
   src/realtime/possible_travel.cpp
+  src/realtime/participant_lease.cpp
   src/qp/safety_filter.cpp
   src/barrier/barrier_constraints.cpp
   src/control/nominal_controller.cpp
@@ -61,7 +62,8 @@ add_library(fleet_core STATIC
   src/study/scale_search.cpp
 )
 target_include_directories(fleet_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+find_package(Threads REQUIRED)  # StopWatcher's thread
 target_link_libraries(fleet_core
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE yaml-cpp fleet_ompl PkgConfig::IPOPT nlohmann_json::nlohmann_json)
 set_target_properties(fleet_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -686,15 +686,15 @@ void CoordinatorNode::update_metrics(const TickTiming& timing, const msg::TickDi
 }
 
 void CoordinatorNode::notice_deafness(double now, double waited) {
-  // The process was stopped or not scheduled, and heard nothing meanwhile.
-  const double deaf = unrun_.take(now, Stopwatch::thread_cpu_seconds(), waited);
-  if (deaf < kDeafAfter) return;
-  if (may_have_been_dropped(deaf)) {
+  // Stopped (every thread): the peers may have dropped this participant.
+  if (const double stopped = stop_watcher_.take(); may_have_been_dropped(stopped)) {
     char why[96];
-    std::snprintf(why, sizeof why, "this daemon did not run for %.2f s (stopped or starved)", deaf);
+    std::snprintf(why, sizeof why, "this daemon did not run for %.2f s (stopped or starved)", stopped);
     rejoin(why);
   }
-  if (!options_.failover.enabled) return;
+  // The loop was stopped, starved or blocked, and heard nothing meanwhile.
+  const double deaf = unrun_.take(now, Stopwatch::thread_cpu_seconds(), waited);
+  if (deaf < kDeafAfter || !options_.failover.enabled) return;
   role_.deaf_for(deaf, now);
   if (role_.commanding() || deaf < role_.params().takeover_after || now - deaf_logged_ < 5.0) return;
   spdlog::warn("failover: this daemon did not run for {:.2f} s (stopped or starved): the commander's silence "

@@ -104,9 +104,9 @@ class CoordinatorNode {
   /// command takes over and sends the commands of the tick it ran last, the one the
   /// robots wait at (again every 50 ms until the next tick).
   void watch_lockstep(double now);
-  /// Every loop: time this process did not run (FailoverRole::deaf_for; a stop long
-  /// enough to have been dropped at is rejoined after). `waited`: s the previous
-  /// iteration asked to wait.
+  /// Every loop: a stop of the process long enough to have been dropped at is rejoined
+  /// after (StopWatcher); time the loop did not run goes to FailoverRole::deaf_for.
+  /// `waited`: s the previous iteration asked to wait.
   void notice_deafness(double now, double waited);
   static constexpr double kDeafAfter = 0.02;  ///< s unaccounted for before it counts
   /// Writes a tick's commands, stamped with `term`.
@@ -162,6 +162,7 @@ class CoordinatorNode {
   double standby_wait_logged_ = -1e18;         ///< s of the last "waited for the standby" line
   bool standby_wait_logged_start_ = false;
   UnrunTime unrun_{0.0, 0.0};  ///< the loop's time not run (reset when run() starts)
+  StopWatcher stop_watcher_;   ///< the process's stops (a rejoin after one past the lease)
   double deaf_logged_ = -1e18;
   std::uint64_t rejoins_ = 0;               ///< new participants after stops
   std::uint64_t authentication_failures_ = 0;  ///< of the participants rejoin() left

@@ -12,6 +12,10 @@
 // robots again, and they never received its commands. A process that may have been
 // dropped therefore leaves and joins again as a new participant, which every peer
 // discovers from scratch.
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
 namespace fleet {
 
 /// s a peer keeps a silent participant before dropping it.
@@ -26,6 +30,32 @@ inline constexpr double kLeaseAnnouncement = 0.5;
 inline bool may_have_been_dropped(double stopped_s) {
   return stopped_s >= kParticipantLease - 2.0 * kLeaseAnnouncement;
 }
+
+/// Whether this process was stopped: a thread of its own that sleeps `period` at a time
+/// and measures how much later than asked it woke up. A stopped process (SIGSTOP, a
+/// paused VM, a host that schedules none of its threads) wakes it late by the stop; a
+/// main thread that is merely blocked (a DDS call waiting on a lock, a slow disk) or busy
+/// does not, so it is no reason to rejoin (a loop's own unrun time was: a secured
+/// 200-agent fleet's daemon and swarms, blocked 1-1.6 s in discovery at the start,
+/// rejoined for nothing).
+class StopWatcher {
+ public:
+  explicit StopWatcher(double period = 0.1);
+  ~StopWatcher();
+  StopWatcher(const StopWatcher&) = delete;
+  StopWatcher& operator=(const StopWatcher&) = delete;
+  /// s of the longest late wake-up since the last call (0: none).
+  double take();
+
+ private:
+  void watch();
+  double period_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  double longest_ = 0.0;
+  std::thread thread_;
+};
 
 /// The time a loop's process did not run: between two calls, the wall time that was
 /// neither the thread's CPU time nor a wait it asked for (it was stopped, or not
