@@ -176,6 +176,36 @@ TEST_F(DdsTest, AStoppedPrimaryThatComesBackStepsDownAndCommandsNobody) {
       << "logs in " << stopped.logs;
 }
 
+namespace {
+enum class Stopped { Daemon, FirstAgent };
+struct StoppedRun {
+  bool arrived = false;
+  MeasuredSafety measured;
+};
+/// `name` (a scenario of service/scenarios), `who` SIGSTOPped for 2.5 s once the run is
+/// under way (real time: 60 daemon ticks; lockstep: agent 0's tick 40), then run to the end.
+StoppedRun run_with_a_stop(const std::string& name, int domain, const std::string& dir, bool lockstep, Stopped who) {
+  const std::string file = scenario_path(name);
+  const Scenario s = load_scenario(file);
+  FleetRun run(s, options(file, domain, dir, lockstep));
+  run.start_all();
+  StoppedRun out;
+  const bool under_way = run.poll_until(
+      [&] { return lockstep ? run.latest_tick(0) >= 40 : run.timing().ticks > 60; }, 60.0);
+  EXPECT_TRUE(under_way) << "logs in " << dir;
+  if (!under_way) return out;
+  const auto signal = [&](int sig) { who == Stopped::Daemon ? run.signal_daemon(sig) : run.signal_agent(0, sig); };
+  signal(SIGSTOP);
+  run.poll_until([] { return false; }, 2.5);
+  signal(SIGCONT);
+  out.arrived = run.poll_until([&] { return run.all_arrived(); }, lockstep ? 120.0 : s.run.time_limit + 20.0);
+  run.settle();
+  out.measured = run.measured();
+  run.shutdown();
+  return out;
+}
+}  // namespace
+
 // A daemon alone, stopped (SIGSTOP) past its participant lease: every robot drops it, and
 // resumed it may keep some of them (their queued states come before its own lease check),
 // pairs Fast DDS 2.9 never matches again (participant_lease.hpp; replayed deterministically
@@ -183,20 +213,9 @@ TEST_F(DdsTest, AStoppedPrimaryThatComesBackStepsDownAndCommandsNobody) {
 // participant: every robot is commanded again, and arrives (domain 184).
 TEST_F(DdsTest, ADaemonStoppedPastItsLeaseRejoinsTheDomainAndEveryRobotArrives) {
   const std::string dir = scratch_dir("stopped_alone");
-  const std::string file = scenario_path("doorway_8");
-  const Scenario s = load_scenario(file);
-  FleetRun run(s, options(file, 184, dir, /*lockstep=*/false));
-  run.start_all();
-  ASSERT_TRUE(run.poll_until([&] { return run.timing().ticks > 60; }, 60.0)) << "logs in " << dir;
-  run.signal_daemon(SIGSTOP);
-  run.poll_until([] { return false; }, 2.5);
-  run.signal_daemon(SIGCONT);
-  const bool arrived = run.poll_until([&] { return run.all_arrived(); }, s.run.time_limit + 20.0);
-  run.settle();
-  const MeasuredSafety m = run.measured();
-  run.shutdown();
-  EXPECT_TRUE(arrived) << "logs in " << dir;
-  EXPECT_EQ(m.collisions, 0) << describe(m) << "; logs in " << dir;
+  const StoppedRun r = run_with_a_stop("doorway_8", 184, dir, /*lockstep=*/false, Stopped::Daemon);
+  EXPECT_TRUE(r.arrived) << "logs in " << dir;
+  EXPECT_EQ(r.measured.collisions, 0) << describe(r.measured) << "; logs in " << dir;
   const std::string daemon = read_text(dir + "/daemon.log");
   EXPECT_NE(daemon.find("joining it again as a new participant"), std::string::npos) << "logs in " << dir;
   EXPECT_NE(daemon.find("rejoined the domain 1 times"), std::string::npos) << "logs in " << dir;
@@ -207,20 +226,10 @@ TEST_F(DdsTest, ADaemonStoppedPastItsLeaseRejoinsTheDomainAndEveryRobotArrives) 
 // match the agents again, and the run goes on to the end.
 TEST_F(DdsTest, ALockstepDaemonStoppedPastItsLeaseRejoinsAndTheRunEnds) {
   const std::string dir = scratch_dir("stopped_lockstep");
-  const std::string file = scenario_path("hallway");
-  const Scenario s = load_scenario(file);
-  FleetRun run(s, options(file, 186, dir, /*lockstep=*/true));
-  run.start_all();
-  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 40; }, 60.0)) << "logs in " << dir;
-  run.signal_daemon(SIGSTOP);
-  run.poll_until([] { return false; }, 2.5);
-  run.signal_daemon(SIGCONT);
-  const bool arrived = run.poll_until([&] { return run.all_arrived(); }, 120.0);
-  run.settle();
-  const MeasuredSafety m = run.measured();
-  run.shutdown();
-  EXPECT_TRUE(arrived) << "logs in " << dir;
-  EXPECT_EQ(m.collisions, 0) << describe(m) << "; logs in " << dir;
+  const Scenario s = load_scenario(scenario_path("hallway"));
+  const StoppedRun r = run_with_a_stop("hallway", 186, dir, /*lockstep=*/true, Stopped::Daemon);
+  EXPECT_TRUE(r.arrived) << "logs in " << dir;
+  EXPECT_EQ(r.measured.collisions, 0) << describe(r.measured) << "; logs in " << dir;
   EXPECT_NE(read_text(dir + "/daemon.log").find("joining it again as a new participant"), std::string::npos)
       << "logs in " << dir;
   for (const AgentSpec& a : s.agents)
@@ -233,20 +242,10 @@ TEST_F(DdsTest, ALockstepDaemonStoppedPastItsLeaseRejoinsAndTheRunEnds) {
 // agent once the old one is stale, and every robot arrives (domain 185).
 TEST_F(DdsTest, AnAgentStoppedPastItsLeaseRejoinsTheDomainAndArrives) {
   const std::string dir = scratch_dir("stopped_agent");
-  const std::string file = scenario_path("doorway_8");
-  const Scenario s = load_scenario(file);
-  FleetRun run(s, options(file, 185, dir, /*lockstep=*/false));
-  run.start_all();
-  ASSERT_TRUE(run.poll_until([&] { return run.timing().ticks > 60; }, 60.0)) << "logs in " << dir;
-  run.signal_agent(0, SIGSTOP);
-  run.poll_until([] { return false; }, 2.5);
-  run.signal_agent(0, SIGCONT);
-  const bool arrived = run.poll_until([&] { return run.all_arrived(); }, s.run.time_limit + 20.0);
-  run.settle();
-  const MeasuredSafety m = run.measured();
-  run.shutdown();
-  EXPECT_TRUE(arrived) << "logs in " << dir;
-  EXPECT_EQ(m.collisions, 0) << describe(m) << "; logs in " << dir;
+  const Scenario s = load_scenario(scenario_path("doorway_8"));
+  const StoppedRun r = run_with_a_stop("doorway_8", 185, dir, /*lockstep=*/false, Stopped::FirstAgent);
+  EXPECT_TRUE(r.arrived) << "logs in " << dir;
+  EXPECT_EQ(r.measured.collisions, 0) << describe(r.measured) << "; logs in " << dir;
   const std::string agent = read_text(dir + "/agent_" + s.agents[0].id + ".log");
   EXPECT_NE(agent.find("joining it again as a new participant"), std::string::npos) << "logs in " << dir;
   const std::string daemon = read_text(dir + "/daemon.log");
@@ -257,20 +256,10 @@ TEST_F(DdsTest, AnAgentStoppedPastItsLeaseRejoinsTheDomainAndArrives) {
 // first state on the new participant is taken (the old one is stale), and it arrives.
 TEST_F(DdsTest, ALockstepAgentStoppedPastItsLeaseRejoinsAndArrives) {
   const std::string dir = scratch_dir("stopped_lockstep_agent");
-  const std::string file = scenario_path("hallway");
-  const Scenario s = load_scenario(file);
-  FleetRun run(s, options(file, 187, dir, /*lockstep=*/true));
-  run.start_all();
-  ASSERT_TRUE(run.poll_until([&] { return run.latest_tick(0) >= 40; }, 60.0)) << "logs in " << dir;
-  run.signal_agent(0, SIGSTOP);
-  run.poll_until([] { return false; }, 2.5);
-  run.signal_agent(0, SIGCONT);
-  const bool arrived = run.poll_until([&] { return run.all_arrived(); }, 120.0);
-  run.settle();
-  const MeasuredSafety m = run.measured();
-  run.shutdown();
-  EXPECT_TRUE(arrived) << "logs in " << dir;
-  EXPECT_EQ(m.collisions, 0) << describe(m) << "; logs in " << dir;
+  const Scenario s = load_scenario(scenario_path("hallway"));
+  const StoppedRun r = run_with_a_stop("hallway", 187, dir, /*lockstep=*/true, Stopped::FirstAgent);
+  EXPECT_TRUE(r.arrived) << "logs in " << dir;
+  EXPECT_EQ(r.measured.collisions, 0) << describe(r.measured) << "; logs in " << dir;
   EXPECT_NE(read_text(dir + "/agent_" + s.agents[0].id + ".log").find("joining it again as a new participant"),
             std::string::npos) << "logs in " << dir;
   EXPECT_NE(read_text(dir + "/daemon.log").find("agent '" + s.agents[0].id + "' is back at"), std::string::npos)
