@@ -2,6 +2,7 @@
 //   Table I      SBC, ORCA, NH-TTC and SPGP on the four 2-agent mini-games
 //   delta sweep  SPGP makespan against the perturbation radius
 //   scalability  the largest N at which SPGP keeps 100% success (ScaleSearch)
+//   scalability_dense  the same search with the queues in the dense layout
 // Every run is a deterministic fleet_sim experiment; runs go to forked workers.
 // Tables replace the generated regions of --doc; plots are written to --figures.
 // Exit codes (tool_exit.hpp): 0 done; 1 a scenario refused, --doc / --figures
@@ -243,7 +244,9 @@ struct ScaleResult {
   Group group;
 };
 
-std::string scalability(const Settings& st, const std::string& figures, json& raw) {
+std::string scalability(const Settings& st, QueueLayout layout, const std::string& figures, json& raw) {
+  const bool dense = layout == QueueLayout::Dense;
+  const std::string part = dense ? "scalability_dense" : "scalability";
   std::vector<int> grid;
   for (int n : st.grid)
     if (n <= st.max_agents) grid.push_back(n);
@@ -257,14 +260,14 @@ std::string scalability(const Settings& st, const std::string& figures, json& ra
     for (const std::string& g : st.games)
       if (auto n = search.at(g).next()) {
         asked.emplace_back(g, *n);
-        add_seeds(runs, make_mini_game(parse_mini_game(g), *n), st.scale_controller, false,
-                  {{"scenario", g}, {"agents", *n}}, st.seeds);
+        add_seeds(runs, make_mini_game(parse_mini_game(g), *n, layout), st.scale_controller, false,
+                  {{"scenario", g}, {"agents", *n}, {"layout", queue_layout_name(layout)}}, st.seeds);
       }
     if (asked.empty()) break;
-    std::string what = "scalability round " + std::to_string(round) + " (";
+    std::string what = part + " round " + std::to_string(round) + " (";
     for (const auto& [g, n] : asked) what += g + " " + std::to_string(n) + ", ";
     what.resize(what.size() - 2);
-    const std::vector<RunMetrics> m = run_all(runs, st, what + ")", raw["scalability"]);
+    const std::vector<RunMetrics> m = run_all(runs, st, what + ")", raw[part]);
     std::map<std::string, Group> round_groups;
     for (std::size_t k = 0; k < runs.size(); ++k) round_groups[runs[k].tags["scenario"]].add(m[k]);
     for (const auto& [g, n] : asked) {
@@ -274,7 +277,8 @@ std::string scalability(const Settings& st, const std::string& figures, json& ra
   }
   std::ostringstream o;
   o << (st.scale_controller == "spgp" ? "SPGP" : st.scale_controller)
-    << " on generated games (`fleet_scenario generate --kind GAME --agents N`), " << settings_line(st)
+    << " on generated games (`fleet_scenario generate --kind GAME --agents N" << (dense ? " --layout dense" : "")
+    << "`), " << settings_line(st)
     << " Grid searched: ";
   for (std::size_t i = 0; i < grid.size(); ++i) o << (i ? ", " : "") << grid[i];
   o << ", then bisection after the first failure.\n\n"
@@ -289,7 +293,8 @@ std::string scalability(const Settings& st, const std::string& figures, json& ra
   }
   o << "\n| game | N | SR (%) | makespan (s) | mean time to goal (s) | perturbations | collisions |\n"
     << "|---|---|---|---|---|---|---|\n";
-  LinePlot plot{"SPGP makespan against number of agents (" + std::to_string(st.seeds) + " seeds)",
+  LinePlot plot{"SPGP makespan against number of agents (" + std::string(dense ? "dense layout, " : "") +
+                    std::to_string(st.seeds) + " seeds)",
                 "agents N", "makespan (s), mean ± std", {}};
   for (const std::string& g : st.games) {
     std::vector<ScaleResult> rs = results[g];
@@ -309,7 +314,7 @@ std::string scalability(const Settings& st, const std::string& figures, json& ra
     }
     plot.series.push_back(series);
   }
-  write_file(figures + "/scalability.svg", render_line_plot(plot));
+  write_file(figures + "/" + part + ".svg", render_line_plot(plot));
   return o.str();
 }
 
@@ -404,12 +409,12 @@ int main(int argc, char** argv) try {
   CLI::App app{"The paper's experiments: Table I, the delta sweep and the scalability search; lifelong warehouses"};
   Settings st;
   std::string doc = "docs/results.md", figures = "docs/figures", json_out;
-  std::vector<std::string> parts{"table1", "delta_sweep", "scalability", "lifelong"};
+  std::vector<std::string> parts{"table1", "delta_sweep", "scalability", "scalability_dense", "lifelong"};
   app.add_option("--doc", doc, "Markdown document whose generated regions are replaced");
   app.add_option("--figures", figures, "Directory for the SVG plots");
   app.add_option("--json", json_out, "Also write every run's metrics to this file");
   app.add_option("--only", parts, "Experiments to run")->delimiter(',')
-      ->check(CLI::IsMember({"table1", "delta_sweep", "scalability", "lifelong"}));
+      ->check(CLI::IsMember({"table1", "delta_sweep", "scalability", "scalability_dense", "lifelong"}));
   app.add_option("--scenarios-dir", st.scenarios_dir, "Where the 2-agent mini-game YAML files are");
   app.add_option("--games", st.games, "Mini-games")->delimiter(',')
       ->check(CLI::IsMember({"doorway", "intersection", "hallway", "l_corner"}));
@@ -448,7 +453,8 @@ int main(int argc, char** argv) try {
       std::string body;
       if (part == "table1") body = table_one(st, raw);
       if (part == "delta_sweep") body = delta_sweep(st, figures, raw);
-      if (part == "scalability") body = scalability(st, figures, raw);
+      if (part == "scalability") body = scalability(st, QueueLayout::TwoLanes, figures, raw);
+      if (part == "scalability_dense") body = scalability(st, QueueLayout::Dense, figures, raw);
       if (part == "lifelong") body = lifelong(st, figures, raw);
       text = replace_generated_section(text, part, body);
       // After each part, so that a later failure keeps the earlier results.

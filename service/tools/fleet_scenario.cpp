@@ -2,7 +2,7 @@
 //   fleet_scenario check FILE... [--no-reachability]  validate; exit 1 naming every problem
 //   fleet_scenario plan FILE... [--seeds N] nominal OMPL paths and planning times
 //   fleet_scenario generate --kind warehouse --agents 1000 --seed 3 -o out.yaml
-//   fleet_scenario generate --kind doorway --agents 16 -o doorway_16.yaml
+//   fleet_scenario generate --kind doorway --agents 16 [--layout dense] -o doorway_16.yaml
 // Exit codes (tool_exit.hpp): 0 all fine; 1 a scenario refused (check, plan), a
 // goal unreachable (plan) or generate's parameters impossible; 2 bad command line;
 // 4 unexpected error (out of memory, ...).
@@ -105,9 +105,12 @@ int plan(const std::vector<std::string>& files, int seeds, bool show_paths, bool
 }
 
 int generate(const std::string& kind, std::size_t agents, std::uint64_t seed, double area,
-             const std::string& out) {
+             const std::string& layout, const std::string& out) {
   try {
     std::string yaml;
+    const bool mini_game = kind == "doorway" || kind == "intersection" || kind == "hallway" || kind == "l_corner";
+    if (!layout.empty() && !mini_game)
+      throw std::invalid_argument("--layout applies to the mini-games (doorway, intersection, hallway, l_corner), not to " + kind);
     if (kind == "open_field" || kind == "warehouse") {
       GeneratorParams p;
       p.kind = kind == "warehouse" ? GeneratedKind::Warehouse : GeneratedKind::OpenField;
@@ -119,7 +122,8 @@ int generate(const std::string& kind, std::size_t agents, std::uint64_t seed, do
       yaml = scenario_to_yaml(make_crowd(parse_crowd_kind(kind), agents));
     } else {
       // A mini-game's world grows with its queue: refuse what check would refuse.
-      const Scenario s = make_mini_game(parse_mini_game(kind), static_cast<int>(agents));
+      const Scenario s = make_mini_game(parse_mini_game(kind), static_cast<int>(agents),
+                                        layout.empty() ? QueueLayout::TwoLanes : parse_queue_layout(layout));
       const auto problems = find_limit_problems(s);
       if (!problems.empty()) throw std::invalid_argument(kind + " with " + std::to_string(agents) +
                                                          " agents: " + problems.front().to_string());
@@ -178,6 +182,9 @@ int main(int argc, char** argv) try {
   gen_cmd->add_option("--seed", seed, "Random seed");
   gen_cmd->add_option("--area-per-agent", area, "Free floor area per agent, m^2")
       ->check(CLI::PositiveNumber);
+  std::string layout;
+  gen_cmd->add_option("--layout", layout, "Mini-games: how the queues stand, two_lanes (default) or dense")
+      ->check(CLI::IsMember({"two_lanes", "dense"}));
   gen_cmd->add_option("-o,--out", out, "Output file (default: stdout)");
 
   std::string ids_file;
@@ -194,7 +201,7 @@ int main(int argc, char** argv) try {
     for (const fleet::AgentSpec& agent : fleet::load_scenario(ids_file).agents) std::cout << agent.id << "\n";
     return 0;
   }
-  return generate(kind, agents, seed, area, out);
+  return generate(kind, agents, seed, area, layout, out);
 } catch (...) {
   return fleet::tools::exit_code_of_current_exception("fleet_scenario");
 }
