@@ -120,7 +120,8 @@ void BM_DualNewtonRandom(benchmark::State& state) {
   bool certified = true;
   for (auto _ : state) {
     lambda.clear();
-    certified &= solver.solve(p, u, lambda) == DualNewtonStatus::Converged &&
+    const DualNewtonStatus status = solver.solve(p, u, lambda);
+    certified &= (status == DualNewtonStatus::Converged || status == DualNewtonStatus::Stalled) &&
                  check_kkt(p, u, lambda).certified(SafetyFilterParams{}.certificate);
   }
   state.counters["iterations"] = solver.iterations();

@@ -254,13 +254,14 @@ TEST(KktCertificate, BoundHoldsOnRandomPerturbationsOfTheOptimum) {
 }
 
 /// A ring of n agents, neighbours joined by pair rows that allow them to close by
-/// at most `slack` m/s^2, every nominal pointing to the centre at full strength: the
-/// compressed ring of a circle swap, every row active, multipliers of order n.
-QpProblem compressed_ring(int n, double slack = 0.001) {
+/// at most `slack` m/s^2 (a negative slack: they must part), every nominal pointing to
+/// the centre at `strength` (1: full): the compressed ring of a circle swap, every row
+/// active, multipliers of order n.
+QpProblem compressed_ring(int n, double slack = 0.001, double strength = 1.0) {
   QpProblem p;
   const double step = 2.0 * M_PI / n;
   for (int k = 0; k < n; ++k) {
-    p.u_hat.push_back(-Vec2(std::cos(k * step), std::sin(k * step)));
+    p.u_hat.push_back(-strength * Vec2(std::cos(k * step), std::sin(k * step)));
     p.alpha.push_back(1.0);
   }
   for (int k = 0; k < n; ++k) {
@@ -329,6 +330,38 @@ TEST(DualNewtonQpSolver, ExtendedPrecisionCertifiesACompressedRingThatDoubleRoun
   std::vector<Vec2> rounded;
   for (const Vec2x& v : ux) rounded.push_back(v.cast<double>());
   EXPECT_LT(max_difference(rounded, ipopt.u), 1e-6);
+}
+
+TEST(DualNewtonQpSolver, ADualStuckAtItsRoundingFloorStopsAndTheCertificateDecides) {
+  // The ring of the 200-agent circle swap as fleet_bench_filter recorded it on its first
+  // contact (rows that make neighbours part by 2.6 mm/s^2, nominals at 0.928 m/s^2):
+  // multipliers near 32 on all 200 rows keep the projected gradient at 1.4e-14, above
+  // the dual tolerance of 1e-14, for ever. It ran 200 iterations to its limit, and
+  // each such tick went to Ipopt (8 calls in that run). Now it stops as Stalled, and
+  // the certificate (refined in extended precision) decides.
+  const QpProblem p = compressed_ring(200, -0.0026, 0.928);
+  DualNewtonQpSolver solver;
+  std::vector<Vec2> u;
+  std::vector<double> lambda;
+  ASSERT_EQ(solver.solve(p, u, lambda), DualNewtonStatus::Stalled);
+  EXPECT_LT(solver.iterations(), 60);
+  std::vector<Vec2x> ux;
+  std::vector<long double> lx;
+  ASSERT_TRUE(solver.refine(p, lambda, ux, lx));
+  EXPECT_TRUE(check_kkt_extended(p, ux, lx).certified(kCertified));
+  const QpResult ipopt = IpoptQpSolver().solve(p);
+  ASSERT_TRUE(ipopt.success);
+  std::vector<Vec2> rounded;
+  for (const Vec2x& v : ux) rounded.push_back(v.cast<double>());
+  EXPECT_LT(max_difference(rounded, ipopt.u), 1e-6);
+  // Without the rule it is the old behaviour: the limit, and nothing for the certificate.
+  DualNewtonOptions no_stall;
+  no_stall.stall_floor = 0.0;
+  DualNewtonQpSolver old(no_stall);
+  lambda.clear();
+  EXPECT_EQ(old.solve(p, u, lambda), DualNewtonStatus::IterationLimit);
+  // A solve that is merely slow is not stalled: the same ring with room to close converges.
+  EXPECT_EQ(solve(compressed_ring(200)).status, DualNewtonStatus::Converged);
 }
 
 TEST(KktCertificate, ExtendedPrecisionCheckAgreesWithTheDoubleOneOnSmallProblems) {

@@ -10,12 +10,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace fleet {
 
 const char* to_string(DualNewtonStatus s) {
   switch (s) {
     case DualNewtonStatus::Converged: return "converged";
+    case DualNewtonStatus::Stalled: return "stalled at its rounding floor";
     case DualNewtonStatus::Infeasible: return "infeasible (certified)";
     case DualNewtonStatus::IterationLimit: return "iteration limit";
     case DualNewtonStatus::LineSearchFailed: return "line search failed";
@@ -391,9 +393,17 @@ DualNewtonStatus DualNewtonQpSolver::solve(const QpProblem& p, std::vector<Vec2>
   order_rows(p);
 
   double phi = evaluate(p, lambda, u, slack_);
+  double best = std::numeric_limits<double>::infinity();
+  int since_best = 0;  // iterations since the projected gradient last halved
   for (; iterations_ < o_.max_iterations; ++iterations_) {
     const auto [worst, band, largest] = projected_gradient(p, lambda, slack_);
     if (worst <= o_.tolerance) return DualNewtonStatus::Converged;
+    if (worst <= 0.5 * best) {
+      best = worst;
+      since_best = 0;
+    } else if (++since_best >= o_.stall_iterations && best <= o_.stall_floor) {
+      return DualNewtonStatus::Stalled;
+    }
     if (deadline.passed()) return DualNewtonStatus::OutOfTime;
     if (!(largest <= o_.max_multiplier) || !std::isfinite(phi)) {
       // A diverging dual points along a ray that proves the rows infeasible; check it.

@@ -176,12 +176,12 @@ SafetyFilter::FastOutcome SafetyFilter::solve_fast(const std::vector<BarrierAgen
   for (std::size_t k = components_.row_begin(c); k < components_.row_end(c); ++k)
     fast_lambda_.push_back(warm ? warm_multiplier(row_keys_[components_.row(k)]) : 0.0);
   const DualNewtonStatus status = fast_.solve(component_qp_, fast_u_, fast_lambda_, deadline_);
-  const bool certified = status == DualNewtonStatus::Converged && certify(out);
+  const bool stopped = status == DualNewtonStatus::Converged || status == DualNewtonStatus::Stalled;
+  const bool certified = stopped && certify(out);
   // The next tick starts from these multipliers, certified or not: an iteration cut
   // by its limit hands its progress on (Ipopt answers this tick meanwhile), and so
   // does a solve cut by the deadline (its component waits for a later tick).
-  if (warm && (status == DualNewtonStatus::Converged || status == DualNewtonStatus::IterationLimit ||
-               status == DualNewtonStatus::OutOfTime))
+  if (warm && (stopped || status == DualNewtonStatus::IterationLimit || status == DualNewtonStatus::OutOfTime))
     remember_multipliers(c);
   if (status == DualNewtonStatus::Infeasible) return FastOutcome::Infeasible;
   if (status == DualNewtonStatus::OutOfTime) return FastOutcome::OutOfTime;

@@ -28,18 +28,26 @@ struct DualNewtonOptions {
   double residual_regularisation = 0.1;
   double bound_band = 1e-3;      ///< Bertsekas' epsilon: multipliers this small may be held at 0
   double max_multiplier = 1e8;   ///< beyond it the rows are taken to be infeasible
+  /// Stalled: the projected gradient is below stall_floor but has not halved for
+  /// stall_iterations iterations. Large multipliers (a compressed ring's hoop tension)
+  /// put the rounding of the slacks above `tolerance`; such a dual is as solved as
+  /// double allows, and the certificate (refined in extended precision) decides.
+  double stall_floor = 1e-12;
+  int stall_iterations = 10;
   /// Newton systems over more free rows are factorised sparse (AMD-ordered Cholesky);
   /// smaller ones dense. Not tuned: below it the crowds of fleet_bench_filter never
   /// reach the sparse path, above it the dense cubic cost dominates.
   int dense_rows = 96;
 };
 
-/// Converged: the dual stopped (the answer still needs check_kkt). Infeasible: the rows
-/// cannot all hold within the discs, certified (infeasibility_certificate). The others
-/// certify nothing. OutOfTime: the deadline passed before the dual stopped; lambda holds
+/// Converged: the dual stopped (the answer still needs check_kkt). Stalled: it stopped
+/// at its rounding floor, short of the tolerance (DualNewtonOptions::stall_floor; the
+/// answer needs check_kkt as well). Infeasible: the rows cannot all hold within the
+/// discs, certified (infeasibility_certificate). The others certify nothing. OutOfTime: the deadline passed before the dual stopped; lambda holds
 /// the progress so far (a warm start for the next tick's solve).
 enum class DualNewtonStatus {
   Converged,
+  Stalled,
   Infeasible,
   IterationLimit,
   LineSearchFailed,
