@@ -159,6 +159,41 @@ TEST(SafetyFilter, InfeasibleSolveGivesTheBrakingFallbackNotNaN) {
   }
 }
 
+TEST(SafetyFilter, AComponentNeitherPathSolvesKeepsAFeasibleFastIterateInsteadOfBraking) {
+  // The doorway of 128 agents (docs/results.md, seed 2 at c495fbc): crowds whose fast
+  // answers the certificate refused and whose Ipopt calls failed braked, and braking
+  // does not keep the barrier rows: 4 overlaps, down to -3.2 cm. Here both paths are
+  // made to fail on a head-on pair: a certificate nothing passes (distance bound < 0)
+  // and Ipopt stopped after one iteration.
+  const WallMap walls(std::vector<Polygon>{});
+  SafetyFilterParams failing = params();
+  failing.certificate.distance_bound = -1.0;
+  IpoptQpOptions one_iteration;
+  one_iteration.max_iterations = 1;
+  const std::vector<BarrierAgent> agents{{{Vec2(0, 0), Vec2(0.5, 0)}, 0.2, 1.0, 0.5},
+                                         {{Vec2(1.0, 0.05), Vec2(-0.5, 0)}, 0.2, 1.0, 0.5}};
+  const std::vector<Vec2> u_hat{Vec2(1.0, 0), Vec2(-1.0, 0)};
+  SafetyFilter reference(walls, params());
+  const FilterOutput optimum = reference.filter(agents, u_hat);
+  ASSERT_EQ(optimum.stats.fast_solves, 1);
+  SafetyFilter filter(walls, failing, one_iteration);
+  const FilterOutput out = filter.filter(agents, u_hat);
+  EXPECT_EQ(out.stats.fast_rejected, 1);
+  EXPECT_EQ(out.stats.ipopt_calls, 1);
+  EXPECT_EQ(out.stats.feasible_fallbacks, 1);
+  EXPECT_EQ(out.stats.fallbacks, 0);
+  EXPECT_FALSE(out.fallback[0] || out.fallback[1]);
+  EXPECT_LT(max_difference(out.u, optimum.u), 1e-9);  // the refused iterate was the optimum
+  for (const LinearRow& r : filter.last_rows()) EXPECT_GE(r.slack(out.u), -1e-9 * (1.0 + std::abs(r.b)));
+  // An iterate that breaks a row still brakes: the fast path stopped before its first step.
+  SafetyFilterParams no_steps = failing;
+  no_steps.fast.max_iterations = 0;
+  SafetyFilter stopped(walls, no_steps, one_iteration);
+  const FilterOutput braked = stopped.filter(agents, u_hat);
+  EXPECT_EQ(braked.stats.feasible_fallbacks, 0);
+  EXPECT_EQ(braked.stats.fallbacks, 2);
+}
+
 TEST(SafetyFilter, AutoEqualsIpoptOnRandomCrowdsWithWallsAndObstacles) {
   // Both paths on the same inputs: the same optimum within 1e-6 m/s^2, and the
   // fast path takes the components (the certificate accepts them).

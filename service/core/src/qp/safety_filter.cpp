@@ -83,6 +83,8 @@ void SafetyFilter::solve_components(const std::vector<BarrierAgent>& agents, con
     return;
 
   components_.build(n, rows_, movable_);
+  refused_at_.assign(components_.size(), -1);
+  refused_u_.clear();
   to_solve_.clear();
   for (std::size_t c = 0; c < components_.size(); ++c) {
     bool violated = false;
@@ -185,7 +187,11 @@ SafetyFilter::FastOutcome SafetyFilter::solve_fast(const std::vector<BarrierAgen
     remember_multipliers(c);
   if (status == DualNewtonStatus::Infeasible) return FastOutcome::Infeasible;
   if (status == DualNewtonStatus::OutOfTime) return FastOutcome::OutOfTime;
-  if (!certified) return FastOutcome::Uncertified;
+  if (!certified) {
+    refused_at_[c] = static_cast<std::int64_t>(refused_u_.size());
+    refused_u_.insert(refused_u_.end(), fast_u_.begin(), fast_u_.end());
+    return FastOutcome::Uncertified;
+  }
   write_back(c, fast_u_, 0, out);
   return FastOutcome::Certified;
 }
@@ -272,8 +278,24 @@ void SafetyFilter::solve_with_ipopt(const std::vector<BarrierAgent>& agents, con
         continue;
       }
     }
-    brake_component(agents, c, out);
+    if (!use_feasible_iterate(agents, u_hat, c, out)) brake_component(agents, c, out);
   }
+}
+
+bool SafetyFilter::use_feasible_iterate(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
+                                        std::size_t c, FilterOutput& out) {
+  if (refused_at_[c] < 0) return false;
+  extract(agents, u_hat, c, component_qp_);
+  const auto first = refused_u_.begin() + refused_at_[c];
+  fast_u_.assign(first, first + static_cast<std::ptrdiff_t>(component_qp_.u_hat.size()));
+  const KktTolerances& tol = params_.certificate;
+  for (const LinearRow& r : component_qp_.rows)
+    if (!(r.slack(fast_u_) >= -tol.row_violation * (1.0 + std::abs(r.b)))) return false;
+  for (std::size_t i = 0; i < fast_u_.size(); ++i)
+    if (!(fast_u_[i].norm() <= component_qp_.alpha[i] + tol.disc_excess * (1.0 + component_qp_.alpha[i]))) return false;
+  write_back(c, fast_u_, 0, out);
+  ++out.stats.feasible_fallbacks;
+  return true;
 }
 
 void SafetyFilter::write_back(std::size_t c, const std::vector<Vec2>& u, std::size_t offset,

@@ -97,6 +97,11 @@ class SafetyFilter : public CollisionAvoidance {
   void solve_with_ipopt(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
                         FilterOutput& out);
   void brake_component(const std::vector<BarrierAgent>& agents, std::size_t c, FilterOutput& out) const;
+  /// For a component neither path solved: its fast-path iterate, kept when the
+  /// certificate refused it, if that meets every row and disc within the certificate's
+  /// tolerances (safe, though not certified optimal; docs/math.md). False: brake.
+  bool use_feasible_iterate(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, std::size_t c,
+                            FilterOutput& out);
   /// No answer for component c this tick: braking in u, and marked deferred.
   void defer_component(const std::vector<BarrierAgent>& agents, std::size_t c, FilterOutput& out) const;
   void write_back(std::size_t c, const std::vector<Vec2>& u, std::size_t offset, FilterOutput& out) const;
@@ -118,6 +123,8 @@ class SafetyFilter : public CollisionAvoidance {
   SolveDeadline deadline_;                   ///< this tick's (none without a budget)
   QpProblem component_qp_, batch_qp_;
   std::vector<Vec2> fast_u_;
+  std::vector<Vec2> refused_u_;                ///< refused fast-path iterates, one block per component
+  std::vector<std::int64_t> refused_at_;       ///< component -> its block in refused_u_, or -1
   std::vector<double> fast_lambda_;
   std::vector<Vec2x> refined_u_;
   std::vector<long double> refined_lambda_;

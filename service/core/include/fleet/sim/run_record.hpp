@@ -47,6 +47,9 @@ struct TickStats {
   double filter_wall_s = 0.0; ///< wall-clock time of the collision-avoidance step, s
   double filter_cpu_s = 0.0;  ///< CPU time of the calling thread in that step, s
   int fallbacks = 0;          ///< agents given the braking fallback
+  /// Components neither path solved that kept the fast path's refused iterate instead
+  /// of braking, because it meets every row and disc (SafetyFilter::use_feasible_iterate).
+  int feasible_fallbacks = 0;
   /// Components left unsolved when the tick's time budget ran out (real time only:
   /// SafetyFilterParams::time_budget_s); their agents keep the plans they have.
   int qp_deferred = 0;
