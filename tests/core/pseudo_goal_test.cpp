@@ -1,6 +1,8 @@
 // Pseudo-goal choice (paper eq. 10) and the variant that gives way (spgp_yield).
 #include "fleet/spgp/pseudo_goal.hpp"
 
+#include "fleet/control/nominal_controller.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -29,7 +31,10 @@ TEST(PseudoGoal, GivingWayTakesTheNearestCandidateClearOfTheOthersPath) {
   PseudoGoalParams pp;
   pp.candidates = 256;
   std::mt19937_64 a(7), b(7);
-  const auto yield = choose_yield_goal(p, 0.2, around, kNoWalls, kBounds, pp, theirs, 0.5, a);
+  YieldWay way;
+  way.keep_clear = theirs;
+  way.clearance = 0.5;
+  const auto yield = choose_yield_goal(p, 0.2, around, kNoWalls, kBounds, pp, way, a);
   const auto paper = choose_pseudo_goal(p, 0.2, around, kNoWalls, kBounds, pp, b);
   ASSERT_TRUE(yield && paper);
   EXPECT_GE(polyline_distance(*yield, theirs), 0.5);
@@ -47,7 +52,44 @@ TEST(PseudoGoal, NoCandidateClearOfThePathIsNothing) {
   const std::vector<Vec2> ring{Vec2(-0.3, -0.3), Vec2(0.3, -0.3), Vec2(0.3, 0.3), Vec2(-0.3, 0.3), Vec2(-0.3, -0.3),
                                Vec2(-1.0, -1.0), Vec2(1.0, -1.0), Vec2(1.0, 1.0), Vec2(-1.0, 1.0), Vec2(-1.0, -1.0)};
   std::mt19937_64 rng(3);
-  EXPECT_FALSE(choose_yield_goal(Vec2(0, 0), 0.2, {}, kNoWalls, kBounds, PseudoGoalParams{}, ring, 0.5, rng));
+  YieldWay way;
+  way.keep_clear = ring;
+  way.clearance = 0.5;
+  way.came_by = {Vec2(0, 0), Vec2(0, -3)};  // backing up does not clear it either
+  EXPECT_FALSE(choose_yield_goal(Vec2(0, 0), 0.2, {}, kNoWalls, kBounds, PseudoGoalParams{}, way, rng));
+}
+
+TEST(PseudoGoal, GivingWayBacksUpTheWayItCameWhereThatClearsTheOthersPath) {
+  // The doorway's meeting: this agent came along y = 0.25 x towards the gap at the
+  // origin, the other goes on from (-0.3, 0.075) along y = -0.25 x. Backing up along its
+  // own path clears the other's by 0.5 m after about 0.5 m of arc, off its path by
+  // nothing; a step aside would leave its path by as much.
+  const std::vector<Vec2> own{Vec2(-2, -0.5), Vec2(2, 0.5)};
+  const Vec2 p(-0.3, -0.075);
+  YieldWay way;
+  way.keep_clear = {Vec2(-0.3, 0.075), Vec2(2, -0.5)};
+  way.clearance = 0.5;
+  way.came_by = {p, own.front()};
+  way.own_path = own;
+  const std::vector<Neighbour> around{{Vec2(-0.3, 0.075), 0.2}};
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    std::mt19937_64 rng(seed);
+    const auto pg = choose_yield_goal(p, 0.2, around, kNoWalls, kBounds, PseudoGoalParams{}, way, rng);
+    ASSERT_TRUE(pg) << "seed " << seed;
+    EXPECT_GE(polyline_distance(*pg, way.keep_clear), 0.5) << "seed " << seed;
+    EXPECT_LT(polyline_distance(*pg, own), 1e-9) << "seed " << seed;  // on its own path
+    EXPECT_LT(pg->x(), p.x()) << "seed " << seed;                       // behind it
+    EXPECT_LT((*pg - p).norm(), 0.65) << "seed " << seed;              // the first point that clears
+  }
+}
+
+TEST(PseudoGoal, TheWayBackIsThePassedWaypointsNearestFirst) {
+  WaypointTracker t;
+  t.set_path({Vec2(0, 0), Vec2(1, 0), Vec2(2, 0), Vec2(3, 0)});
+  EXPECT_EQ(t.travelled(Vec2(0.5, 0.1)), (std::vector<Vec2>{Vec2(0.5, 0.1), Vec2(0, 0)}));
+  t.update(Vec2(0.9, 0), 0.3);  // passes (1, 0): now driving to (2, 0)
+  EXPECT_EQ(t.travelled(Vec2(1.2, 0)), (std::vector<Vec2>{Vec2(1.2, 0), Vec2(1, 0), Vec2(0, 0)}));
+  EXPECT_EQ(WaypointTracker().travelled(Vec2(1, 1)), std::vector<Vec2>{Vec2(1, 1)});
 }
 
 }  // namespace

@@ -299,10 +299,13 @@ void FleetController::give_way_or_wait(std::size_t i, const std::vector<AgentSta
   a.waited = 0;
   if (first == i) return start_perturbation(i, states, now, out);
   const Agent& k = agents_[first];
-  const std::vector<Vec2> their_path = k.tracker.remaining(states[first].position);
+  YieldWay way;
+  way.keep_clear = k.tracker.remaining(states[first].position);
+  way.clearance = a.spec.radius + k.spec.radius + kYieldMargin;
+  way.came_by = a.tracker.travelled(p);
+  way.own_path = a.tracker.path();
   const auto pg = choose_yield_goal(p, a.spec.radius, neighbours_of(i, states), walls_, world_.bounds,
-                                    pseudo_goal_params(), their_path, a.spec.radius + k.spec.radius + kYieldMargin,
-                                    a.rng);
+                                    pseudo_goal_params(), way, a.rng);
   if (!pg) return start_perturbation(i, states, now, out);  // no way clear of theirs: the paper's
   a.resume_path = a.tracker.remaining(p);
   perturb(i, p, *pg, first, now, out);

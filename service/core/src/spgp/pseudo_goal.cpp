@@ -9,31 +9,56 @@ namespace fleet {
 
 namespace {
 
-/// Calls f(pg) for each admissible candidate of eq. 10, in draw order. Both numbers
-/// are drawn every time, so the stream does not depend on rejections.
+/// Nearest-neighbour distance (gap to its disc, m) of an admissible pseudo-goal pg:
+/// within delta, clear of walls and bounds, reachable in a straight line, overlapping
+/// nobody. Nothing when pg is not admissible.
+std::optional<double> admissible(const Vec2& pg, const Vec2& position, double radius,
+                                 const std::vector<Neighbour>& neighbours, const WallMap& walls,
+                                 const Aabb& bounds, const PseudoGoalParams& params) {
+  const double inflation = radius + params.margin;
+  if ((pg - position).norm() > params.delta) return std::nullopt;
+  if (bounds.inner_clearance(pg) < inflation) return std::nullopt;
+  if (walls.clearance(pg, inflation) < inflation) return std::nullopt;
+  if (walls.segment_clearance(position, pg, radius) < radius) return std::nullopt;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Neighbour& n : neighbours) {
+    const double d = (pg - n.position).norm();
+    if (d < radius + n.radius) return std::nullopt;
+    nearest = std::min(nearest, d - n.radius);
+  }
+  return nearest;
+}
+
+/// Calls f(pg, nearest) for each admissible candidate of eq. 10, in draw order. Both
+/// numbers are drawn every time, so the stream does not depend on rejections.
 template <class F>
 void for_each_candidate(const Vec2& position, double radius, const std::vector<Neighbour>& neighbours,
                         const WallMap& walls, const Aabb& bounds, const PseudoGoalParams& params,
                         std::mt19937_64& rng, F&& f) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double two_pi = 2.0 * M_PI;
-  const double inflation = radius + params.margin;
   for (int k = 0; k < params.candidates; ++k) {
     const double x = unit(rng), y = unit(rng);
     const Vec2 pg = position + params.delta * Vec2(std::cos(two_pi * x), std::sin(two_pi * y));
-    if ((pg - position).norm() > params.delta) continue;
-    if (bounds.inner_clearance(pg) < inflation) continue;
-    if (walls.clearance(pg, inflation) < inflation) continue;
-    if (walls.segment_clearance(position, pg, radius) < radius) continue;
-    double nearest = std::numeric_limits<double>::infinity();
-    bool overlaps = false;
-    for (const Neighbour& n : neighbours) {
-      const double d = (pg - n.position).norm();
-      overlaps |= d < radius + n.radius;
-      nearest = std::min(nearest, d - n.radius);
-    }
-    if (!overlaps) f(pg, nearest);
+    if (const auto nearest = admissible(pg, position, radius, neighbours, walls, bounds, params)) f(pg, *nearest);
   }
+}
+
+/// Points of `polyline` every delta / kBackSteps of arc from its start, up to delta.
+constexpr int kBackSteps = 16;
+std::vector<Vec2> points_along(const std::vector<Vec2>& polyline, double delta) {
+  std::vector<Vec2> out;
+  const double step = delta / kBackSteps;
+  double from_start = 0.0;  // arc length at the current segment's start
+  double next = step;
+  for (std::size_t k = 1; k < polyline.size() && next <= delta + 1e-12; ++k) {
+    const Vec2 a = polyline[k - 1], d = polyline[k] - a;
+    const double len = d.norm();
+    for (; next <= from_start + len && next <= delta + 1e-12; next += step)
+      out.push_back(a + d * ((next - from_start) / len));
+    from_start += len;
+  }
+  return out;
 }
 
 }  // namespace
@@ -72,17 +97,22 @@ std::optional<Vec2> choose_pseudo_goal(const Vec2& position, double radius,
 
 std::optional<Vec2> choose_yield_goal(const Vec2& position, double radius, const std::vector<Neighbour>& neighbours,
                                       const WallMap& walls, const Aabb& bounds, const PseudoGoalParams& params,
-                                      const std::vector<Vec2>& keep_clear, double clearance, std::mt19937_64& rng) {
+                                      const YieldWay& way, std::mt19937_64& rng) {
   std::optional<Vec2> best;
-  double best_move = std::numeric_limits<double>::infinity();
-  for_each_candidate(position, radius, neighbours, walls, bounds, params, rng, [&](const Vec2& pg, double) {
-    if (polyline_distance(pg, keep_clear) < clearance) return;
-    const double move = (pg - position).norm();
-    if (move < best_move) {
-      best_move = move;
+  double best_cost = std::numeric_limits<double>::infinity();
+  const auto consider = [&](const Vec2& pg) {
+    if (polyline_distance(pg, way.keep_clear) < way.clearance) return;
+    const double off_path = way.own_path.empty() ? 0.0 : polyline_distance(pg, way.own_path);
+    const double cost = (pg - position).norm() + off_path;
+    if (cost < best_cost) {
+      best_cost = cost;
       best = pg;
     }
-  });
+  };
+  for_each_candidate(position, radius, neighbours, walls, bounds, params, rng,
+                     [&](const Vec2& pg, double) { consider(pg); });
+  for (const Vec2& pg : points_along(way.came_by, params.delta))
+    if (admissible(pg, position, radius, neighbours, walls, bounds, params)) consider(pg);
   return best;
 }
 

@@ -38,6 +38,12 @@ class WaypointTracker {
     if (!path_.empty()) r.insert(r.end(), path_.begin() + static_cast<std::ptrdiff_t>(index_), path_.end());
     return r;
   }
+  /// The way back from `position`: it, then the waypoints already passed, nearest first.
+  std::vector<Vec2> travelled(const Vec2& position) const {
+    std::vector<Vec2> r{position};
+    r.insert(r.end(), path_.rbegin() + static_cast<std::ptrdiff_t>(path_.size() - index_), path_.rend());
+    return r;
+  }
 
  private:
   std::vector<Vec2> path_;

@@ -3,8 +3,8 @@
 // sin 2 pi y] with x, y uniform in [0, 1); keep those inside the disc of radius
 // delta, clear of walls and bounds by the agent's radius plus margin, reachable in
 // a straight line and not overlapping another agent; choose the one farthest from
-// the surrounding agents. A variant that gives way chooses, of the same candidates,
-// the nearest one clear of the other agent's path.
+// the surrounding agents. A variant that gives way chooses, of the same candidates and
+// points on the way the agent came, the cheapest detour clear of the other agent's path.
 #include <optional>
 #include <random>
 #include <vector>
@@ -31,13 +31,22 @@ std::optional<Vec2> choose_pseudo_goal(const Vec2& position, double radius,
                                        const WallMap& walls, const Aabb& bounds,
                                        const PseudoGoalParams& params, std::mt19937_64& rng);
 
-/// The yielding variant (ControllerKind::SpgpYield): of the same admissible candidates,
-/// those at least `clearance` (m) from the polyline `keep_clear` (the remaining path of
-/// the agent given way to), the one nearest `position`: the smallest detour that clears
-/// the other's way. Nothing when no candidate clears it.
+/// What an agent that gives way must clear, and what it would rather not leave (m).
+struct YieldWay {
+  std::vector<Vec2> keep_clear;  ///< the remaining path of the agent given way to
+  double clearance = 0.0;        ///< m, the least distance from keep_clear
+  std::vector<Vec2> came_by;     ///< the way back: its position, then the waypoints it passed, nearest first
+  std::vector<Vec2> own_path;    ///< the path it follows; its detour is the distance from it
+};
+
+/// The yielding variant (ControllerKind::SpgpYield): of the admissible candidates of
+/// eq. 10 and of the points on `came_by` within delta of arc (backing up the way it
+/// came), those at least `clearance` from `keep_clear`, the one with the smallest move
+/// plus distance from `own_path`: the smallest detour that clears the other's way.
+/// Nothing when no candidate clears it. Draws the same numbers as choose_pseudo_goal.
 std::optional<Vec2> choose_yield_goal(const Vec2& position, double radius, const std::vector<Neighbour>& neighbours,
                                       const WallMap& walls, const Aabb& bounds, const PseudoGoalParams& params,
-                                      const std::vector<Vec2>& keep_clear, double clearance, std::mt19937_64& rng);
+                                      const YieldWay& way, std::mt19937_64& rng);
 
 /// Distance (m) from p to a polyline (a single point is a polyline; empty: infinite).
 double polyline_distance(const Vec2& p, const std::vector<Vec2>& path);
