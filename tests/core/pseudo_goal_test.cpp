@@ -2,6 +2,7 @@
 #include "fleet/spgp/pseudo_goal.hpp"
 
 #include "fleet/control/nominal_controller.hpp"
+#include "fleet/geometry/segment.hpp"
 
 #include <gtest/gtest.h>
 
@@ -34,6 +35,7 @@ TEST(PseudoGoal, GivingWayTakesTheNearestCandidateClearOfTheOthersPath) {
   YieldWay way;
   way.keep_clear = theirs;
   way.clearance = 0.5;
+  way.first = around.front();
   const auto yield = choose_yield_goal(p, 0.2, around, kNoWalls, kBounds, pp, way, a);
   const auto paper = choose_pseudo_goal(p, 0.2, around, kNoWalls, kBounds, pp, b);
   ASSERT_TRUE(yield && paper);
@@ -72,6 +74,7 @@ TEST(PseudoGoal, GivingWayBacksUpTheWayItCameWhereThatClearsTheOthersPath) {
   way.came_by = {p, own.front()};
   way.own_path = own;
   const std::vector<Neighbour> around{{Vec2(-0.3, 0.075), 0.2}};
+  way.first = around.front();
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     std::mt19937_64 rng(seed);
     const auto pg = choose_yield_goal(p, 0.2, around, kNoWalls, kBounds, PseudoGoalParams{}, way, rng);
@@ -81,6 +84,36 @@ TEST(PseudoGoal, GivingWayBacksUpTheWayItCameWhereThatClearsTheOthersPath) {
     EXPECT_LT(pg->x(), p.x()) << "seed " << seed;                       // behind it
     EXPECT_LT((*pg - p).norm(), 0.65) << "seed " << seed;              // the first point that clears
   }
+}
+
+TEST(PseudoGoal, GivingWayHeadOnNeverDrivesThroughTheOtherToAPointBehindIt) {
+  // A corridor's head-on meeting: this agent at (0.22, 0) drives along y = 0 to
+  // (-4, 0), the other at (-0.22, 0) the opposite way. A point of its own path behind
+  // the other, (-0.8, 0), is clear of the other's remaining path and on its own path,
+  // so it would be the cheapest, but reaching it drives through the other's disc.
+  const WallMap corridor(std::vector<Polygon>{
+      Polygon{{Vec2(-5, 0.8), Vec2(5, 0.8), Vec2(5, 1.2), Vec2(-5, 1.2)}},
+      Polygon{{Vec2(-5, -1.2), Vec2(5, -1.2), Vec2(5, -0.8), Vec2(-5, -0.8)}}});
+  const Vec2 p(0.22, 0);
+  YieldWay way;
+  way.keep_clear = {Vec2(-0.22, 0), Vec2(4, 0)};
+  way.clearance = 0.5;
+  way.came_by = {p, Vec2(4, 0)};
+  way.own_path = {Vec2(4, 0), Vec2(-4, 0)};
+  way.first = {Vec2(-0.22, 0), 0.2};
+  const std::vector<Neighbour> around{way.first};
+  PseudoGoalParams pp;
+  pp.candidates = 256;
+  int found = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    std::mt19937_64 rng(seed);
+    const auto pg = choose_yield_goal(p, 0.2, around, corridor, kBounds, pp, way, rng);
+    if (!pg) continue;
+    ++found;
+    EXPECT_GE(point_segment_distance(way.first.position, p, *pg), 0.4) << "seed " << seed;
+    EXPECT_GE(std::abs(pg->y()), 0.5) << "seed " << seed;  // aside, clear of the other's line
+  }
+  EXPECT_GT(found, 10);
 }
 
 TEST(PseudoGoal, TheWayBackIsThePassedWaypointsNearestFirst) {

@@ -304,6 +304,7 @@ void FleetController::give_way_or_wait(std::size_t i, const std::vector<AgentSta
   way.clearance = a.spec.radius + k.spec.radius + kYieldMargin;
   way.came_by = a.tracker.travelled(p);
   way.own_path = a.tracker.path();
+  way.first = {states[first].position, k.spec.radius};
   const auto pg = choose_yield_goal(p, a.spec.radius, neighbours_of(i, states), walls_, world_.bounds,
                                     pseudo_goal_params(), way, a.rng);
   if (!pg) return start_perturbation(i, states, now, out);  // no way clear of theirs: the paper's

@@ -100,8 +100,11 @@ std::optional<Vec2> choose_yield_goal(const Vec2& position, double radius, const
                                       const YieldWay& way, std::mt19937_64& rng) {
   std::optional<Vec2> best;
   double best_cost = std::numeric_limits<double>::infinity();
+  // Contact with `first` along the straight move: never closer than now, or than touching.
+  const double contact = std::min((position - way.first.position).norm(), radius + way.first.radius);
   const auto consider = [&](const Vec2& pg) {
     if (polyline_distance(pg, way.keep_clear) < way.clearance) return;
+    if (point_segment_distance(way.first.position, position, pg) < contact) return;
     const double off_path = way.own_path.empty() ? 0.0 : polyline_distance(pg, way.own_path);
     const double cost = (pg - position).norm() + off_path;
     if (cost < best_cost) {

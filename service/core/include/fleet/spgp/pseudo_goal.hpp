@@ -37,12 +37,15 @@ struct YieldWay {
   double clearance = 0.0;        ///< m, the least distance from keep_clear
   std::vector<Vec2> came_by;     ///< the way back: its position, then the waypoints it passed, nearest first
   std::vector<Vec2> own_path;    ///< the path it follows; its detour is the distance from it
+  Neighbour first;               ///< the agent given way to, where it is now
 };
 
 /// The yielding variant (ControllerKind::SpgpYield): of the admissible candidates of
 /// eq. 10 and of the points on `came_by` within delta of arc (backing up the way it
-/// came), those at least `clearance` from `keep_clear`, the one with the smallest move
-/// plus distance from `own_path`: the smallest detour that clears the other's way.
+/// came), those at least `clearance` from `keep_clear` and reached without touching
+/// `first`'s disc on the way (a point behind it may be clear of its path), the one with
+/// the smallest move plus distance from `own_path`: the smallest detour that clears
+/// the other's way.
 /// Nothing when no candidate clears it. Draws the same numbers as choose_pseudo_goal.
 std::optional<Vec2> choose_yield_goal(const Vec2& position, double radius, const std::vector<Neighbour>& neighbours,
                                       const WallMap& walls, const Aabb& bounds, const PseudoGoalParams& params,
