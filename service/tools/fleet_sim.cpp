@@ -48,9 +48,9 @@ void print_metrics(const std::string& label, const RunMetrics& m) {
               m.filter_cpu_ms_per_tick, m.fallbacks, m.sim_time);
   if (!m.qp_solver.empty())
     std::printf("  QP solver %s: %d components, %d certified fast path, %d Ipopt (%d calls, %d fast answers "
-                "refused), %d unsolved given a feasible fast iterate, largest %d agents\n",
+                "refused), %d unsolved given a feasible fast iterate, %d the least-violating one, largest %d agents\n",
                 m.qp_solver.c_str(), m.qp_solves, m.fast_solves, m.ipopt_components, m.ipopt_calls,
-                m.fast_rejected, m.feasible_fallbacks, m.largest_component);
+                m.fast_rejected, m.feasible_fallbacks, m.least_violation_fallbacks, m.largest_component);
 }
 
 int lifelong(std::size_t agents, double minutes, double rate, const std::string& controller,

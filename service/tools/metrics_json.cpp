@@ -34,6 +34,7 @@ void for_each_field(RunMetrics& m, F&& f) {
   f("filter_cpu_ms_per_tick", m.filter_cpu_ms_per_tick);
   f("fallbacks", m.fallbacks);
   f("feasible_fallbacks", m.feasible_fallbacks);
+  f("least_violation_fallbacks", m.least_violation_fallbacks);
   f("sim_time", m.sim_time);
   f("aligned_samples", m.aligned_samples);
   f("missing_samples", m.missing_samples);

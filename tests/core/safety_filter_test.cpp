@@ -185,13 +185,15 @@ TEST(SafetyFilter, AComponentNeitherPathSolvesKeepsAFeasibleFastIterateInsteadOf
   EXPECT_FALSE(out.fallback[0] || out.fallback[1]);
   EXPECT_LT(max_difference(out.u, optimum.u), 1e-9);  // the refused iterate was the optimum
   for (const LinearRow& r : filter.last_rows()) EXPECT_GE(r.slack(out.u), -1e-9 * (1.0 + std::abs(r.b)));
-  // An iterate that breaks a row still brakes: the fast path stopped before its first step.
+  // The fast path stopped before its first step: the least-violating iterate, here one
+  // that keeps the row, is taken instead of braking.
   SafetyFilterParams no_steps = failing;
   no_steps.fast.max_iterations = 0;
   SafetyFilter stopped(walls, no_steps, one_iteration);
-  const FilterOutput braked = stopped.filter(agents, u_hat);
-  EXPECT_EQ(braked.stats.feasible_fallbacks, 0);
-  EXPECT_EQ(braked.stats.fallbacks, 2);
+  const FilterOutput kept = stopped.filter(agents, u_hat);
+  EXPECT_EQ(kept.stats.feasible_fallbacks, 1);
+  EXPECT_EQ(kept.stats.fallbacks, 0);
+  for (const LinearRow& r : stopped.last_rows()) EXPECT_GE(r.slack(kept.u), -1e-9 * (1.0 + std::abs(r.b)));
 }
 
 TEST(SafetyFilter, AutoEqualsIpoptOnRandomCrowdsWithWallsAndObstacles) {

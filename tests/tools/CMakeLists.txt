@@ -14,3 +14,9 @@ add_test(NAME scenario_exit_codes
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scenario_exit_codes.sh $<TARGET_FILE:fleet_scenario>
                  $<TARGET_FILE:fleet_sim> ${FLEET_SCENARIO_DIR} $<TARGET_FILE:fleet_launch>)
 set_tests_properties(scenario_exit_codes PROPERTIES TIMEOUT 120)
+
+# A crowd's failed solves must not brake into an overlap (about 35 s: a 96-agent run).
+add_test(NAME crowd_fallback_regression
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/crowd_fallback_regression.sh $<TARGET_FILE:fleet_scenario>
+                 $<TARGET_FILE:fleet_sim>)
+set_tests_properties(crowd_fallback_regression PROPERTIES TIMEOUT 300)

@@ -116,6 +116,7 @@ RunMetrics compute_metrics(const Scenario& s, const RunRecord& r,
     m.largest_component = std::max(m.largest_component, st.largest_component);
     m.fallbacks += st.fallbacks;
     m.feasible_fallbacks += st.feasible_fallbacks;
+    m.least_violation_fallbacks += st.least_violation_fallbacks;
     wall_s += st.filter_wall_s;
     cpu_s += st.filter_cpu_s;
   }

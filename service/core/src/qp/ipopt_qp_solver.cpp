@@ -407,6 +407,7 @@ QpResult IpoptQpSolver::solve(const QpProblem& problem, double max_cpu_s) {
   std::vector<Vec2> u(agents);
   for (std::size_t k = 0; k < agents; ++k) u[k] = Vec2(x[2 * k], x[2 * k + 1]);
   result.max_violation = max_violation(problem, u);
+  result.iterate = u;
 
   const bool converged =
       status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 #include "fleet/control/nominal_controller.hpp"
 #include "fleet/metrics/stopwatch.hpp"
@@ -262,40 +264,85 @@ void SafetyFilter::solve_with_ipopt(const std::vector<BarrierAgent>& agents, con
     for (std::size_t k = 0; k < to_ipopt_.size(); ++k) write_back(to_ipopt_[k], all.u, batch_offset_[k], out);
     return;
   }
-  // One infeasible component fails the union: solve them one by one, so that
-  // only the components without a solution brake.
-  for (const std::size_t c : to_ipopt_) {
-    if (to_ipopt_.size() > 1) {
-      extract(agents, u_hat, c, component_qp_);
-      ++out.stats.ipopt_calls;
-      const QpResult one = ipopt_.solve(component_qp_, deadline_.remaining());
-      if (one.success) {
-        write_back(c, one.u, 0, out);
-        continue;
-      }
-      if (one.out_of_time || deadline_.passed()) {
-        defer_component(agents, c, out);
-        continue;
-      }
+  // One infeasible component fails the union: solve them one by one, so that only
+  // the components without a solution fall back.
+  for (std::size_t k = 0; k < to_ipopt_.size(); ++k) {
+    const std::size_t c = to_ipopt_[k];
+    if (to_ipopt_.size() == 1) {
+      fall_back(agents, u_hat, c, &all, batch_offset_[k], out);
+      continue;
     }
-    if (!use_feasible_iterate(agents, u_hat, c, out)) brake_component(agents, c, out);
+    extract(agents, u_hat, c, component_qp_);
+    ++out.stats.ipopt_calls;
+    const QpResult one = ipopt_.solve(component_qp_, deadline_.remaining());
+    if (one.success) {
+      write_back(c, one.u, 0, out);
+    } else if (one.out_of_time || deadline_.passed()) {
+      defer_component(agents, c, out);
+    } else {
+      fall_back(agents, u_hat, c, &one, 0, out);
+    }
   }
 }
 
-bool SafetyFilter::use_feasible_iterate(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
-                                        std::size_t c, FilterOutput& out) {
-  if (refused_at_[c] < 0) return false;
+namespace {
+/// The largest row violation of u, each scaled by (1 + |b|) as the certificate's
+/// tolerance; 0 when every row holds, infinite when u is not finite.
+double scaled_violation(const QpProblem& qp, const std::vector<Vec2>& u) {
+  double worst = 0.0;
+  for (const LinearRow& r : qp.rows) {
+    const double v = -r.slack(u) / (1.0 + std::abs(r.b));
+    if (!std::isfinite(v)) return std::numeric_limits<double>::infinity();
+    worst = std::max(worst, v);
+  }
+  return worst;
+}
+}  // namespace
+
+void SafetyFilter::fall_back(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, std::size_t c,
+                             const QpResult* ipopt, std::size_t offset, FilterOutput& out) {
   extract(agents, u_hat, c, component_qp_);
-  const auto first = refused_u_.begin() + refused_at_[c];
-  fast_u_.assign(first, first + static_cast<std::ptrdiff_t>(component_qp_.u_hat.size()));
-  const KktTolerances& tol = params_.certificate;
-  for (const LinearRow& r : component_qp_.rows)
-    if (!(r.slack(fast_u_) >= -tol.row_violation * (1.0 + std::abs(r.b)))) return false;
-  for (std::size_t i = 0; i < fast_u_.size(); ++i)
-    if (!(fast_u_[i].norm() <= component_qp_.alpha[i] + tol.disc_excess * (1.0 + component_qp_.alpha[i]))) return false;
-  write_back(c, fast_u_, 0, out);
-  ++out.stats.feasible_fallbacks;
-  return true;
+  const std::size_t n = component_qp_.u_hat.size();
+  // Candidates are ranked by their violation beyond the certificate's tolerance, then
+  // by the QP's objective: of those that keep every row, the nearest the nominal.
+  const double tol = params_.certificate.row_violation;
+  const auto rank = [&](const std::vector<Vec2>& u) {
+    double objective = 0.0;
+    for (std::size_t k = 0; k < n; ++k) objective += (u[k] - component_qp_.u_hat[k]).squaredNorm();
+    return std::make_pair(std::max(0.0, scaled_violation(component_qp_, u) - tol), objective);
+  };
+  std::vector<Vec2>& braking = fallback_candidates_[0];
+  braking.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const BarrierAgent& a = agents[components_.agent(components_.agent_begin(c) + k)];
+    braking[k] = braking_acceleration(a.state.velocity, a.max_accel, params_.barrier.dt);
+  }
+  auto best = rank(braking);
+  const std::vector<Vec2>* choice = nullptr;  // braking
+  const auto consider = [&](std::vector<Vec2>& u) {
+    for (std::size_t k = 0; k < n; ++k) u[k] = clamp_norm(u[k], component_qp_.alpha[k]);
+    const auto r = rank(u);
+    if (std::isfinite(r.first) && std::isfinite(r.second) && r < best) {
+      best = r;
+      choice = &u;
+    }
+  };
+  if (refused_at_[c] >= 0) {
+    const auto first = refused_u_.begin() + refused_at_[c];
+    fallback_candidates_[1].assign(first, first + static_cast<std::ptrdiff_t>(n));
+    consider(fallback_candidates_[1]);
+  }
+  if (ipopt != nullptr && ipopt->iterate.size() >= offset + n) {
+    const auto first = ipopt->iterate.begin() + static_cast<std::ptrdiff_t>(offset);
+    fallback_candidates_[2].assign(first, first + static_cast<std::ptrdiff_t>(n));
+    consider(fallback_candidates_[2]);
+  }
+  if (choice == nullptr) return brake_component(agents, c, out);
+  write_back(c, *choice, 0, out);
+  if (best.first == 0.0)
+    ++out.stats.feasible_fallbacks;
+  else
+    ++out.stats.least_violation_fallbacks;
 }
 
 void SafetyFilter::write_back(std::size_t c, const std::vector<Vec2>& u, std::size_t offset,

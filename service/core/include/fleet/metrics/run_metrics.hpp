@@ -37,6 +37,7 @@ struct RunMetrics {
   double filter_cpu_ms_per_tick = 0.0;
   int fallbacks = 0;
   int feasible_fallbacks = 0;       ///< components given the fast path's feasible iterate (TickStats)
+  int least_violation_fallbacks = 0;  ///< components given the least-violating iterate (TickStats)
   double sim_time = 0.0;            ///< simulated seconds
   /// Samples per agent that every agent has (ticks 0..aligned_samples-1): the
   /// part the pairwise metrics (separation, collisions, clearance) cover. Equals

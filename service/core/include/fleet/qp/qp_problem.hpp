@@ -37,6 +37,7 @@ struct QpProblem {
 struct QpResult {
   bool success = false;        ///< Ipopt converged to a feasible point
   std::vector<Vec2> u;         ///< the minimiser (meaningful only on success)
+  std::vector<Vec2> iterate;   ///< the last iterate, success or not, when finite (else empty)
   std::string status;          ///< Ipopt's return status, for logs
   int iterations = 0;
   double max_violation = 0.0;  ///< largest row or bound violation of u, >= 0

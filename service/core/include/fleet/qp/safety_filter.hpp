@@ -10,6 +10,7 @@
 // With a time budget (real time), components are solved smallest first and those
 // the budget does not reach are deferred: no answer this tick (docs/math.md, "Time
 // budget"); a fast solve the deadline cuts hands its multipliers to the next tick.
+#include <array>
 #include <vector>
 
 #include "fleet/barrier/barrier_constraints.hpp"
@@ -97,15 +98,18 @@ class SafetyFilter : public CollisionAvoidance {
   void solve_with_ipopt(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat,
                         FilterOutput& out);
   void brake_component(const std::vector<BarrierAgent>& agents, std::size_t c, FilterOutput& out) const;
-  /// For a component neither path solved: its fast-path iterate, kept when the
-  /// certificate refused it, if that meets every row and disc within the certificate's
-  /// tolerances (safe, though not certified optimal; docs/math.md). False: brake.
-  bool use_feasible_iterate(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, std::size_t c,
-                            FilterOutput& out);
+  /// For a component neither path solved: of the fast path's refused iterate, Ipopt's
+  /// last iterate (`ipopt`, from `offset`; may be null) and braking, each in the agents'
+  /// discs, the one that violates its rows least (scaled as the certificate's
+  /// tolerance). Braking keeps no row, so it is taken only when it violates least
+  /// (docs/math.md, "The QP and its decomposition").
+  void fall_back(const std::vector<BarrierAgent>& agents, const std::vector<Vec2>& u_hat, std::size_t c,
+                 const QpResult* ipopt, std::size_t offset, FilterOutput& out);
   /// No answer for component c this tick: braking in u, and marked deferred.
   void defer_component(const std::vector<BarrierAgent>& agents, std::size_t c, FilterOutput& out) const;
   void write_back(std::size_t c, const std::vector<Vec2>& u, std::size_t offset, FilterOutput& out) const;
 
+  std::array<std::vector<Vec2>, 3> fallback_candidates_;  ///< fall_back's candidates: braking, fast, Ipopt
   BarrierBuilder builder_;
   SafetyFilterParams params_;
   IpoptQpSolver ipopt_;

@@ -50,6 +50,10 @@ struct TickStats {
   /// Components neither path solved that kept the fast path's refused iterate instead
   /// of braking, because it meets every row and disc (SafetyFilter::use_feasible_iterate).
   int feasible_fallbacks = 0;
+  /// Components neither path solved nor left a feasible iterate, given the iterate (the
+  /// fast path's or Ipopt's) that violates their rows least, because braking violated
+  /// them more (SafetyFilter::fall_back).
+  int least_violation_fallbacks = 0;
   /// Components left unsolved when the tick's time budget ran out (real time only:
   /// SafetyFilterParams::time_budget_s); their agents keep the plans they have.
   int qp_deferred = 0;
