@@ -47,8 +47,9 @@ struct TickStats {
   double filter_wall_s = 0.0; ///< wall-clock time of the collision-avoidance step, s
   double filter_cpu_s = 0.0;  ///< CPU time of the calling thread in that step, s
   int fallbacks = 0;          ///< agents given the braking fallback
-  /// Components neither path solved that kept the fast path's refused iterate instead
-  /// of braking, because it meets every row and disc (SafetyFilter::use_feasible_iterate).
+  /// Components neither path solved given an iterate (the fast path's or Ipopt's) that
+  /// meets every row within the certificate's tolerance, instead of braking
+  /// (SafetyFilter::fall_back).
   int feasible_fallbacks = 0;
   /// Components neither path solved nor left a feasible iterate, given the iterate (the
   /// fast path's or Ipopt's) that violates their rows least, because braking violated
